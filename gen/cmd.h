@@ -1,0 +1,22 @@
+/* cmd: the sphear-gen subcommands. Each takes the arguments after its name (argv[0] is the
+ * subcommand name) and returns the process exit code (see main.c for the table). */
+#ifndef CMD_H
+#define CMD_H
+
+enum {
+    CMD_EXIT_OK = 0,
+    CMD_EXIT_FAIL = 1,   /* runtime failure: a render, a file, a model */
+    CMD_EXIT_USAGE = 2,  /* bad command line */
+    CMD_EXIT_INPUT = 3,  /* bad input: recipe, model file, HDRI, sources */
+    CMD_EXIT_UNAVAILABLE = 4 /* feature not built yet */
+};
+
+int cmd_run(int argc, char **argv);         /* gen/cmd_run.c:  RECIPE [-n N] ... */
+int cmd_check(int argc, char **argv);       /* gen/cmd_toml.c: check RECIPE */
+int cmd_toml_decode(int argc, char **argv); /* gen/cmd_toml.c: toml-test decoder */
+int cmd_model(int argc, char **argv);       /* gen/cmd_model.c: model build|export */
+int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n 16 -o sheet.png */
+int cmd_hair(int argc, char **argv);        /* gen/cmd_hair.c: hair styles / import */
+int cmd_appearance(int argc, char **argv);  /* gen/cmd_appearance.c: appearance contact sheet */
+
+#endif

@@ -1,0 +1,15 @@
+/* cmd_run: placeholder until its issue lands. */
+#include "cmd.h"
+#include <stdio.h>
+int cmd_run(int argc, char **argv)
+{
+    (void)argc;
+    fprintf(stderr, "sphear-gen %s: not available yet\n", argv[0]);
+    return CMD_EXIT_UNAVAILABLE;
+}
+int cmd_preview(int argc, char **argv)
+{
+    (void)argc;
+    fprintf(stderr, "sphear-gen %s: not available yet\n", argv[0]);
+    return CMD_EXIT_UNAVAILABLE;
+}

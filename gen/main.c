@@ -1,0 +1,63 @@
+/* sphear-gen: command-line entry. Dispatches to the subcommands in cmd.h.
+ *
+ * Exit codes: 0 success; 1 runtime failure; 2 bad command line; 3 bad input (recipe,
+ * model file, HDRI, sources); 4 a feature not available in this build. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cmd.h"
+
+static const char usage[] =
+    "usage: sphear-gen RECIPE.toml [-n N] [-o DIR] [--seed S] [--threads T]\n"
+    "                  [--shard K/N] [--only I] [--set key.path=value]...\n"
+    "       sphear-gen check RECIPE.toml [--set key.path=value]...\n"
+    "       sphear-gen preview RECIPE.toml [-n 16] [-o sheet.png]\n"
+    "       sphear-gen model build [--ict DIR] [--facemesh FILE] [-o MODEL]\n"
+    "       sphear-gen model export -o DIR [--identity-seed S] [--expression NAME]\n"
+    "                  [--gaze-yaw-deg Y] [--gaze-pitch-deg P]\n"
+    "       sphear-gen hair ...        (hair styles; see 'sphear-gen hair --help')\n"
+    "       sphear-gen appearance ...  (appearance sheets; see 'sphear-gen appearance --help')\n"
+    "       sphear-gen toml-decode     (toml-test decoder: TOML on stdin, tagged JSON out)\n"
+    "       sphear-gen --help | --version\n"
+    "\n"
+    "Renders a synthetic face dataset described by a TOML recipe: RGB images, 478 FaceMesh\n"
+    "landmarks with visibility, dense template-coordinate masks and labels.\n"
+    "\n"
+    "  -n N              number of samples (default: dataset.count of the recipe)\n"
+    "  -o DIR            output directory (default: out/<dataset.name>)\n"
+    "  --seed S          recipe seed (default: dataset.seed)\n"
+    "  --threads T       render threads (default: all cores); never changes the bytes\n"
+    "  --shard K/N       render only samples i with i %% N == K (0 <= K < N)\n"
+    "  --only I          render only sample I, exactly as a full run would\n"
+    "  --set key=value   override a recipe value, e.g. --set image.width=512\n"
+    "\n"
+    "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input\n"
+    "(recipe, model, HDRI), 4 feature not available in this build.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return CMD_EXIT_USAGE;
+    }
+    const char *c = argv[1];
+    if (!strcmp(c, "--help") || !strcmp(c, "-h") || !strcmp(c, "help")) {
+        fputs(usage, stdout);
+        return CMD_EXIT_OK;
+    }
+    if (!strcmp(c, "--version")) {
+        printf("sphear-gen %s\n", SPHEAR_VERSION);
+        return CMD_EXIT_OK;
+    }
+    if (!strcmp(c, "check")) return cmd_check(argc - 1, argv + 1);
+    if (!strcmp(c, "toml-decode")) return cmd_toml_decode(argc - 1, argv + 1);
+    if (!strcmp(c, "model")) return cmd_model(argc - 1, argv + 1);
+    if (!strcmp(c, "preview")) return cmd_preview(argc - 1, argv + 1);
+    if (!strcmp(c, "hair")) return cmd_hair(argc - 1, argv + 1);
+    if (!strcmp(c, "appearance")) return cmd_appearance(argc - 1, argv + 1);
+    if (c[0] == '-') {
+        fprintf(stderr, "sphear-gen: unknown option '%s'\n\n%s", c, usage);
+        return CMD_EXIT_USAGE;
+    }
+    return cmd_run(argc, argv); /* argv[1] is the recipe */
+}

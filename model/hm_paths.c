@@ -1,0 +1,43 @@
+/* hm_paths: locating the ICT-FaceKit sources; see hm_paths.h. */
+#include "hm_paths.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sp_file.h"
+
+static int is_ict_dir(const char *dir)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj.gz", dir);
+    if (sp_path_exists(p)) return 1;
+    snprintf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj", dir);
+    return sp_path_exists(p);
+}
+
+int hm_find_ict_dir(const char *user_path, char *out, size_t outsize, sp_err *err)
+{
+    if (user_path && *user_path) {
+        if (!is_ict_dir(user_path))
+            return sp_err_set(err, "%s: not an ICT-FaceKit directory (expected "
+                              "FaceXModel/generic_neutral_mesh.obj or .obj.gz inside)", user_path);
+        snprintf(out, outsize, "%s", user_path);
+        return 0;
+    }
+    const char *cands[3];
+    char beside[4096];
+    snprintf(beside, sizeof beside, "%s/../shared/ict-facekit", SPHEAR_SOURCE_DIR);
+    cands[0] = getenv("ICT_FACEKIT_DIR");
+    cands[1] = beside;
+    cands[2] = "/work/shared/ict-facekit";
+    for (int i = 0; i < 3; i++) {
+        if (cands[i] && *cands[i] && is_ict_dir(cands[i])) {
+            snprintf(out, outsize, "%s", cands[i]);
+            return 0;
+        }
+    }
+    return sp_err_set(err, "ICT-FaceKit sources not found: give --ict DIR, set ICT_FACEKIT_DIR, "
+                      "or place them at %s (get them from github.com/ICT-VGL/ICT-FaceKit at commit "
+                      "da5f95a607f5e6b37755b38d3385d7f2853732e5)", beside);
+}
