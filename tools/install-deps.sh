@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs what sphear-gen needs on Debian 12, only what is missing: the Debian packages
+# (compilers, Embree, OpenImageIO, OpenEXR, OpenColorIO, zlib, cJSON, clang for the fuzzer,
+# Blender's CC0 studio HDRIs) and the npm packages of package.json (FaceMesh geometry).
+# Safe to run again: it does nothing when everything is present.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+pkgs=(build-essential cmake ninja-build pkg-config git
+      libembree-dev libopenimageio-dev libopenexr-dev libopencolorio-dev
+      zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data)
+command -v npm >/dev/null 2>&1 || pkgs+=(nodejs npm)
+
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [ ! -f node_modules/@mediapipe/face_mesh/face_mesh_solution_packed_assets.data ]; then
+  echo "install-deps: npm ci (FaceMesh geometry)"
+  npm ci --no-audit --no-fund --loglevel=error
+fi

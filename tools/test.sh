@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The README's second command (and CI's): installs what is missing, then builds and runs
+# every test twice: a normal optimised build (build/) and an AddressSanitizer +
+# UndefinedBehaviorSanitizer build (build-asan/). Fails on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/install-deps.sh
+jobs=$(nproc)
+
+echo "== normal build =="
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+ninja -C build -j"$jobs"
+(cd build && ctest --output-on-failure -j"$jobs" --timeout 1200)
+
+echo "== sanitizer build (ASan + UBSan) =="
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSPHEAR_SANITIZE=ON >/dev/null
+ninja -C build-asan -j"$jobs"
+(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 2400)
+echo "all tests passed (normal and sanitized)"
