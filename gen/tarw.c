@@ -1,0 +1,85 @@
+/* tarw: ustar writer; see tarw.h. */
+#include "tarw.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sp_file.h"
+
+struct tarw {
+    FILE *f;
+    char tmp[4096], path[4096];
+};
+
+tarw *tarw_open(const char *path, sp_err *err)
+{
+    tarw *t = calloc(1, sizeof *t);
+    if (!t) { sp_err_set(err, "%s: out of memory", path); return NULL; }
+    snprintf(t->path, sizeof t->path, "%s", path);
+    if (sp_file_tmp_name(path, t->tmp, sizeof t->tmp, err)) { free(t); return NULL; }
+    t->f = fopen(t->tmp, "wb");
+    if (!t->f) {
+        sp_err_set(err, "%s: cannot create: %s", t->tmp, strerror(errno));
+        free(t);
+        return NULL;
+    }
+    return t;
+}
+
+static void octal(char *dst, size_t width, unsigned long long v)
+{
+    /* width includes the terminating NUL */
+    snprintf(dst, width, "%0*llo", (int)(width - 1), v);
+}
+
+int tarw_add(tarw *t, const char *name, const void *data, size_t len, sp_err *err)
+{
+    unsigned char h[512];
+    memset(h, 0, sizeof h);
+    if (strlen(name) >= 100) return sp_err_set(err, "%s: tar member name too long", name);
+    memcpy(h, name, strlen(name));
+    octal((char *)h + 100, 8, 0644);
+    octal((char *)h + 108, 8, 0);
+    octal((char *)h + 116, 8, 0);
+    octal((char *)h + 124, 12, (unsigned long long)len);
+    octal((char *)h + 136, 12, 0);
+    memset(h + 148, ' ', 8);
+    h[156] = '0';
+    memcpy(h + 257, "ustar", 6);
+    memcpy(h + 263, "00", 2);
+    unsigned sum = 0;
+    for (int i = 0; i < 512; i++) sum += h[i];
+    snprintf((char *)h + 148, 8, "%06o", sum);
+    h[155] = ' ';
+    static const unsigned char zeros[512];
+    size_t pad = (512 - len % 512) % 512;
+    if (fwrite(h, 1, 512, t->f) != 512 || (len && fwrite(data, 1, len, t->f) != len) ||
+        (pad && fwrite(zeros, 1, pad, t->f) != pad))
+        return sp_err_set(err, "%s: write failed (disk full?)", t->path);
+    return 0;
+}
+
+int tarw_close(tarw *t, sp_err *err)
+{
+    static const unsigned char zeros[1024];
+    int bad = fwrite(zeros, 1, sizeof zeros, t->f) != sizeof zeros;
+    bad |= fflush(t->f) != 0;
+    bad |= fclose(t->f) != 0;
+    int rc = 0;
+    if (bad) {
+        remove(t->tmp);
+        rc = sp_err_set(err, "%s: write failed (disk full?)", t->path);
+    } else {
+        rc = sp_file_commit(t->tmp, t->path, err);
+    }
+    free(t);
+    return rc;
+}
+
+void tarw_abort(tarw *t)
+{
+    fclose(t->f);
+    remove(t->tmp);
+    free(t);
+}
