@@ -12,11 +12,11 @@
 
 #include <stdint.h>
 
-#include "sp_err.h"
-
 #ifdef __cplusplus
-extern "C" {
+extern "C" { /* base/ headers are C: give them C linkage here */
 #endif
+
+#include "sp_err.h"
 
 /* Pixel type a channel is stored as in the file. */
 typedef enum exr_type {

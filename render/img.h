@@ -24,11 +24,11 @@
 
 #include <stdint.h>
 
-#include "sp_err.h"
-
 #ifdef __cplusplus
-extern "C" {
+extern "C" { /* base/ headers are C: give them C linkage here */
 #endif
+
+#include "sp_err.h"
 
 /* ---- files ---------------------------------------------------------------------------- */
 

@@ -1,0 +1,435 @@
+/* exr: multi-channel EXR writing and reading on OpenEXR's C core API.
+ *
+ * Writing: one scanline part, ZIP (16 lines per chunk), every channel planar in the caller's
+ * memory. Half channels are converted here (round to nearest even) into a temporary plane so
+ * that the core library only ever copies native types: its pack routines then need no
+ * conversion path, and what is written is exactly exr_float_to_half of the input.
+ * The file is written under a temporary sibling name and renamed (base/sp_file.h).
+ *
+ * Reading: any single-level scanline or tiled first part; one channel is decoded in its
+ * native type and widened (half -> float is exact). Error messages of the core library are
+ * captured through its error callback (instead of its default print to stderr) and put into
+ * the sp_err together with the file name. */
+#include "exr.h"
+
+#include <OpenEXR/openexr.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sp_file.h"
+
+/* ---- half conversion ------------------------------------------------------------------- */
+
+uint16_t exr_float_to_half(float f)
+{
+    uint32_t x;
+    memcpy(&x, &f, 4);
+    uint32_t sign = (x >> 16) & 0x8000u;
+    uint32_t ax = x & 0x7fffffffu;
+    if (ax >= 0x7f800000u) /* inf or NaN: keep NaN a (quiet) NaN */
+        return (uint16_t)(sign | 0x7c00u | (ax > 0x7f800000u ? 0x200u | ((ax >> 13) & 0x3ffu) : 0u));
+    if (ax >= 0x477ff000u) return (uint16_t)(sign | 0x7c00u); /* rounds to >= 65520: inf */
+    if (ax < 0x38800000u) {                                      /* half subnormal or zero */
+        if (ax < 0x33000000u) return (uint16_t)sign;             /* < 2^-25: rounds to 0 */
+        uint32_t e = ax >> 23;
+        uint32_t m = (ax & 0x7fffffu) | 0x800000u;
+        uint32_t shift = 126u - e; /* 14..24 */
+        uint32_t hm = m >> shift;
+        uint32_t rem = m & ((1u << shift) - 1u), half = 1u << (shift - 1u);
+        if (rem > half || (rem == half && (hm & 1u))) hm++;
+        return (uint16_t)(sign | hm);
+    }
+    uint32_t h = ((ax - 0x38000000u) >> 13);
+    uint32_t rem = ax & 0x1fffu;
+    if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) h++; /* may carry into the exponent: right */
+    return (uint16_t)(sign | h);
+}
+
+float exr_half_to_float(uint16_t h)
+{
+    uint32_t sign = (uint32_t)(h & 0x8000u) << 16;
+    uint32_t e = (h >> 10) & 0x1fu, m = h & 0x3ffu, x;
+    if (e == 0) {
+        if (m == 0) x = sign;
+        else { /* subnormal: normalise */
+            e = 113;
+            while (!(m & 0x400u)) { m <<= 1; e--; }
+            x = sign | (e << 23) | ((m & 0x3ffu) << 13);
+        }
+    } else if (e == 31) x = sign | 0x7f800000u | (m << 13);
+    else x = sign | ((e + 112u) << 23) | (m << 13);
+    float f;
+    memcpy(&f, &x, 4);
+    return f;
+}
+
+/* ---- error capture --------------------------------------------------------------------- */
+
+typedef struct exr_msgbuf {
+    char msg[512];
+} exr_msgbuf;
+
+static void exr_on_error(exr_const_context_t ctxt, exr_result_t code, const char *msg)
+{
+    void *ud = NULL;
+    if (ctxt && exr_get_user_data(ctxt, &ud) == EXR_ERR_SUCCESS && ud) {
+        exr_msgbuf *b = ud;
+        snprintf(b->msg, sizeof b->msg, "%s (%s)", msg ? msg : "", exr_get_error_code_as_string(code));
+    }
+}
+
+static exr_context_initializer_t exr_init_for(exr_msgbuf *b)
+{
+    exr_context_initializer_t ci = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    ci.error_handler_fn = exr_on_error;
+    ci.user_data = b;
+    b->msg[0] = 0;
+    return ci;
+}
+
+static int exr_fail(sp_err *err, const char *path, const char *what, exr_result_t rv,
+                    const exr_msgbuf *b)
+{
+    return sp_err_set(err, "%s: %s: %s", path, what,
+                      b->msg[0] ? b->msg : exr_get_default_error_message(rv));
+}
+
+/* ---- writing --------------------------------------------------------------------------- */
+
+int exr_write(const char *path, int w, int h, int nchannels, const exr_channel *channels,
+              sp_err *err)
+{
+    if (w <= 0 || h <= 0) return sp_err_set(err, "%s: image size %dx%d must be positive", path, w, h);
+    if (nchannels < 1 || nchannels > 64)
+        return sp_err_set(err, "%s: %d channels, expected 1..64", path, nchannels);
+    for (int i = 0; i < nchannels; i++) {
+        const exr_channel *c = &channels[i];
+        if (!c->name || !c->name[0] || strlen(c->name) > 255)
+            return sp_err_set(err, "%s: channel %d has an empty or too long name", path, i);
+        if (c->type != EXR_T_UINT && c->type != EXR_T_HALF && c->type != EXR_T_FLOAT)
+            return sp_err_set(err, "%s: channel '%s' has unknown type %d", path, c->name, (int)c->type);
+        if (!c->data) return sp_err_set(err, "%s: channel '%s' has no data", path, c->name);
+        for (int j = 0; j < i; j++)
+            if (!strcmp(channels[j].name, c->name))
+                return sp_err_set(err, "%s: channel name '%s' given twice", path, c->name);
+    }
+
+    size_t npix = (size_t)w * (size_t)h;
+    /* Native-typed planes, in the caller's order; half ones converted here. */
+    const uint8_t **plane = calloc((size_t)nchannels, sizeof *plane);
+    uint16_t **halfbuf = calloc((size_t)nchannels, sizeof *halfbuf);
+    if (!plane || !halfbuf) {
+        free(plane);
+        free(halfbuf);
+        return sp_err_set(err, "%s: out of memory", path);
+    }
+    int rc = -1;
+    for (int i = 0; i < nchannels; i++) {
+        if (channels[i].type == EXR_T_HALF) {
+            halfbuf[i] = malloc(npix * sizeof(uint16_t));
+            if (!halfbuf[i]) { sp_err_set(err, "%s: out of memory", path); goto done; }
+            const float *src = channels[i].data;
+            for (size_t k = 0; k < npix; k++) halfbuf[i][k] = exr_float_to_half(src[k]);
+            plane[i] = (const uint8_t *)halfbuf[i];
+        } else {
+            plane[i] = channels[i].data;
+        }
+    }
+
+    char tmp[4096];
+    if (sp_file_tmp_name(path, tmp, sizeof tmp, err)) goto done;
+
+    exr_msgbuf mb;
+    exr_context_initializer_t ci = exr_init_for(&mb);
+    exr_context_t ctx = NULL;
+    exr_result_t rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &ci);
+    if (rv != EXR_ERR_SUCCESS) { exr_fail(err, path, "cannot create", rv, &mb); goto done; }
+
+    int part = -1;
+    exr_encode_pipeline_t enc;
+    int enc_live = 0;
+    rv = exr_add_part(ctx, "main", EXR_STORAGE_SCANLINE, &part);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_initialize_required_attr_simple(ctx, part, w, h, EXR_COMPRESSION_ZIP);
+    for (int i = 0; rv == EXR_ERR_SUCCESS && i < nchannels; i++) {
+        exr_pixel_type_t pt = channels[i].type == EXR_T_UINT ? EXR_PIXEL_UINT
+                              : channels[i].type == EXR_T_HALF ? EXR_PIXEL_HALF
+                                                               : EXR_PIXEL_FLOAT;
+        rv = exr_add_channel(ctx, part, channels[i].name, pt, EXR_PERCEPTUALLY_LINEAR, 1, 1);
+    }
+    if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctx);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, path, "cannot write header", rv, &mb);
+        exr_finish(&ctx);
+        sp_file_abort(tmp);
+        goto done;
+    }
+
+    int lines = 16;
+    exr_get_scanlines_per_chunk(ctx, part, &lines);
+    for (int y = 0; y < h && rv == EXR_ERR_SUCCESS; y += lines) {
+        exr_chunk_info_t cinfo;
+        rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
+        if (rv != EXR_ERR_SUCCESS) break;
+        rv = enc_live ? exr_encoding_update(ctx, part, &cinfo, &enc)
+                      : exr_encoding_initialize(ctx, part, &cinfo, &enc);
+        if (rv != EXR_ERR_SUCCESS) break;
+        for (int c = 0; c < enc.channel_count; c++) {
+            exr_coding_channel_info_t *ch = &enc.channels[c];
+            int src = -1;
+            for (int i = 0; i < nchannels; i++)
+                if (!strcmp(channels[i].name, ch->channel_name)) { src = i; break; }
+            if (src < 0) { rv = EXR_ERR_INVALID_ARGUMENT; break; } /* cannot happen */
+            int bpe = ch->bytes_per_element;
+            ch->user_bytes_per_element = (int16_t)bpe;
+            ch->user_data_type = ch->data_type;
+            ch->user_pixel_stride = bpe;
+            ch->user_line_stride = bpe * w;
+            ch->encode_from_ptr = plane[src] + (size_t)y * (size_t)w * (size_t)bpe;
+        }
+        if (rv != EXR_ERR_SUCCESS) break;
+        if (!enc_live) {
+            enc_live = 1;
+            rv = exr_encoding_choose_default_routines(ctx, part, &enc);
+            if (rv != EXR_ERR_SUCCESS) break;
+        }
+        rv = exr_encoding_run(ctx, part, &enc);
+    }
+    if (enc_live) exr_encoding_destroy(ctx, &enc);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, path, "cannot write pixels", rv, &mb);
+        exr_finish(&ctx);
+        sp_file_abort(tmp);
+        goto done;
+    }
+    rv = exr_finish(&ctx);
+    if (rv != EXR_ERR_SUCCESS) {
+        sp_err_set(err, "%s: cannot finish file: %s", path, exr_get_default_error_message(rv));
+        sp_file_abort(tmp);
+        goto done;
+    }
+    rc = sp_file_commit(tmp, path, err);
+
+done:
+    for (int i = 0; i < nchannels; i++) free(halfbuf[i]);
+    free(halfbuf);
+    free(plane);
+    return rc;
+}
+
+/* ---- reading --------------------------------------------------------------------------- */
+
+static exr_type exr_from_pixel(exr_pixel_type_t t)
+{
+    return t == EXR_PIXEL_UINT ? EXR_T_UINT : t == EXR_PIXEL_HALF ? EXR_T_HALF : EXR_T_FLOAT;
+}
+
+static int exr_open_read(const char *path, exr_context_t *ctx, exr_msgbuf *mb, sp_err *err)
+{
+    exr_context_initializer_t ci = exr_init_for(mb);
+    exr_result_t rv = exr_start_read(ctx, path, &ci);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_finish(ctx);
+        return exr_fail(err, path, "cannot read as EXR", rv, mb);
+    }
+    return 0;
+}
+
+void exr_free_names(char **names, int n)
+{
+    if (!names) return;
+    for (int i = 0; i < n; i++) free(names[i]);
+    free(names);
+}
+
+int exr_list(const char *path, int *w, int *h, int *n, char ***names, exr_type **types, sp_err *err)
+{
+    *n = 0;
+    *names = NULL;
+    if (types) *types = NULL;
+    exr_msgbuf mb;
+    exr_context_t ctx = NULL;
+    if (exr_open_read(path, &ctx, &mb, err)) return -1;
+    const exr_attr_chlist_t *cl = NULL;
+    exr_attr_box2i_t dw;
+    exr_result_t rv = exr_get_channels(ctx, 0, &cl);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_get_data_window(ctx, 0, &dw);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, path, "cannot read header", rv, &mb);
+        exr_finish(&ctx);
+        return -1;
+    }
+    *w = dw.max.x - dw.min.x + 1;
+    *h = dw.max.y - dw.min.y + 1;
+    char **nm = calloc((size_t)cl->num_channels + 1, sizeof *nm);
+    exr_type *ty = calloc((size_t)cl->num_channels + 1, sizeof *ty);
+    if (!nm || !ty) goto oom;
+    for (int i = 0; i < cl->num_channels; i++) {
+        nm[i] = malloc((size_t)cl->entries[i].name.length + 1);
+        if (!nm[i]) goto oom;
+        memcpy(nm[i], cl->entries[i].name.str, (size_t)cl->entries[i].name.length);
+        nm[i][cl->entries[i].name.length] = 0;
+        ty[i] = exr_from_pixel(cl->entries[i].pixel_type);
+    }
+    *n = cl->num_channels;
+    *names = nm;
+    if (types) *types = ty;
+    else free(ty);
+    exr_finish(&ctx);
+    return 0;
+oom:
+    exr_free_names(nm, cl->num_channels);
+    free(ty);
+    exr_finish(&ctx);
+    return sp_err_set(err, "%s: out of memory", path);
+}
+
+/* Decodes one chunk's channel `ci` into dst (native type, image-sized, row stride W). */
+static exr_result_t exr_decode_chunk(exr_context_t ctx, const exr_chunk_info_t *cinfo,
+                                     exr_decode_pipeline_t *dec, int *live, int chidx,
+                                     uint8_t *dst, int bpe, int W, int x0, int y0)
+{
+    exr_result_t rv = *live ? exr_decoding_update(ctx, 0, cinfo, dec)
+                            : exr_decoding_initialize(ctx, 0, cinfo, dec);
+    if (rv != EXR_ERR_SUCCESS) return rv;
+    for (int c = 0; c < dec->channel_count; c++) {
+        exr_coding_channel_info_t *ch = &dec->channels[c];
+        if (c != chidx) { ch->decode_to_ptr = NULL; continue; }
+        ch->user_bytes_per_element = (int16_t)bpe;
+        ch->user_data_type = ch->data_type;
+        ch->user_pixel_stride = bpe;
+        ch->user_line_stride = bpe * W;
+        ch->decode_to_ptr = dst + ((size_t)(cinfo->start_y - y0) * (size_t)W +
+                                   (size_t)(cinfo->start_x - x0)) * (size_t)bpe;
+    }
+    if (!*live) {
+        *live = 1;
+        rv = exr_decoding_choose_default_routines(ctx, 0, dec);
+        if (rv != EXR_ERR_SUCCESS) return rv;
+    }
+    return exr_decoding_run(ctx, 0, dec);
+}
+
+int exr_read(const char *path, const char *channel, int *w, int *h, exr_type *type, void **data,
+             sp_err *err)
+{
+    *data = NULL;
+    exr_msgbuf mb;
+    exr_context_t ctx = NULL;
+    if (exr_open_read(path, &ctx, &mb, err)) return -1;
+    const exr_attr_chlist_t *cl = NULL;
+    exr_attr_box2i_t dw;
+    exr_storage_t st;
+    exr_result_t rv = exr_get_channels(ctx, 0, &cl);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_get_data_window(ctx, 0, &dw);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_get_storage(ctx, 0, &st);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, path, "cannot read header", rv, &mb);
+        exr_finish(&ctx);
+        return -1;
+    }
+    int chidx = -1;
+    for (int i = 0; i < cl->num_channels; i++)
+        if (!strcmp(cl->entries[i].name.str, channel)) chidx = i;
+    if (chidx < 0) {
+        char list[600];
+        size_t o = 0;
+        list[0] = 0;
+        for (int i = 0; i < cl->num_channels && o + 4 < sizeof list; i++) {
+            int k = snprintf(list + o, sizeof list - o, "%s%s", i ? ", " : "", cl->entries[i].name.str);
+            if (k < 0) break;
+            o += (size_t)k < sizeof list - o ? (size_t)k : sizeof list - o - 1;
+        }
+        sp_err_set(err, "%s: no channel '%s' (the file has: %s)", path, channel, list);
+        exr_finish(&ctx);
+        return -1;
+    }
+    const exr_attr_chlist_entry_t *ce = &cl->entries[chidx];
+    if (ce->x_sampling != 1 || ce->y_sampling != 1) {
+        sp_err_set(err, "%s: channel '%s' is subsampled, which is not supported", path, channel);
+        exr_finish(&ctx);
+        return -1;
+    }
+    if (st != EXR_STORAGE_SCANLINE && st != EXR_STORAGE_TILED) {
+        sp_err_set(err, "%s: deep images are not supported", path);
+        exr_finish(&ctx);
+        return -1;
+    }
+    int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
+    if (W <= 0 || H <= 0 || (double)W * (double)H > 1.0e9) {
+        sp_err_set(err, "%s: unreasonable data window %dx%d", path, W, H);
+        exr_finish(&ctx);
+        return -1;
+    }
+    exr_type t = exr_from_pixel(ce->pixel_type);
+    int bpe = t == EXR_T_HALF ? 2 : 4;
+    size_t npix = (size_t)W * (size_t)H;
+    uint8_t *raw = calloc(npix, (size_t)bpe);
+    if (!raw) {
+        exr_finish(&ctx);
+        return sp_err_set(err, "%s: out of memory", path);
+    }
+    exr_decode_pipeline_t dec;
+    int live = 0;
+    if (st == EXR_STORAGE_SCANLINE) {
+        int lines = 1;
+        rv = exr_get_scanlines_per_chunk(ctx, 0, &lines);
+        for (int y = dw.min.y; rv == EXR_ERR_SUCCESS && y <= dw.max.y; y += lines) {
+            exr_chunk_info_t cinfo;
+            rv = exr_read_scanline_chunk_info(ctx, 0, y, &cinfo);
+            if (rv == EXR_ERR_SUCCESS)
+                rv = exr_decode_chunk(ctx, &cinfo, &dec, &live, chidx, raw, bpe, W, dw.min.x, dw.min.y);
+        }
+    } else {
+        uint32_t tx, ty;
+        exr_tile_level_mode_t lm;
+        exr_tile_round_mode_t rm;
+        rv = exr_get_tile_descriptor(ctx, 0, &tx, &ty, &lm, &rm);
+        int nx = (int)(((uint32_t)W + tx - 1) / tx), ny = (int)(((uint32_t)H + ty - 1) / ty);
+        for (int j = 0; rv == EXR_ERR_SUCCESS && j < ny; j++)
+            for (int i = 0; rv == EXR_ERR_SUCCESS && i < nx; i++) {
+                exr_chunk_info_t cinfo;
+                rv = exr_read_tile_chunk_info(ctx, 0, i, j, 0, 0, &cinfo);
+                if (rv == EXR_ERR_SUCCESS)
+                    rv = exr_decode_chunk(ctx, &cinfo, &dec, &live, chidx, raw, bpe, W, dw.min.x, dw.min.y);
+            }
+    }
+    if (rv == EXR_ERR_FEATURE_NOT_IMPLEMENTED) {
+        /* OpenEXR 3.1's core has no DWAA/DWAB decoder; OpenImageIO (C++ library) has. */
+        exr_compression_t comp = EXR_COMPRESSION_NONE;
+        exr_get_compression(ctx, 0, &comp);
+        sp_err_set(err, "%s: its compression (%s) is not supported by this OpenEXR core library; "
+                   "read it with img_read_float", path,
+                   comp == EXR_COMPRESSION_DWAA ? "DWAA" : comp == EXR_COMPRESSION_DWAB ? "DWAB" : "unknown");
+        free(raw);
+        if (live) exr_decoding_destroy(ctx, &dec);
+        exr_finish(&ctx);
+        return -1;
+    }
+    if (live) exr_decoding_destroy(ctx, &dec);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, path, "cannot decode pixels (truncated or corrupt?)", rv, &mb);
+        free(raw);
+        exr_finish(&ctx);
+        return -1;
+    }
+    exr_finish(&ctx);
+    if (t == EXR_T_HALF) {
+        float *f = malloc(npix * sizeof *f);
+        if (!f) {
+            free(raw);
+            return sp_err_set(err, "%s: out of memory", path);
+        }
+        const uint16_t *hv = (const uint16_t *)raw;
+        for (size_t k = 0; k < npix; k++) f[k] = exr_half_to_float(hv[k]);
+        free(raw);
+        *data = f;
+    } else {
+        *data = raw;
+    }
+    *w = W;
+    *h = H;
+    if (type) *type = t;
+    return 0;
+}
