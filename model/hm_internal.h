@@ -1,0 +1,132 @@
+/* hm_internal: the in-memory model shared by the builder, loader and evaluator (private to
+ * model/hm_*.c; other modules use hm.h only).
+ *
+ * Two vertex sets: "welded" vertices (ICT's vertices minus eye blend / eye occlusion, one per
+ * ICT vertex) carry the blendshape deltas, so the 153 shapes are evaluated once per surface
+ * point and normals are smooth across UV seams; "output" vertices are welded vertices split at
+ * UV seams, so the renderer gets one UV per vertex. out_src maps output -> welded. */
+#ifndef HM_INTERNAL_H
+#define HM_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hm.h"
+
+#define HM_N_PUPIL 2 /* PupilDilate_L, PupilDilate_R */
+
+/* Eye rotation data (index HM_EYE_RIGHT/LEFT). */
+typedef struct hm_eye {
+    int rot_lo, rot_hi;     /* welded range rotated by gaze: cornea + eyeball shells */
+    float centre_off[3];    /* eye centre = centroid(rotated range) + centre_off (m) */
+    float axis[3];          /* rest optical axis, unit */
+    float look_deg[4];      /* eyeball rotation of eyeLook Up/Down/In/Out at weight 1 */
+} hm_eye;
+
+struct hm_model {
+    int nv0;                /* welded vertices */
+    int nv;                 /* output vertices */
+    int nt;
+    float *tmpl0;           /* [3*nv0] neutral template, m */
+    uint32_t *out_src;      /* [nv] */
+    float *uv;              /* [2*nv] */
+    float *tmpl;            /* [3*nv] */
+    uint32_t *tris;         /* [3*nt] output vertex ids */
+    uint8_t *tri_part, *tri_label, *tri_region;
+    float *id_d;            /* [100][3*nv0] */
+    float *ex_d;            /* [53][3*nv0] */
+    float *pu_d;            /* [2][3*nv0] */
+    int ex_lo[HM_N_EXPRESSION], ex_hi[HM_N_EXPRESSION]; /* welded range with non-zero deltas */
+    int pu_lo[HM_N_PUPIL], pu_hi[HM_N_PUPIL];
+    int32_t *lm_vid;        /* [478*3] welded vertex ids (iris centres: -1, mean of rims) */
+    float *lm_w;            /* [478*3] barycentric weights */
+    hm_eye eye[2];
+    float neck_pivot[3];
+    float neck_y0, neck_y1; /* pose weight ramps from 0 at y0 to 1 at y1 (template y, m) */
+    int part_first[HM_PART_COUNT], part_count[HM_PART_COUNT];
+    uint32_t *lid[2][2];    /* lid margins, output vertex ids */
+    int lid_n[2][2];
+    int nw_tris;            /* welded triangle list for normals (same order as tris) */
+    uint32_t *wtris;        /* [3*nt] welded ids */
+};
+
+/* --- safetensors container (hm_st.c) --- */
+typedef struct hm_st_tensor {
+    char name[64];
+    char dtype[8];          /* "F32", "F16", "I32", "U8" */
+    int ndim;
+    int64_t shape[4];
+    const void *data;       /* writer: caller's bytes; reader: points into the file buffer */
+    size_t nbytes;
+} hm_st_tensor;
+
+typedef struct hm_st_writer {
+    hm_st_tensor *t;
+    int n, cap;
+    char *meta_json;        /* built by hm_st_meta */
+    struct cJSON *meta;
+} hm_st_writer;
+
+void hm_st_init(hm_st_writer *w);
+int hm_st_add(hm_st_writer *w, const char *name, const char *dtype, int ndim, const int64_t *shape,
+              const void *data, sp_err *err);
+int hm_st_meta(hm_st_writer *w, const char *key, const char *value, sp_err *err);
+int hm_st_write(hm_st_writer *w, const char *path, sp_err *err);
+void hm_st_free(hm_st_writer *w);
+
+typedef struct hm_st_file {
+    char *buf;              /* whole file */
+    size_t len;
+    const char *data;       /* start of the byte buffer */
+    size_t data_len;
+    struct cJSON *header;
+    char path[1024];
+} hm_st_file;
+
+int hm_st_open(const char *path, hm_st_file *f, sp_err *err);
+/* Finds a tensor; checks dtype and, where expect_shape[i] >= 0, the shape. */
+int hm_st_get(const hm_st_file *f, const char *name, const char *dtype, int ndim,
+              const int64_t *expect_shape, hm_st_tensor *out, sp_err *err);
+const char *hm_st_meta_get(const hm_st_file *f, const char *key);
+void hm_st_close(hm_st_file *f);
+
+/* half <-> float */
+uint16_t hm_f32_to_f16(float f);
+float hm_f16_to_f32(uint16_t h);
+
+/* --- OBJ reading (hm_obj.c) --- */
+typedef struct hm_obj {
+    int nv, nvt, nf;
+    float *v;               /* [3*nv] as in the file (cm) */
+    float *vt;              /* [2*nvt] */
+    int *f_start;           /* [nf+1] corner offsets */
+    int *f_v, *f_vt;        /* [f_start[nf]] 0-based */
+    int *f_mtl;             /* [nf] index into mtl names */
+    char mtl[32][32];
+    int nmtl;
+} hm_obj;
+
+/* Parses an OBJ text. vertices_only: stop after the v block (for shape files). */
+int hm_obj_parse(const char *path, const char *text, size_t len, int vertices_only, hm_obj *o,
+                 sp_err *err);
+void hm_obj_free(hm_obj *o);
+
+/* --- landmark registration (hm_register.c) --- */
+typedef struct hm_reg_input {
+    int nv0;
+    const float *pos;            /* [3*nv0] welded neutral template, cm */
+    int nt;
+    const uint32_t *wtris;       /* welded triangles */
+    const uint8_t *tri_part;
+    const int32_t *ict68;        /* 68 welded ids of ICT's Multi-PIE landmarks */
+    const float *fm_v;           /* [3*468] canonical FaceMesh vertices, cm */
+    int fm_nt;
+    const uint32_t *fm_tris;
+    const hm_eye *eyes;          /* rot ranges, centre offsets, axes (m; converted inside) */
+} hm_reg_input;
+
+/* Fills lm_vid/lm_w (478 x 3) and the report's registration figures. */
+int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
+                          float *lm_canon_reg, hm_build_report *rep, sp_err *err);
+
+#endif
