@@ -1,0 +1,262 @@
+/* rt: the path tracer on Embree 3 (public interface of render/).
+ *
+ * A device (Embree device + a persistent thread pool) makes scenes; a scene holds triangle
+ * meshes and curves with materials and per-primitive labels; rt_render traces one image of a
+ * scene from a pinhole camera under an environment and fills an RGB image and the AOVs
+ * (template coordinates, label, depth, normal, albedo, alpha) from the same camera paths.
+ * rt_visibility answers "is this 3D point seen by the camera, and if not, what hides it".
+ *
+ * Conventions (also in docs/render.md):
+ * - Units: whatever the caller uses (the generator: ICT centimetres). Depth is in those units.
+ * - Camera (OpenCV): x_c = R x_w + t; the camera looks along +z_c, x_c right, y_c down in the
+ *   image. A point projects to continuous pixel coordinates u = fx x_c/z_c + cx,
+ *   v = fy y_c/z_c + cy. Pixel (i, j) (column i, row j, row 0 at the top) covers
+ *   [i, i+1) x [j, j+1), so pixel 0's centre is u = 0.5. frame planes are row-major:
+ *   index j*width + i.
+ * - Lat-long environment maps: world +y is up. Row 0 of the image is the zenith (+y), the last
+ *   row the nadir. Column coordinate s in [0,1) (s = (col + 0.5)/w at texel centres) maps to
+ *   the azimuth phi = 2 pi (s - 0.5) with direction (sin phi sin theta, cos theta,
+ *   -cos phi sin theta): the image centre (s = 0.5) is the direction -z, s = 0.75 is +x,
+ *   s = 0.25 is -x, the left/right edges are +z. rotation_deg turns the environment about +y
+ *   (right-handed: +90 moves what was at -z to -x).
+ * - Colour: scene-linear Rec.709 RGB throughout; display transforms live in render/img.h.
+ *
+ * Threads: rt_render runs its tiles on the device's pool; a device and its scenes must be used
+ * from one caller thread at a time. Results do not depend on the thread count: a pixel's random
+ * numbers depend only on (seed, pixel, sample index, dimension). */
+#ifndef RT_H
+#define RT_H
+
+#include <stdint.h>
+
+#include "sp_err.h"
+
+typedef struct rt_device rt_device;
+typedef struct rt_scene rt_scene;
+typedef struct rt_texture rt_texture;
+typedef struct rt_env rt_env;
+
+/* ---- device ---------------------------------------------------------------------------- */
+
+/* threads <= 0: all cores. Caller frees with rt_device_free (after freeing its scenes). */
+rt_device *rt_device_new(int threads, sp_err *err);
+void rt_device_free(rt_device *dev);
+int rt_device_threads(const rt_device *dev);
+
+/* ---- textures -------------------------------------------------------------------------- */
+
+enum rt_wrap { RT_WRAP_REPEAT = 0, RT_WRAP_CLAMP = 1 };
+
+/* A float texture of w x h texels with 1..4 channels, row-major, row 0 at v = 0 (so a texel
+ * (x, y) covers uv [x/w, (x+1)/w) x [y/h, (y+1)/h); callers whose images have row 0 at the top
+ * and v up pass flip_v = 1). Data is copied. Bilinear filtering. Reference counted: materials
+ * that use a texture retain it, so the caller may rt_texture_free it right after adding the
+ * materials. Returns NULL on bad arguments or allocation failure. */
+rt_texture *rt_texture_new(int w, int h, int channels, const float *data, enum rt_wrap wrap,
+                           int flip_v);
+void rt_texture_free(rt_texture *tex);
+
+/* ---- materials ------------------------------------------------------------------------- */
+
+enum rt_material_type {
+    RT_MAT_DIFFUSE = 0,  /* Lambert */
+    RT_MAT_GLOSSY,       /* diffuse + one GGX specular lobe (dielectric Fresnel) */
+    RT_MAT_SKIN,         /* diffuse with a red-shifted terminator (cheap subsurface look) +
+                            dual-lobe GGX */
+    RT_MAT_DIELECTRIC,   /* smooth glass-like: refracting (closed shells, e.g. cornea) or thin
+                            (tear line); see docs for the "caustics off" rule */
+    RT_MAT_EYE,          /* the inner, opaque eyeball: pupil / iris / sclera by angle from the
+                            eye axis or by albedo texture; meant to sit under a DIELECTRIC cornea */
+    RT_MAT_HAIR,         /* hair fibre (Chiang 2016 when rt_hairbsdf is present) */
+    RT_MAT_TEETH,        /* diffuse + GGX with a translucent edge tint */
+    RT_MAT_WET,          /* gums / tongue: diffuse + sharp specular */
+    RT_MAT_TYPE_COUNT
+};
+
+/* Material flags. */
+enum {
+    RT_MATF_AOV_TRANSPARENT = 1 << 0, /* skipped by AOVs and rt_visibility (cornea, tear line) */
+    RT_MATF_THIN = 1 << 1             /* DIELECTRIC: thin sheet (no refraction) */
+};
+
+typedef struct rt_material {
+    enum rt_material_type type;
+    unsigned flags;
+    float albedo[3];          /* diffuse albedo (linear); multiplied by albedo_tex if set */
+    float roughness;          /* GGX alpha = roughness^2 (primary lobe); times roughness_tex */
+    float roughness2;         /* SKIN: second lobe roughness */
+    float lobe_mix;           /* SKIN: weight of the second lobe in [0,1] */
+    float specular;           /* scale of the specular lobes in [0,1] (1 = physical Fresnel) */
+    float ior;                /* Fresnel index for specular lobes and dielectrics */
+    float tint[3];            /* SKIN: colour of the terminator (red shift), TEETH: edge tint;
+                                 (1,1,1) disables */
+    float tint_strength;      /* in [0,1] */
+    /* EYE (inner eyeball): world-space centre and unit optical axis (pointing out of the
+     * pupil), angular radii (radians, from the axis) of pupil and iris; colours. If albedo_tex
+     * is set it replaces this procedural shading. */
+    float eye_center[3], eye_axis[3];
+    float pupil_angle, iris_angle;
+    float iris_color[3], sclera_color[3];
+    /* HAIR: melanin concentrations, longitudinal roughness, azimuthal roughness, cuticle tilt
+     * (degrees). */
+    float eumelanin, pheomelanin, hair_roughness, hair_azimuthal_roughness, cuticle_tilt_deg;
+    /* Optional textures through the mesh UVs (retained). albedo: 3 or 4 channels (linear);
+     * normal: 3 channels tangent space in [0,1] encoding (OpenGL convention, +v = +bitangent);
+     * roughness: 1 channel multiplier. */
+    rt_texture *albedo_tex, *normal_tex, *roughness_tex;
+    float normal_strength;    /* scales the tangent xy of the normal map (1 = as is) */
+} rt_material;
+
+/* Sensible defaults for a type (albedo 0.8 grey, IOR 1.4/1.376 etc.); fill, then adjust. */
+rt_material rt_material_default(enum rt_material_type type);
+
+/* ---- scene ----------------------------------------------------------------------------- */
+
+enum rt_build {
+    RT_BUILD_FAST = 0,   /* low quality BVH: fastest build */
+    RT_BUILD_MEDIUM = 1, /* default */
+    RT_BUILD_HIGH = 2    /* spatial splits: slowest build, fastest traversal */
+};
+
+typedef struct rt_scene_opts {
+    enum rt_build build;
+    int compact;   /* RTC_SCENE_FLAG_COMPACT: less memory (pays for hair) */
+    int dynamic;   /* RTC_SCENE_FLAG_DYNAMIC: cheaper refits via rt_scene_update_mesh */
+} rt_scene_opts;
+
+/* opts may be NULL (medium, compact off, dynamic off). Caller frees with rt_scene_free.
+ * Returns NULL and fills err on failure. */
+rt_scene *rt_scene_new(rt_device *dev, const rt_scene_opts *opts, sp_err *err);
+void rt_scene_free(rt_scene *scene);
+/* Drops all geometry and materials, keeps the allocation for the next sample. */
+void rt_scene_clear(rt_scene *scene);
+
+/* Returns the material's index (>= 0), or -1 and fills err. Textures are retained. */
+int rt_scene_add_material(rt_scene *scene, const rt_material *mat, sp_err *err);
+
+typedef struct rt_mesh_desc {
+    int num_vertices, num_triangles;
+    const float *positions;      /* 3 * num_vertices, required */
+    const float *normals;        /* 3 * num_vertices or NULL (then faceted geometric normals) */
+    const float *uvs;            /* 2 * num_vertices or NULL */
+    const float *attrib;         /* 3 * num_vertices template coordinates, or NULL (AOV 0) */
+    const uint32_t *triangles;   /* 3 * num_triangles, counter-clockwise = front */
+    const int32_t *tri_material; /* per triangle, or NULL: all use `material` */
+    const uint16_t *tri_label;   /* per triangle, or NULL: all use `label` */
+    int material;
+    uint16_t label;
+} rt_mesh_desc;
+
+/* Copies all arrays. Returns the mesh id (>= 0) or -1 and fills err (bad indices, material
+ * out of range). The scene must be (re)committed before rendering. */
+int rt_scene_add_mesh(rt_scene *scene, const rt_mesh_desc *desc, sp_err *err);
+
+/* Replaces the positions (and normals, if given and the mesh has normals) of a mesh of the same
+ * topology, for the next sample; the BVH is refit at the next commit. */
+int rt_scene_update_mesh(rt_scene *scene, int mesh_id, const float *positions,
+                         const float *normals, sp_err *err);
+
+enum rt_curve_shape { RT_CURVE_ROUND = 0, RT_CURVE_FLAT = 1 /* camera-facing ribbon */ };
+enum rt_curve_basis {
+    RT_CURVE_BSPLINE = 0,    /* uniform cubic B-spline (smooth, approximating) */
+    RT_CURVE_CATMULL_ROM = 1 /* interpolating: the curve passes through every point */
+};
+
+typedef struct rt_curves_desc {
+    int num_strands;
+    const int32_t *strand_points;   /* points per strand (>= 2) */
+    const float *points;            /* 4 per point: x, y, z, radius; strands back to back */
+    const int32_t *strand_material; /* per strand or NULL: all use `material` */
+    const uint16_t *strand_label;   /* per strand or NULL: all use `label` */
+    const float *strand_attrib;     /* 3 per strand template coordinate (e.g. root) or NULL */
+    int material;
+    uint16_t label;
+    enum rt_curve_shape shape;
+    enum rt_curve_basis basis;
+} rt_curves_desc;
+
+/* Copies. The first and last point of every strand are replicated once, so a Catmull-Rom
+ * strand starts and ends exactly at its first/last point and a B-spline strand near them.
+ * Returns the curve set id (>= 0) or -1 and fills err. */
+int rt_scene_add_curves(rt_scene *scene, const rt_curves_desc *desc, sp_err *err);
+
+/* Builds or refits the BVH. Must be called after adding/updating geometry. */
+int rt_scene_commit(rt_scene *scene, sp_err *err);
+
+/* ---- environment ----------------------------------------------------------------------- */
+
+/* Lat-long RGB float image (3*w*h, row-major, row 0 = zenith), copied; builds the
+ * importance-sampling tables. Caller frees with rt_env_free. */
+rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err);
+rt_env *rt_env_new_constant(float r, float g, float b);
+void rt_env_free(rt_env *env);
+
+/* ---- camera, settings, frame ----------------------------------------------------------- */
+
+typedef struct rt_camera {
+    int width, height;
+    float fx, fy, cx, cy; /* pixels */
+    float R[3][3];        /* world -> camera rotation, row-major */
+    float t[3];           /* x_c = R x_w + t */
+} rt_camera;
+
+enum rt_background {
+    RT_BG_ENV = 0,        /* camera rays that miss see the environment; alpha 0 there */
+    RT_BG_COLOR = 1,      /* they see bg_color */
+    RT_BG_TRANSPARENT = 2 /* they see black (rgb is premultiplied by alpha) */
+};
+
+typedef struct rt_settings {
+    int spp;              /* samples per pixel (>= 1) */
+    int max_depth;        /* max scattering events along a path (>= 1) */
+    int rr_depth;         /* Russian roulette from this depth on */
+    uint64_t seed;
+    float env_rotation_deg, env_exposure_ev; /* env radiance scaled by 2^exposure_ev */
+    enum rt_background background;
+    float bg_color[3];
+    /* Optional distant key light: irradiance (on a surface facing it) per channel, direction
+     * *towards* the light (world, need not be normalised); off when all irradiance is 0. */
+    float key_irradiance[3];
+    float key_dir[3];
+    float clamp_indirect; /* >0: clamp each indirect contribution's max channel (fireflies) */
+} rt_settings;
+
+/* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp. */
+rt_settings rt_settings_default(void);
+
+/* Output planes, all width*height (x3 for rgb, normal, tmpl, albedo), row-major.
+ * - rgb: scene-linear Rec.709 radiance, box-filtered over the pixel (coverage-weighted).
+ * - alpha: fraction of camera samples that hit geometry.
+ * - albedo, normal: coverage-weighted means over the samples that hit geometry, of the first
+ *   hit not flagged AOV_TRANSPARENT (normal: world-space shading normal, renormalised;
+ *   albedo: the material's diffuse colour there); 0 where alpha = 0.
+ * - depth, tmpl, label: exact, from one extra ray through the pixel centre (no blending across
+ *   edges), first hit not flagged AOV_TRANSPARENT; depth = camera-space z in scene units,
+ *   tmpl = the interpolated mesh attribute (curves: the strand's attribute); background:
+ *   depth 0, tmpl 0, label 0. */
+typedef struct rt_frame {
+    int width, height;
+    float *rgb, *alpha, *depth, *normal, *tmpl, *albedo;
+    uint16_t *label;
+} rt_frame;
+
+/* Caller frees with rt_frame_free. NULL on allocation failure. */
+rt_frame *rt_frame_new(int width, int height);
+void rt_frame_free(rt_frame *frame);
+
+/* Renders into out (same size as the camera). Returns 0, or -1 and fills err. */
+int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt_settings *s,
+              rt_frame *out, sp_err *err);
+
+/* Projects a world point to continuous pixel coordinates; returns 0 if behind the camera. */
+int rt_camera_project(const rt_camera *cam, const float p[3], float *u, float *v, float *z);
+
+enum rt_vis { RT_VISIBLE = 0, RT_OCCLUDED = 1, RT_OUTSIDE_FRAME = 2 };
+
+/* Is world point p visible from the camera centre? A hit closer than (distance - eps) that is
+ * not AOV_TRANSPARENT occludes; *occluder_label (may be NULL) gets its label (0 otherwise).
+ * OUTSIDE_FRAME when p is behind the camera or projects outside [0,w) x [0,h). */
+enum rt_vis rt_visibility(rt_scene *scene, const rt_camera *cam, const float p[3], float eps,
+                          uint16_t *occluder_label);
+
+#endif

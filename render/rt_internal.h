@@ -1,0 +1,97 @@
+/* rt_internal: the private state behind rt.h's opaque handles, shared by the rt_*.c files.
+ *
+ * A scene keeps its geometry twice: positions and indices in Embree's own buffers (what the BVH
+ * is built on), and the shading data (normals, uvs, template attribute, per-primitive material
+ * and label) in plain arrays indexed by Embree's geomID/primID, so a hit is shaded without
+ * rtcInterpolate. Geometry ids are dense: Embree's geomID is our index into scene->geoms. */
+#ifndef RT_INTERNAL_H
+#define RT_INTERNAL_H
+
+#include <embree3/rtcore.h>
+#include <pthread.h>
+#include <stdint.h>
+
+#include "rt.h"
+#include "sp_math.h"
+
+/* ---- thread pool ---- */
+typedef void (*rt_job_fn)(void *ctx, int item, int thread);
+
+typedef struct rt_pool {
+    int nthreads;              /* including the caller */
+    pthread_t *workers;        /* nthreads - 1 */
+    pthread_mutex_t mu;
+    pthread_cond_t wake, done;
+    rt_job_fn fn;
+    void *ctx;
+    int nitems, next_item, active, generation, quit;
+} rt_pool;
+
+struct rt_device {
+    RTCDevice edev;
+    rt_pool pool;
+};
+
+struct rt_texture {
+    int w, h, c, wrap, refs;
+    float *data;
+};
+
+enum rt_geom_kind { RT_GEOM_MESH = 0, RT_GEOM_CURVES = 1 };
+
+typedef struct rt_geom {
+    enum rt_geom_kind kind;
+    RTCGeometry g;
+    int nv, nprim;
+    float *normals, *uvs, *attrib;  /* mesh per-vertex (NULL if absent) */
+    uint32_t *tris;                  /* mesh: copy of the indices (for shading) */
+    float *pos;                      /* mesh: Embree's vertex buffer (owned by Embree) */
+    int32_t *prim_material;          /* per triangle / per curve segment */
+    uint16_t *prim_label;
+    float *seg_attrib;               /* curves: 3 per segment */
+    int has_dielectric;              /* some primitive uses a DIELECTRIC material */
+    int has_aov_transparent;
+} rt_geom;
+
+struct rt_scene {
+    rt_device *dev;
+    RTCScene es;
+    rt_scene_opts opts;
+    rt_geom *geoms;
+    int ngeoms, capgeoms;
+    rt_material *mats;
+    int nmats, capmats;
+    int committed;
+};
+
+/* ---- environment ---- */
+struct rt_env {
+    int w, h;              /* 1x1 for constant */
+    float *rgb;            /* 3*w*h */
+    float *marg_cdf;       /* h+1 */
+    float *cond_cdf;       /* h*(w+1) */
+    float *texel_pdf;      /* w*h: probability of a texel (sums to 1) */
+    float total;           /* sum of weights */
+    int constant;
+};
+
+/* Lookup of radiance along a local (unrotated) map direction. */
+sp_v3 rt_env_lookup(const rt_env *env, sp_v3 d);
+/* Samples a local direction with solid-angle pdf; returns radiance. */
+sp_v3 rt_env_sample(const rt_env *env, float u1, float u2, sp_v3 *dir, float *pdf);
+float rt_env_pdf(const rt_env *env, sp_v3 d);
+/* Direction <-> map coordinates (s, t) in [0,1)^2 (t = 0 at the zenith). */
+sp_v3 rt_env_dir(float s, float t);
+void rt_env_st(sp_v3 d, float *s, float *t);
+
+/* ---- textures ---- */
+/* Bilinear lookup; writes c channels to out (up to 4). */
+void rt_texture_sample(const rt_texture *tex, float u, float v, float *out);
+
+/* ---- pool ---- */
+int rt_pool_init(rt_pool *p, int nthreads);
+void rt_pool_destroy(rt_pool *p);
+/* Runs fn(ctx, item, thread) for item in [0, nitems) on all threads; returns when done. */
+void rt_pool_run(rt_pool *p, int nitems, rt_job_fn fn, void *ctx);
+
+#endif

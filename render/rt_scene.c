@@ -1,0 +1,432 @@
+/* rt_scene: geometry, materials and textures of one renderable scene.
+ *
+ * Meshes become Embree triangle geometries, strands Embree curve geometries (one per
+ * rt_scene_add_curves call, one Embree primitive per cubic segment). Everything handed in is
+ * copied, so the caller's model data can be freed or reused for the next sample at once.
+ * For a sequence of samples with the same topology, rt_scene_update_mesh rewrites the vertex
+ * buffer in place and the next commit refits instead of rebuilding (Embree keeps the BVH
+ * topology of geometries whose buffers were only updated, when the scene is DYNAMIC). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rt_internal.h"
+
+/* ---- textures ---- */
+
+rt_texture *rt_texture_new(int w, int h, int channels, const float *data, enum rt_wrap wrap,
+                           int flip_v)
+{
+    if (w <= 0 || h <= 0 || channels < 1 || channels > 4 || !data) return NULL;
+    rt_texture *t = calloc(1, sizeof *t);
+    if (!t) return NULL;
+    size_t row = (size_t)w * (size_t)channels;
+    t->data = malloc(row * (size_t)h * sizeof(float));
+    if (!t->data) { free(t); return NULL; }
+    for (int y = 0; y < h; y++) {
+        int src = flip_v ? h - 1 - y : y;
+        memcpy(t->data + (size_t)y * row, data + (size_t)src * row, row * sizeof(float));
+    }
+    t->w = w;
+    t->h = h;
+    t->c = channels;
+    t->wrap = wrap;
+    t->refs = 1;
+    return t;
+}
+
+void rt_texture_free(rt_texture *t)
+{
+    if (!t || --t->refs > 0) return;
+    free(t->data);
+    free(t);
+}
+
+static int tex_coord(int i, int n, int wrap)
+{
+    if (wrap == RT_WRAP_REPEAT) {
+        i %= n;
+        return i < 0 ? i + n : i;
+    }
+    return i < 0 ? 0 : (i >= n ? n - 1 : i);
+}
+
+void rt_texture_sample(const rt_texture *t, float u, float v, float *out)
+{
+    float x = u * (float)t->w - 0.5f, y = v * (float)t->h - 0.5f;
+    if (!(x > -1e7f && x < 1e7f)) x = 0;
+    if (!(y > -1e7f && y < 1e7f)) y = 0;
+    float fx = floorf(x), fy = floorf(y);
+    float ax = x - fx, ay = y - fy;
+    int x0 = tex_coord((int)fx, t->w, t->wrap), x1 = tex_coord((int)fx + 1, t->w, t->wrap);
+    int y0 = tex_coord((int)fy, t->h, t->wrap), y1 = tex_coord((int)fy + 1, t->h, t->wrap);
+    const float *p00 = t->data + ((size_t)y0 * t->w + x0) * t->c;
+    const float *p10 = t->data + ((size_t)y0 * t->w + x1) * t->c;
+    const float *p01 = t->data + ((size_t)y1 * t->w + x0) * t->c;
+    const float *p11 = t->data + ((size_t)y1 * t->w + x1) * t->c;
+    for (int c = 0; c < t->c; c++)
+        out[c] = (1 - ay) * ((1 - ax) * p00[c] + ax * p10[c]) + ay * ((1 - ax) * p01[c] + ax * p11[c]);
+}
+
+/* ---- materials ---- */
+
+rt_material rt_material_default(enum rt_material_type type)
+{
+    rt_material m;
+    memset(&m, 0, sizeof m);
+    m.type = type;
+    for (int c = 0; c < 3; c++) {
+        m.albedo[c] = 0.8f;
+        m.tint[c] = 1.0f;
+        m.sclera_color[c] = 0.75f;
+    }
+    m.roughness = 0.5f;
+    m.roughness2 = 0.5f;
+    m.specular = 1.0f;
+    m.ior = 1.45f;
+    m.normal_strength = 1.0f;
+    m.iris_color[0] = 0.20f; m.iris_color[1] = 0.10f; m.iris_color[2] = 0.05f;
+    m.pupil_angle = 0.12f;
+    m.iris_angle = 0.42f;
+    m.eye_axis[2] = 1.0f;
+    m.eumelanin = 1.0f;
+    m.pheomelanin = 0.1f;
+    m.hair_roughness = 0.3f;
+    m.hair_azimuthal_roughness = 0.3f;
+    m.cuticle_tilt_deg = 2.0f;
+    switch (type) {
+    case RT_MAT_SKIN:
+        m.albedo[0] = 0.70f; m.albedo[1] = 0.48f; m.albedo[2] = 0.38f;
+        m.roughness = 0.55f; m.roughness2 = 0.3f; m.lobe_mix = 0.15f;
+        m.ior = 1.4f;
+        m.tint[0] = 1.0f; m.tint[1] = 0.45f; m.tint[2] = 0.35f; m.tint_strength = 0.6f;
+        break;
+    case RT_MAT_DIELECTRIC:
+        m.ior = 1.376f;
+        m.roughness = 0.0f;
+        m.flags = RT_MATF_AOV_TRANSPARENT;
+        break;
+    case RT_MAT_EYE:
+        m.roughness = 0.6f; m.specular = 0.0f;
+        break;
+    case RT_MAT_TEETH:
+        m.albedo[0] = 0.85f; m.albedo[1] = 0.82f; m.albedo[2] = 0.72f;
+        m.roughness = 0.35f; m.ior = 1.54f;
+        m.tint[0] = 0.75f; m.tint[1] = 0.80f; m.tint[2] = 0.95f; m.tint_strength = 0.4f;
+        break;
+    case RT_MAT_WET:
+        m.albedo[0] = 0.60f; m.albedo[1] = 0.25f; m.albedo[2] = 0.25f;
+        m.roughness = 0.2f; m.ior = 1.37f;
+        break;
+    case RT_MAT_GLOSSY: m.roughness = 0.3f; break;
+    default: break;
+    }
+    return m;
+}
+
+static void mat_release(rt_material *m)
+{
+    rt_texture_free(m->albedo_tex);
+    rt_texture_free(m->normal_tex);
+    rt_texture_free(m->roughness_tex);
+}
+
+int rt_scene_add_material(rt_scene *s, const rt_material *mat, sp_err *err)
+{
+    if (!mat || (unsigned)mat->type >= RT_MAT_TYPE_COUNT)
+        return sp_err_set(err, "rt_scene_add_material: unknown material type");
+    if (mat->type == RT_MAT_DIELECTRIC && !(mat->ior > 0.0f))
+        return sp_err_set(err, "rt_scene_add_material: dielectric needs ior > 0 (got %g)",
+                          (double)mat->ior);
+    if (s->nmats == s->capmats) {
+        int cap = s->capmats ? 2 * s->capmats : 16;
+        rt_material *n = realloc(s->mats, (size_t)cap * sizeof *n);
+        if (!n) return sp_err_set(err, "rt_scene_add_material: out of memory");
+        s->mats = n;
+        s->capmats = cap;
+    }
+    rt_material m = *mat;
+    if (m.albedo_tex) m.albedo_tex->refs++;
+    if (m.normal_tex) m.normal_tex->refs++;
+    if (m.roughness_tex) m.roughness_tex->refs++;
+    float al = sqrtf(m.eye_axis[0] * m.eye_axis[0] + m.eye_axis[1] * m.eye_axis[1] +
+                     m.eye_axis[2] * m.eye_axis[2]);
+    if (al > 0) for (int c = 0; c < 3; c++) m.eye_axis[c] /= al;
+    s->mats[s->nmats] = m;
+    return s->nmats++;
+}
+
+/* ---- scene ---- */
+
+static void scene_make_embree(rt_scene *s)
+{
+    s->es = rtcNewScene(s->dev->edev);
+    int flags = RTC_SCENE_FLAG_NONE;
+    if (s->opts.compact) flags |= RTC_SCENE_FLAG_COMPACT;
+    if (s->opts.dynamic) flags |= RTC_SCENE_FLAG_DYNAMIC;
+    rtcSetSceneFlags(s->es, (enum RTCSceneFlags)flags);
+    enum RTCBuildQuality q = s->opts.build == RT_BUILD_FAST   ? RTC_BUILD_QUALITY_LOW
+                             : s->opts.build == RT_BUILD_HIGH ? RTC_BUILD_QUALITY_HIGH
+                                                              : RTC_BUILD_QUALITY_MEDIUM;
+    rtcSetSceneBuildQuality(s->es, q);
+}
+
+rt_scene *rt_scene_new(rt_device *dev, const rt_scene_opts *opts, sp_err *err)
+{
+    rt_scene *s = calloc(1, sizeof *s);
+    if (!s) { sp_err_set(err, "rt_scene_new: out of memory"); return NULL; }
+    s->dev = dev;
+    if (opts) s->opts = *opts;
+    else s->opts.build = RT_BUILD_MEDIUM;
+    scene_make_embree(s);
+    if (!s->es) {
+        sp_err_set(err, "rt_scene_new: rtcNewScene failed (error %d)",
+                   (int)rtcGetDeviceError(dev->edev));
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+static void geom_free(rt_geom *g)
+{
+    if (g->g) rtcReleaseGeometry(g->g);
+    free(g->normals);
+    free(g->uvs);
+    free(g->attrib);
+    free(g->tris);
+    free(g->prim_material);
+    free(g->prim_label);
+    free(g->seg_attrib);
+    memset(g, 0, sizeof *g);
+}
+
+void rt_scene_clear(rt_scene *s)
+{
+    for (int i = 0; i < s->ngeoms; i++) geom_free(&s->geoms[i]);
+    s->ngeoms = 0;
+    for (int i = 0; i < s->nmats; i++) mat_release(&s->mats[i]);
+    s->nmats = 0;
+    rtcReleaseScene(s->es);
+    scene_make_embree(s);
+    s->committed = 0;
+}
+
+void rt_scene_free(rt_scene *s)
+{
+    if (!s) return;
+    for (int i = 0; i < s->ngeoms; i++) geom_free(&s->geoms[i]);
+    for (int i = 0; i < s->nmats; i++) mat_release(&s->mats[i]);
+    free(s->geoms);
+    free(s->mats);
+    if (s->es) rtcReleaseScene(s->es);
+    free(s);
+}
+
+static rt_geom *geom_push(rt_scene *s, sp_err *err)
+{
+    if (s->ngeoms == s->capgeoms) {
+        int cap = s->capgeoms ? 2 * s->capgeoms : 16;
+        rt_geom *n = realloc(s->geoms, (size_t)cap * sizeof *n);
+        if (!n) { sp_err_set(err, "rt_scene: out of memory"); return NULL; }
+        s->geoms = n;
+        s->capgeoms = cap;
+    }
+    rt_geom *g = &s->geoms[s->ngeoms];
+    memset(g, 0, sizeof *g);
+    return g;
+}
+
+static void *dup_array(const void *src, size_t bytes, int *oom)
+{
+    if (!src) return NULL;
+    void *d = malloc(bytes ? bytes : 1);
+    if (!d) { *oom = 1; return NULL; }
+    memcpy(d, src, bytes);
+    return d;
+}
+
+static void geom_flag_materials(rt_scene *s, rt_geom *g)
+{
+    for (int i = 0; i < g->nprim; i++) {
+        const rt_material *m = &s->mats[g->prim_material[i]];
+        if (m->type == RT_MAT_DIELECTRIC) g->has_dielectric = 1;
+        if (m->flags & RT_MATF_AOV_TRANSPARENT) g->has_aov_transparent = 1;
+    }
+}
+
+/* Shadow rays pass through dielectrics ("caustics off", see rt_render.c). */
+static void occlusion_filter(const struct RTCFilterFunctionNArguments *args);
+
+int rt_scene_add_mesh(rt_scene *s, const rt_mesh_desc *d, sp_err *err)
+{
+    if (!d || d->num_vertices <= 0 || d->num_triangles <= 0 || !d->positions || !d->triangles)
+        return sp_err_set(err, "rt_scene_add_mesh: need vertices, positions and triangles");
+    for (int i = 0; i < 3 * d->num_triangles; i++)
+        if (d->triangles[i] >= (uint32_t)d->num_vertices)
+            return sp_err_set(err, "rt_scene_add_mesh: triangle %d refers to vertex %u of %d",
+                              i / 3, d->triangles[i], d->num_vertices);
+    for (int i = 0; i < d->num_triangles; i++) {
+        int m = d->tri_material ? d->tri_material[i] : d->material;
+        if (m < 0 || m >= s->nmats)
+            return sp_err_set(err, "rt_scene_add_mesh: triangle %d has material %d of %d", i, m,
+                              s->nmats);
+    }
+    rt_geom *g = geom_push(s, err);
+    if (!g) return -1;
+    g->kind = RT_GEOM_MESH;
+    g->nv = d->num_vertices;
+    g->nprim = d->num_triangles;
+    size_t nv = (size_t)d->num_vertices, nt = (size_t)d->num_triangles;
+    int oom = 0;
+    g->normals = dup_array(d->normals, nv * 3 * sizeof(float), &oom);
+    g->uvs = dup_array(d->uvs, nv * 2 * sizeof(float), &oom);
+    g->attrib = dup_array(d->attrib, nv * 3 * sizeof(float), &oom);
+    g->tris = dup_array(d->triangles, nt * 3 * sizeof(uint32_t), &oom);
+    g->prim_material = malloc(nt * sizeof(int32_t));
+    g->prim_label = malloc(nt * sizeof(uint16_t));
+    if (oom || !g->prim_material || !g->prim_label) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_mesh: out of memory (%d triangles)", d->num_triangles);
+    }
+    for (size_t i = 0; i < nt; i++) {
+        g->prim_material[i] = d->tri_material ? d->tri_material[i] : d->material;
+        g->prim_label[i] = d->tri_label ? d->tri_label[i] : d->label;
+    }
+    g->g = rtcNewGeometry(s->dev->edev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float *vb = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                        3 * sizeof(float), nv);
+    uint32_t *ib = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                           3 * sizeof(uint32_t), nt);
+    if (!vb || !ib) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_mesh: Embree buffer allocation failed");
+    }
+    memcpy(vb, d->positions, nv * 3 * sizeof(float));
+    memcpy(ib, d->triangles, nt * 3 * sizeof(uint32_t));
+    g->pos = vb;
+    geom_flag_materials(s, g);
+    if (g->has_dielectric) {
+        rtcSetGeometryOccludedFilterFunction(g->g, occlusion_filter);
+        rtcSetGeometryUserData(g->g, s);
+    }
+    rtcCommitGeometry(g->g);
+    unsigned id = rtcAttachGeometry(s->es, g->g);
+    if ((int)id != s->ngeoms) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_mesh: unexpected Embree geometry id %u", id);
+    }
+    s->committed = 0;
+    return s->ngeoms++;
+}
+
+int rt_scene_update_mesh(rt_scene *s, int id, const float *positions, const float *normals,
+                         sp_err *err)
+{
+    if (id < 0 || id >= s->ngeoms || s->geoms[id].kind != RT_GEOM_MESH || !positions)
+        return sp_err_set(err, "rt_scene_update_mesh: %d is not a mesh id", id);
+    rt_geom *g = &s->geoms[id];
+    memcpy(g->pos, positions, (size_t)g->nv * 3 * sizeof(float));
+    if (normals && g->normals) memcpy(g->normals, normals, (size_t)g->nv * 3 * sizeof(float));
+    rtcUpdateGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcSetGeometryBuildQuality(g->g, RTC_BUILD_QUALITY_REFIT);
+    rtcCommitGeometry(g->g);
+    s->committed = 0;
+    return 0;
+}
+
+int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
+{
+    if (!d || d->num_strands <= 0 || !d->strand_points || !d->points)
+        return sp_err_set(err, "rt_scene_add_curves: need strands and points");
+    size_t npts = 0, nseg = 0;
+    for (int i = 0; i < d->num_strands; i++) {
+        int n = d->strand_points[i];
+        if (n < 2) return sp_err_set(err, "rt_scene_add_curves: strand %d has %d points (need >= 2)", i, n);
+        int m = d->strand_material ? d->strand_material[i] : d->material;
+        if (m < 0 || m >= s->nmats)
+            return sp_err_set(err, "rt_scene_add_curves: strand %d has material %d of %d", i, m, s->nmats);
+        npts += (size_t)n + 2;
+        nseg += (size_t)n - 1;
+    }
+    rt_geom *g = geom_push(s, err);
+    if (!g) return -1;
+    g->kind = RT_GEOM_CURVES;
+    g->nprim = (int)nseg;
+    g->prim_material = malloc(nseg * sizeof(int32_t));
+    g->prim_label = malloc(nseg * sizeof(uint16_t));
+    g->seg_attrib = d->strand_attrib ? malloc(nseg * 3 * sizeof(float)) : NULL;
+    if (!g->prim_material || !g->prim_label || (d->strand_attrib && !g->seg_attrib)) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_curves: out of memory (%zu segments)", nseg);
+    }
+    enum RTCGeometryType type;
+    if (d->basis == RT_CURVE_CATMULL_ROM)
+        type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_CATMULL_ROM_CURVE
+                                         : RTC_GEOMETRY_TYPE_ROUND_CATMULL_ROM_CURVE;
+    else
+        type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_BSPLINE_CURVE
+                                         : RTC_GEOMETRY_TYPE_ROUND_BSPLINE_CURVE;
+    g->g = rtcNewGeometry(s->dev->edev, type);
+    float *vb = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                        4 * sizeof(float), npts);
+    uint32_t *ib = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
+                                           sizeof(uint32_t), nseg);
+    if (!vb || !ib) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_curves: Embree buffer allocation failed");
+    }
+    size_t src = 0, dst = 0, seg = 0;
+    for (int i = 0; i < d->num_strands; i++) {
+        int n = d->strand_points[i];
+        const float *p = d->points + 4 * src;
+        size_t first = dst;
+        memcpy(vb + 4 * dst++, p, 4 * sizeof(float));
+        memcpy(vb + 4 * dst, p, (size_t)n * 4 * sizeof(float));
+        dst += (size_t)n;
+        memcpy(vb + 4 * dst++, p + 4 * (n - 1), 4 * sizeof(float));
+        for (int k = 0; k < n - 1; k++, seg++) {
+            ib[seg] = (uint32_t)(first + (size_t)k);
+            g->prim_material[seg] = d->strand_material ? d->strand_material[i] : d->material;
+            g->prim_label[seg] = d->strand_label ? d->strand_label[i] : d->label;
+            if (g->seg_attrib) memcpy(g->seg_attrib + 3 * seg, d->strand_attrib + 3 * i, 3 * sizeof(float));
+        }
+        src += (size_t)n;
+    }
+    g->nv = (int)npts;
+    geom_flag_materials(s, g);
+    if (g->has_dielectric) {
+        rtcSetGeometryOccludedFilterFunction(g->g, occlusion_filter);
+        rtcSetGeometryUserData(g->g, s);
+    }
+    rtcCommitGeometry(g->g);
+    unsigned id = rtcAttachGeometry(s->es, g->g);
+    if ((int)id != s->ngeoms) {
+        geom_free(g);
+        return sp_err_set(err, "rt_scene_add_curves: unexpected Embree geometry id %u", id);
+    }
+    s->committed = 0;
+    return s->ngeoms++;
+}
+
+int rt_scene_commit(rt_scene *s, sp_err *err)
+{
+    rtcCommitScene(s->es);
+    enum RTCError e = rtcGetDeviceError(s->dev->edev);
+    if (e != RTC_ERROR_NONE) return sp_err_set(err, "rt_scene_commit: Embree error %d", (int)e);
+    s->committed = 1;
+    return 0;
+}
+
+static void occlusion_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    const rt_scene *s = args->geometryUserPtr;
+    for (unsigned i = 0; i < args->N; i++) {
+        if (args->valid[i] != -1) continue;
+        /* RTCHitN layout (rtcore_ray.h): Ng xyz, u, v, primID, geomID, each N wide. */
+        unsigned prim = ((const unsigned *)args->hit)[5 * args->N + i];
+        unsigned geom = ((const unsigned *)args->hit)[6 * args->N + i];
+        if (s->mats[s->geoms[geom].prim_material[prim]].type == RT_MAT_DIELECTRIC)
+            args->valid[i] = 0;
+    }
+}
