@@ -1,0 +1,187 @@
+/* recipe_schema: every key a recipe may set, as rows of one table.
+ *
+ * The table is the single source of truth: gen/recipe.c validates against it, fills defaults
+ * from it, writes resolved recipes in its order, and `sphear-gen check --doc` prints the
+ * user reference (docs/recipes.md) from it. Defaults are TOML value text, parsed and checked
+ * by the same code as user input (tests/recipe/test_recipe.c loads the all-defaults recipe),
+ * so a default can never be outside its own range.
+ *
+ * To add a key: add a row here (keep rows of a section together, sections in rcp_sections
+ * order) and read it with the getter of its kind. Units go in the key name (_deg, _m, _px). */
+#include "recipe.h"
+
+#include <float.h>
+
+static const char *const layouts[] = {"files", "webdataset", NULL};
+static const char *const formats[] = {"png", "jpeg", "exr", NULL};
+static const char *const views[] = {"srgb", "aces", NULL};
+static const char *const framings[] = {"face_fill", "distance", NULL};
+static const char *const expressions[] = {
+    "neutral", "smile", "laugh", "surprise", "anger", "disgust", "fear", "sadness", "pout",
+    "kiss", "jaw_open", "wink_left", "wink_right", "random", NULL};
+static const char *const fitzpatrick[] = {"I", "II", "III", "IV", "V", "VI", NULL};
+static const char *const iris_colors[] = {"brown", "dark_brown", "hazel", "amber", "green",
+                                          "blue", "grey", NULL};
+static const char *const hair_styles[] = {
+    "bald", "buzz", "short", "crew", "side_part", "bob", "shoulder", "long_straight",
+    "long_wavy", "curly", "afro", "ponytail", "bun", "receding", NULL};
+static const char *const facial_hair[] = {"none", "stubble", "moustache", "goatee",
+                                          "full_beard", NULL};
+/* Blender's CC0 studio-light worlds (blender-data), by file stem. */
+static const char *const hdris[] = {"city", "courtyard", "forest", "interior", "night",
+                                    "studio", "sunrise", "sunset", NULL};
+static const char *const bg_modes[] = {"hdri", "color", "hdri_blur", NULL};
+
+#define BIG 1e15 /* "no practical bound" for integers (exact in a double) */
+
+const rcp_section rcp_sections[] = {
+    {"dataset", "what is written and where"},
+    {"image", "image size, sampling and file format"},
+    {"outputs", "which files and labels each sample gets"},
+    {"camera", "the pinhole camera around the head"},
+    {"head", "identity, expression, head pose and gaze"},
+    {"appearance", "skin"},
+    {"eyes", "irises and sclera"},
+    {"hair", "scalp hair, facial hair, eyebrows"},
+    {"teeth", "procedural teeth"},
+    {"lighting", "HDRI environment and an optional key light"},
+    {"background", "what is seen behind the head"},
+};
+const int rcp_sections_len = (int)(sizeof rcp_sections / sizeof rcp_sections[0]);
+
+const rcp_key rcp_schema[] = {
+    /* path, kind, default, lo, hi, allowed, count, flags, doc */
+    {"dataset.name", RCP_STRING, "\"quickstart\"", 0, 0, NULL, 0, 0,
+     "dataset name; the default output directory is out/<name>"},
+    {"dataset.count", RCP_INT, "8", 1, 1e9, NULL, 0, 0, "number of samples (-n overrides)"},
+    {"dataset.seed", RCP_INT, "0", 0, BIG, NULL, 0, 0,
+     "recipe seed; sample i is generated from (seed, i) alone (--seed overrides)"},
+    {"dataset.layout", RCP_ENUM, "\"files\"", 0, 0, layouts, 0, 0,
+     "\"files\": images/, annotations/, masks/ folders; \"webdataset\": tar shards"},
+    {"dataset.shard_size", RCP_INT, "1000", 1, 1e7, NULL, 0, 0,
+     "samples per tar shard (layout = \"webdataset\")"},
+
+    {"image.width", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image width in pixels"},
+    {"image.height", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image height in pixels"},
+    {"image.spp", RCP_INT, "64", 1, 65536, NULL, 0, 0, "path-traced samples per pixel"},
+    {"image.max_depth", RCP_INT, "8", 1, 64, NULL, 0, 0, "maximum path length in bounces"},
+    {"image.format", RCP_ENUM, "\"png\"", 0, 0, formats, 0, 0,
+     "RGB file format (exr keeps scene-linear values)"},
+    {"image.jpeg_quality", RCP_INT, "95", 1, 100, NULL, 0, 0, "JPEG quality (format = \"jpeg\")"},
+    {"image.view", RCP_ENUM, "\"srgb\"", 0, 0, views, 0, 0,
+     "display transform for png/jpeg: plain sRGB or the ACES sRGB output transform"},
+
+    {"outputs.rgb", RCP_BOOL, "true", 0, 0, NULL, 0, 0, "write the RGB image"},
+    {"outputs.landmarks", RCP_BOOL, "true", 0, 0, NULL, 0, 0,
+     "478 FaceMesh landmarks (2D, 3D, visibility) in the annotation"},
+    {"outputs.masks", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "dense masks EXR: template XYZ, segmentation id, alpha"},
+    {"outputs.mask_behind_hair", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "also the template coordinates of skin hidden behind hair (second layer)"},
+    {"outputs.depth", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "camera-space depth in metres (masks EXR)"},
+    {"outputs.normals", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "camera-space normals (masks EXR)"},
+    {"outputs.albedo", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "first-hit albedo (masks EXR)"},
+    {"outputs.coco", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "also a COCO-style keypoints JSON for the whole dataset"},
+    {"outputs.landmarks_68", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "also the 68 Multi-PIE landmarks in the annotation"},
+
+    {"camera.framing", RCP_ENUM, "\"face_fill\"", 0, 0, framings, 0, 0,
+     "\"face_fill\": distance set so the face spans camera.face_fill of the image height; "
+     "\"distance\": use camera.distance_m"},
+    {"camera.face_fill", RCP_DIST, "{ uniform = [0.45, 0.65] }", 0.05, 2.0, NULL, 0, 0,
+     "fraction of the image height the face (brow to chin) spans (framing = \"face_fill\")"},
+    {"camera.distance_m", RCP_DIST, "0.6", 0.1, 20.0, NULL, 0, 0,
+     "camera distance from the head centre in metres (framing = \"distance\")"},
+    {"camera.yaw_deg", RCP_DIST, "0", -180, 180, NULL, 0, 0,
+     "camera azimuth around the head in degrees (+ = towards the subject's left)"},
+    {"camera.pitch_deg", RCP_DIST, "0", -89, 89, NULL, 0, 0,
+     "camera elevation in degrees (+ = looking down from above)"},
+    {"camera.roll_deg", RCP_DIST, "0", -180, 180, NULL, 0, 0, "camera roll about its axis in degrees"},
+    {"camera.fov_deg", RCP_DIST, "30", 1, 150, NULL, 0, 0, "vertical field of view in degrees"},
+    {"camera.principal_jitter_px", RCP_DIST, "0", -4096, 4096, NULL, 0, 0,
+     "principal point offset in pixels, drawn independently for x and y"},
+
+    {"head.identity_scale", RCP_DIST, "1.0", 0, 3, NULL, 0, 0,
+     "multiplies the N(0,1) identity PCA weights (0 = the mean face)"},
+    {"head.identity_modes", RCP_INT, "100", 0, 100, NULL, 0, 0,
+     "number of identity PCA modes used (the first N of ICT's 100)"},
+    {"head.expression", RCP_CHOICE, "\"neutral\"", 0, 0, expressions, 0, 0,
+     "expression preset; \"random\" mixes the 53 ARKit shapes sparsely"},
+    {"head.expression_intensity", RCP_DIST, "1.0", 0, 1, NULL, 0, 0,
+     "scale of the expression preset's shape weights"},
+    {"head.random_expression_sparsity", RCP_DIST, "0.85", 0, 1, NULL, 0, 0,
+     "fraction of the 53 shapes left at zero by the \"random\" preset"},
+    {"head.yaw_deg", RCP_DIST, "0", -90, 90, NULL, 0, 0,
+     "head yaw about the neck in degrees (+ = turning to the subject's left)"},
+    {"head.pitch_deg", RCP_DIST, "0", -60, 60, NULL, 0, 0, "head pitch in degrees (+ = chin up)"},
+    {"head.roll_deg", RCP_DIST, "0", -45, 45, NULL, 0, 0,
+     "head roll in degrees (+ = towards the subject's left shoulder)"},
+    {"head.gaze_yaw_deg", RCP_DIST, "0", -40, 40, NULL, 0, 0,
+     "eye gaze yaw relative to the head in degrees (+ = subject's left)"},
+    {"head.gaze_pitch_deg", RCP_DIST, "0", -30, 30, NULL, 0, 0,
+     "eye gaze pitch relative to the head in degrees (+ = up)"},
+    {"head.blink", RCP_DIST, "0", 0, 1, NULL, 0, 0, "eyelid closure (0 open, 1 closed)"},
+    {"head.pupil", RCP_DIST, "0.5", 0, 1, NULL, 0, 0, "pupil dilation (0 constricted, 1 dilated)"},
+
+    {"appearance.fitzpatrick", RCP_CHOICE,
+     "{ choice = [\"I\", \"II\", \"III\", \"IV\", \"V\", \"VI\"] }", 0, 0, fitzpatrick, 0, 0,
+     "Fitzpatrick skin type, as a Roman numeral string \"I\" .. \"VI\""},
+    {"appearance.age", RCP_DIST, "{ uniform = [20, 70] }", 18, 90, NULL, 0, 0, "apparent age in years"},
+    {"appearance.freckles", RCP_DIST, "0.1", 0, 1, NULL, 0, 0, "freckle density"},
+    {"appearance.moles", RCP_DIST, "0.1", 0, 1, NULL, 0, 0, "mole density"},
+    {"appearance.redness", RCP_DIST, "0.2", 0, 1, NULL, 0, 0, "skin redness (hemoglobin) variation"},
+    {"appearance.makeup", RCP_FLAG, "false", 0, 1, NULL, 0, 0, "probability of makeup"},
+    {"appearance.pores", RCP_DIST, "0.5", 0, 1, NULL, 0, 0, "pore strength in the normal map"},
+    {"appearance.wrinkles", RCP_DIST, "0.3", 0, 1, NULL, 0, 0,
+     "wrinkle strength (added to what age implies)"},
+
+    {"eyes.iris_color", RCP_CHOICE,
+     "{ choice = [\"brown\", \"dark_brown\", \"hazel\", \"amber\", \"green\", \"blue\", \"grey\"], "
+     "weights = [30, 25, 10, 5, 8, 15, 7] }",
+     0, 0, iris_colors, 0, 0, "iris colour"},
+    {"eyes.sclera_redness", RCP_DIST, "0.1", 0, 1, NULL, 0, 0, "visible vessels in the sclera"},
+
+    {"hair.style", RCP_CHOICE, "\"short\"", 0, 0, hair_styles, 0, 0, "hairstyle"},
+    {"hair.length_scale", RCP_DIST, "1.0", 0.1, 3, NULL, 0, 0, "multiplies the style's strand length"},
+    {"hair.density", RCP_DIST, "1.0", 0, 2, NULL, 0, 0, "multiplies the style's strand count"},
+    {"hair.curl", RCP_DIST, "0.0", 0, 1, NULL, 0, 0, "added curl (0 straight, 1 tight curls)"},
+    {"hair.frizz", RCP_DIST, "0.1", 0, 1, NULL, 0, 0, "per-strand noise"},
+    {"hair.clumping", RCP_DIST, "0.3", 0, 1, NULL, 0, 0, "how strongly strands gather into clumps"},
+    {"hair.volume", RCP_DIST, "1.0", 0, 2, NULL, 0, 0, "how far hair stands off the scalp"},
+    {"hair.gravity", RCP_DIST, "1.0", 0, 2, NULL, 0, 0, "how strongly long hair falls"},
+    {"hair.eumelanin", RCP_DIST, "{ uniform = [0.2, 0.9] }", 0, 1, NULL, 0, 0,
+     "brown-black pigment (0 none, 1 black)"},
+    {"hair.pheomelanin", RCP_DIST, "{ uniform = [0.0, 0.3] }", 0, 1, NULL, 0, 0,
+     "red-yellow pigment"},
+    {"hair.grey", RCP_DIST, "0.0", 0, 1, NULL, 0, 0, "fraction of unpigmented (grey) strands"},
+    {"hair.facial_hair", RCP_CHOICE, "\"none\"", 0, 0, facial_hair, 0, 0, "facial hair style"},
+    {"hair.eyebrow_density", RCP_DIST, "1.0", 0, 2, NULL, 0, 0, "multiplies the eyebrow strand count"},
+
+    {"teeth.missing_prob", RCP_DIST, "0.02", 0, 1, NULL, 0, 0, "probability each tooth is missing"},
+    {"teeth.discoloration", RCP_DIST, "0.2", 0, 1, NULL, 0, 0, "yellowing of the enamel"},
+    {"teeth.erosion", RCP_DIST, "0.1", 0, 1, NULL, 0, 0, "wear of the incisal edges"},
+    {"teeth.cavity_prob", RCP_DIST, "0.02", 0, 1, NULL, 0, 0, "probability each tooth has a cavity"},
+
+    {"lighting.hdri", RCP_CHOICE,
+     "{ choice = [\"city\", \"courtyard\", \"forest\", \"interior\", \"night\", \"studio\", "
+     "\"sunrise\", \"sunset\"] }",
+     0, 0, hdris, 0, RCP_F_PATHS,
+     "environment map: a Blender studio-world name (looked up in lighting.search_path) or a "
+     "path to an .exr/.hdr file"},
+    {"lighting.search_path", RCP_STRINGS, "[\"/usr/share/blender/datafiles/studiolights/world\"]",
+     0, 64, NULL, 0, RCP_F_DIRS, "directories where a bare lighting.hdri name NAME is NAME.exr"},
+    {"lighting.rotation_deg", RCP_DIST, "{ uniform = [0, 360] }", -360, 360, NULL, 0, 0,
+     "rotation of the environment about the vertical axis in degrees"},
+    {"lighting.exposure_ev", RCP_DIST, "0", -10, 10, NULL, 0, 0, "exposure in stops"},
+    {"lighting.key_light", RCP_FLAG, "false", 0, 1, NULL, 0, 0,
+     "probability of an extra area key light"},
+    {"lighting.key_intensity", RCP_DIST, "1.0", 0, 100, NULL, 0, 0,
+     "key light intensity relative to the environment's mean radiance"},
+
+    {"background.mode", RCP_ENUM, "\"hdri\"", 0, 0, bg_modes, 0, 0,
+     "\"hdri\": the environment; \"color\": background.color; \"hdri_blur\": a blurred environment"},
+    {"background.color", RCP_FLOATS, "[0.5, 0.5, 0.5]", 0, 1, NULL, 3, 0,
+     "linear RGB background (mode = \"color\")"},
+};
+const int rcp_schema_len = (int)(sizeof rcp_schema / sizeof rcp_schema[0]);
