@@ -6,6 +6,7 @@
 #ifndef SP_FILE_H
 #define SP_FILE_H
 
+
 #include <stddef.h>
 #include <stdio.h>
 
@@ -29,5 +30,13 @@ int sp_mkdirs(const char *path, sp_err *err);
 
 /* 1 if a regular file or directory exists at path. */
 int sp_path_exists(const char *path);
+
+/* snprintf for paths: returns 0, or -1 when the result did not fit (buf then holds a
+ * truncated string). Callers bound their inputs (the run directory is checked once). */
+int sp_pathf(char *buf, size_t n, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
 
 #endif

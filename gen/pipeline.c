@@ -1,0 +1,451 @@
+/* pipeline: one sample from parameters to rendered frame and projected landmarks; see pipeline.h.
+ *
+ * Per sample the scene is cleared and refilled: the head is one triangle mesh whose triangles
+ * carry a material per part and the model's segmentation label, minus dropped teeth; hair
+ * strands are curve sets. Rebuilding a 50k-triangle BVH costs milliseconds, less than keeping
+ * per-topology variants alive (missing teeth change the triangle set).
+ *
+ * The camera is framed from the posed landmarks: it orbits the face centre at the sampled
+ * yaw/pitch and looks at it, rolled about its axis, at the distance where the face (forehead
+ * point 10 to chin point 152) spans `camera.face_fill` of the image height (or at
+ * `camera.distance_m`). */
+#include "pipeline.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "img.h"
+#include "progress.h"
+#include "sp_file.h"
+#include "sp_labels.h"
+#include "sp_math.h"
+
+#define PL_MAX_ENVS 16
+
+typedef struct env_slot {
+    char path[1024];
+    rt_env *env;
+} env_slot;
+
+struct pl_pipeline {
+    const rcp_recipe *r;
+    const hm_model *m;
+    hm_head *head;
+    rt_device *dev;
+    rt_scene *scene;
+    rt_frame *frame;
+    col_display *display;
+    env_slot envs[PL_MAX_ENVS];
+    int nenvs;
+    rt_env *constant_env;
+    uint16_t *tri_label16;   /* [ntris] the model's labels, widened once */
+    int32_t *tri_mat;        /* [ntris] per-sample material per triangle */
+    uint32_t *tris_kept;     /* [3*ntris] triangles after dropping teeth */
+    uint16_t *label_kept;
+    pl_result res;
+};
+
+void pl_free(pl_pipeline *p)
+{
+    if (!p) return;
+    for (int i = 0; i < p->nenvs; i++) rt_env_free(p->envs[i].env);
+    rt_env_free(p->constant_env);
+    col_display_free(p->display);
+    rt_frame_free(p->frame);
+    rt_scene_free(p->scene);
+    rt_device_free(p->dev);
+    hm_head_free(p->head);
+    free(p->tri_label16);
+    free(p->tri_mat);
+    free(p->tris_kept);
+    free(p->label_kept);
+    free(p);
+}
+
+pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err *err)
+{
+    pl_pipeline *p = calloc(1, sizeof *p);
+    if (!p) { sp_err_set(err, "out of memory"); return NULL; }
+    p->r = r;
+    p->m = m;
+    p->head = hm_head_new(m);
+    if (!p->head) { sp_err_set(err, "out of memory (head)"); goto fail; }
+    p->dev = rt_device_new(threads, err);
+    if (!p->dev) goto fail;
+    rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
+    p->scene = rt_scene_new(p->dev, &so, err);
+    if (!p->scene) goto fail;
+    int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
+    p->frame = rt_frame_new(w, h);
+    if (!p->frame) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+    p->display = col_display_new(rcp_string(r, "image.view"), err);
+    if (!p->display) goto fail;
+    int nt = p->head->ntris;
+    p->tri_label16 = malloc(sizeof *p->tri_label16 * (size_t)nt);
+    p->tri_mat = malloc(sizeof *p->tri_mat * (size_t)nt);
+    p->tris_kept = malloc(sizeof *p->tris_kept * 3 * (size_t)nt);
+    p->label_kept = malloc(sizeof *p->label_kept * (size_t)nt);
+    if (!p->tri_label16 || !p->tri_mat || !p->tris_kept || !p->label_kept) {
+        sp_err_set(err, "out of memory");
+        goto fail;
+    }
+    for (int i = 0; i < nt; i++) p->tri_label16[i] = p->head->tri_label[i];
+    return p;
+fail:
+    pl_free(p);
+    return NULL;
+}
+
+/* ---- lighting -------------------------------------------------------------------------- */
+
+static int has_ext(const char *s, const char *ext)
+{
+    size_t n = strlen(s), e = strlen(ext);
+    return n > e && !strcasecmp(s + n - e, ext);
+}
+
+/* A bare name ("forest") is looked up as NAME.exr / NAME.hdr in lighting.search_path;
+ * anything with a slash or an image extension is a path. */
+static int resolve_hdri(const rcp_recipe *r, const char *name, char *out, size_t n, sp_err *err)
+{
+    if (strchr(name, '/') || has_ext(name, ".exr") || has_ext(name, ".hdr")) {
+        snprintf(out, n, "%s", name);
+        if (!sp_path_exists(out)) return sp_err_set(err, "lighting.hdri: %s: no such file", name);
+        return 0;
+    }
+    int nd = rcp_strings_count(r, "lighting.search_path");
+    static const char *const exts[] = {".exr", ".hdr"};
+    for (int i = 0; i < nd; i++)
+        for (int e = 0; e < 2; e++) {
+            snprintf(out, n, "%s/%s%s", rcp_strings_item(r, "lighting.search_path", i), name, exts[e]);
+            if (sp_path_exists(out)) return 0;
+        }
+    return sp_err_set(err, "lighting.hdri: '%s' not found as %s.exr or %s.hdr in lighting.search_path "
+                      "(%d directories; the default is Blender's studio worlds from the Debian "
+                      "package blender-data)", name, name, name, nd);
+}
+
+static const rt_env *get_env(pl_pipeline *p, const char *name, const char **path_out, sp_err *err)
+{
+    char path[1024];
+    if (resolve_hdri(p->r, name, path, sizeof path, err)) return NULL;
+    for (int i = 0; i < p->nenvs; i++)
+        if (!strcmp(p->envs[i].path, path)) {
+            *path_out = p->envs[i].path;
+            return p->envs[i].env;
+        }
+    int w, h, c;
+    float *data;
+    if (img_read_float(path, &w, &h, &c, &data, err)) return NULL;
+    float *rgb = data;
+    if (c != 3) {
+        rgb = malloc(sizeof *rgb * 3 * (size_t)w * (size_t)h);
+        if (!rgb) { free(data); sp_err_set(err, "%s: out of memory", path); return NULL; }
+        for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+            for (int k = 0; k < 3; k++) rgb[3 * i + k] = data[i * (size_t)c + (size_t)(k < c ? k : 0)];
+        free(data);
+    }
+    rt_env *env = rt_env_new_image(rgb, w, h, err);
+    free(rgb);
+    if (!env) return NULL;
+    if (p->nenvs == PL_MAX_ENVS) { /* evict the oldest: a run rarely uses this many */
+        rt_env_free(p->envs[0].env);
+        memmove(p->envs, p->envs + 1, sizeof p->envs[0] * (PL_MAX_ENVS - 1));
+        p->nenvs--;
+    }
+    env_slot *sl = &p->envs[p->nenvs++];
+    snprintf(sl->path, sizeof sl->path, "%s", path);
+    sl->env = env;
+    *path_out = sl->path;
+    return env;
+}
+
+/* ---- materials ------------------------------------------------------------------------- */
+
+static float srgb_to_linear(float c)
+{
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
+
+static void srgb8(float out[3], int r, int g, int b)
+{
+    out[0] = srgb_to_linear((float)r / 255.0f);
+    out[1] = srgb_to_linear((float)g / 255.0f);
+    out[2] = srgb_to_linear((float)b / 255.0f);
+}
+
+/* Skin colours by Fitzpatrick type until the appearance model is wired in. */
+static void skin_albedo(const char *type, float out[3])
+{
+    static const char *const names[] = {"I", "II", "III", "IV", "V", "VI"};
+    static const int rgb[6][3] = {{236, 196, 170}, {224, 176, 144}, {198, 148, 112},
+                                  {160, 112, 80},  {114, 76, 52},   {72, 48, 34}};
+    int k = 2;
+    for (int i = 0; i < 6; i++)
+        if (!strcmp(type, names[i])) k = i;
+    srgb8(out, rgb[k][0], rgb[k][1], rgb[k][2]);
+}
+
+static void iris_albedo(const char *name, float out[3])
+{
+    static const struct { const char *n; int r, g, b; } t[] = {
+        {"brown", 110, 60, 30}, {"dark_brown", 60, 34, 18}, {"hazel", 130, 100, 50},
+        {"amber", 170, 115, 40}, {"green", 80, 120, 70}, {"blue", 90, 130, 175},
+        {"grey", 130, 138, 145}};
+    srgb8(out, 110, 60, 30);
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (!strcmp(name, t[i].n)) srgb8(out, t[i].r, t[i].g, t[i].b);
+}
+
+enum { M_SKIN, M_SOCKET, M_MOUTH, M_GUMS, M_TEETH, M_CORNEA, M_EYE_R, M_EYE_L, M_TEAR, M_COUNT };
+
+static int add_materials(pl_pipeline *p, const smp_sample *s, int ids[M_COUNT], sp_err *err)
+{
+    const hm_head *h = p->head;
+    rt_material m[M_COUNT];
+    m[M_SKIN] = rt_material_default(RT_MAT_SKIN);
+    skin_albedo(smp_choice(s, "appearance.fitzpatrick"), m[M_SKIN].albedo);
+    m[M_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    for (int k = 0; k < 3; k++) m[M_SOCKET].albedo[k] = m[M_SKIN].albedo[k] * 0.35f;
+    m[M_MOUTH] = rt_material_default(RT_MAT_WET);
+    srgb8(m[M_MOUTH].albedo, 90, 30, 32);
+    m[M_GUMS] = rt_material_default(RT_MAT_WET);
+    srgb8(m[M_GUMS].albedo, 190, 90, 95);
+    m[M_TEETH] = rt_material_default(RT_MAT_TEETH);
+    {
+        float d = (float)smp_f(s, "teeth.discoloration");
+        srgb8(m[M_TEETH].albedo, 235 - (int)(25 * d), 228 - (int)(40 * d), 210 - (int)(80 * d));
+    }
+    m[M_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
+    m[M_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
+    m[M_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
+    m[M_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
+    float pupil = (float)smp_f(s, "head.pupil");
+    for (int e = 0; e < 2; e++) {
+        rt_material *em = &m[e == HM_EYE_RIGHT ? M_EYE_R : M_EYE_L];
+        *em = rt_material_default(RT_MAT_EYE);
+        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
+        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
+        em->iris_angle = 0.52f;
+        em->pupil_angle = 0.14f + 0.14f * (pupil < 0 ? 0 : pupil);
+        iris_albedo(smp_choice(s, "eyes.iris_color"), em->iris_color);
+        float red = (float)smp_f(s, "eyes.sclera_redness");
+        srgb8(em->sclera_color, 235, 225 - (int)(40 * red), 215 - (int)(50 * red));
+    }
+    for (int i = 0; i < M_COUNT; i++) {
+        ids[i] = rt_scene_add_material(p->scene, &m[i], err);
+        if (ids[i] < 0) return -1;
+    }
+    return 0;
+}
+
+static int part_material(int part, const int ids[M_COUNT])
+{
+    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return ids[M_TEETH];
+    switch (part) {
+    case HM_PART_FACE: case HM_PART_HEAD_NECK: return ids[M_SKIN];
+    case HM_PART_EYE_SOCKET_LEFT: case HM_PART_EYE_SOCKET_RIGHT: return ids[M_SOCKET];
+    case HM_PART_MOUTH_SOCKET: return ids[M_MOUTH];
+    case HM_PART_GUMS_TONGUE: return ids[M_GUMS];
+    case HM_PART_CORNEA_LEFT: case HM_PART_CORNEA_RIGHT: return ids[M_CORNEA];
+    case HM_PART_EYEBALL_RIGHT: return ids[M_EYE_R];
+    case HM_PART_EYEBALL_LEFT: return ids[M_EYE_L];
+    case HM_PART_LACRIMAL_LEFT: case HM_PART_LACRIMAL_RIGHT: return ids[M_TEAR];
+    default: return -1; /* not rendered (ICT's eyelash strips: lashes are strands) */
+    }
+}
+
+/* ---- camera ---------------------------------------------------------------------------- */
+
+static void frame_camera(pl_pipeline *p, const smp_sample *s, rt_camera *cam, float cam_pos[3])
+{
+    const hm_head *h = p->head;
+    const rcp_recipe *r = p->r;
+    int w = (int)rcp_int(r, "image.width"), hh = (int)rcp_int(r, "image.height");
+    sp_v3 c = {0, 0, 0};
+    for (int i = 0; i < 468; i++)
+        c = sp_v3_add(c, sp_v3_make(h->lm3d[3 * i], h->lm3d[3 * i + 1], h->lm3d[3 * i + 2]));
+    c = sp_v3_scale(c, 1.0f / 468.0f);
+    sp_v3 top = sp_v3_make(h->lm3d[3 * 10], h->lm3d[3 * 10 + 1], h->lm3d[3 * 10 + 2]);
+    sp_v3 chin = sp_v3_make(h->lm3d[3 * 152], h->lm3d[3 * 152 + 1], h->lm3d[3 * 152 + 2]);
+    float face_h = sp_v3_len(sp_v3_sub(top, chin));
+
+    float fov = (float)smp_f(s, "camera.fov_deg") * SP_DEG2RAD;
+    float fy = 0.5f * (float)hh / tanf(0.5f * fov);
+    float d;
+    if (!strcmp(rcp_string(r, "camera.framing"), "face_fill"))
+        d = face_h * fy / ((float)smp_f(s, "camera.face_fill") * (float)hh);
+    else
+        d = (float)smp_f(s, "camera.distance_m");
+
+    float yaw = (float)smp_f(s, "camera.yaw_deg") * SP_DEG2RAD;
+    float pitch = (float)smp_f(s, "camera.pitch_deg") * SP_DEG2RAD;
+    float roll = (float)smp_f(s, "camera.roll_deg") * SP_DEG2RAD;
+    sp_v3 dir = sp_v3_make(sinf(yaw) * cosf(pitch), sinf(pitch), cosf(yaw) * cosf(pitch));
+    sp_v3 pos = sp_v3_add(c, sp_v3_scale(dir, d));
+    sp_v3 zc = sp_v3_scale(dir, -1.0f);
+    sp_v3 xc = sp_v3_norm(sp_v3_cross(zc, sp_v3_make(0, 1, 0)));
+    sp_v3 yc = sp_v3_cross(zc, xc);
+    /* roll: rotate the image axes about the optical axis */
+    sp_v3 xr = sp_v3_add(sp_v3_scale(xc, cosf(roll)), sp_v3_scale(yc, sinf(roll)));
+    sp_v3 yr = sp_v3_sub(sp_v3_scale(yc, cosf(roll)), sp_v3_scale(xc, sinf(roll)));
+
+    sp_rng jr = smp_stream(s, "camera.principal_point");
+    float jit = (float)smp_f(s, "camera.principal_jitter_px");
+    float jx = jit * (2.0f * sp_rng_f01(&jr) - 1.0f), jy = jit * (2.0f * sp_rng_f01(&jr) - 1.0f);
+
+    cam->width = w;
+    cam->height = hh;
+    cam->fx = cam->fy = fy;
+    cam->cx = 0.5f * (float)w + jx;
+    cam->cy = 0.5f * (float)hh + jy;
+    sp_v3 rows[3] = {xr, yr, zc};
+    for (int i = 0; i < 3; i++) {
+        cam->R[i][0] = rows[i].x;
+        cam->R[i][1] = rows[i].y;
+        cam->R[i][2] = rows[i].z;
+        cam->t[i] = -sp_v3_dot(rows[i], pos);
+    }
+    cam_pos[0] = pos.x;
+    cam_pos[1] = pos.y;
+    cam_pos[2] = pos.z;
+}
+
+/* ---- the sample ------------------------------------------------------------------------ */
+
+static int is_hair_label(int l)
+{
+    return l == SP_LABEL_HAIR || l == SP_LABEL_EYEBROW_LEFT || l == SP_LABEL_EYEBROW_RIGHT ||
+           l == SP_LABEL_EYELASHES || l == SP_LABEL_FACIAL_HAIR;
+}
+
+int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err)
+{
+    pl_result *res = &p->res;
+    memset(res, 0, sizeof *res);
+    res->sample = s;
+    res->head = p->head;
+    res->frame = p->frame;
+    res->hdri_path = "";
+
+    double t0 = progress_now();
+    if (hm_eval(p->m, &s->head, p->head, err)) return -1;
+    const hm_head *h = p->head;
+    res->seconds_eval = progress_now() - t0;
+
+    /* teeth: each dropped with the sampled probability, from the sample's own stream */
+    sp_rng tr = smp_stream(s, "teeth.missing");
+    double pm = smp_f(s, "teeth.missing_prob");
+    for (int k = 0; k < HM_N_TEETH; k++) res->missing_teeth[k] = sp_rng_d01(&tr) < pm;
+
+    rt_scene_clear(p->scene);
+    int ids[M_COUNT];
+    if (add_materials(p, s, ids, err)) return -1;
+    int nk = 0;
+    for (int t = 0; t < h->ntris; t++) {
+        int part = h->tri_part[t];
+        if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH &&
+            res->missing_teeth[part - HM_PART_TOOTH0])
+            continue;
+        int mat = part_material(part, ids);
+        if (mat < 0) continue;
+        memcpy(p->tris_kept + 3 * nk, h->tris + 3 * t, 3 * sizeof(uint32_t));
+        p->tri_mat[nk] = mat;
+        p->label_kept[nk] = p->tri_label16[t];
+        nk++;
+    }
+    rt_mesh_desc md = {0};
+    md.num_vertices = h->nverts;
+    md.num_triangles = nk;
+    md.positions = h->pos;
+    md.normals = h->nrm;
+    md.uvs = h->uv;
+    md.attrib = h->tmpl;
+    md.triangles = p->tris_kept;
+    md.tri_material = p->tri_mat;
+    md.tri_label = p->label_kept;
+    if (rt_scene_add_mesh(p->scene, &md, err) < 0) return -1;
+    if (rt_scene_commit(p->scene, err)) return -1;
+
+    frame_camera(p, s, &res->cam, res->cam_pos);
+
+    /* lighting */
+    const rt_env *env;
+    const char *hdri = smp_choice(s, "lighting.hdri");
+    env = get_env(p, hdri, &res->hdri_path, err);
+    if (!env) return -1;
+    rt_settings st = rt_settings_default();
+    st.spp = (int)rcp_int(p->r, "image.spp");
+    st.max_depth = (int)rcp_int(p->r, "image.max_depth");
+    st.seed = s->seed;
+    st.env_rotation_deg = (float)smp_f(s, "lighting.rotation_deg");
+    st.env_exposure_ev = (float)smp_f(s, "lighting.exposure_ev");
+    st.clamp_indirect = 8.0f;
+    const char *bg = rcp_string(p->r, "background.mode");
+    if (!strcmp(bg, "color")) {
+        double c[3];
+        rcp_floats(p->r, "background.color", c, 3);
+        st.background = RT_BG_COLOR;
+        for (int k = 0; k < 3; k++) st.bg_color[k] = srgb_to_linear((float)c[k]);
+    } else {
+        st.background = RT_BG_ENV;
+    }
+    if (smp_flag(s, "lighting.key_light")) {
+        sp_rng kr = smp_stream(s, "lighting.key_dir");
+        float az = (sp_rng_f01(&kr) * 2.0f - 1.0f) * 1.2f, el = 0.2f + 0.8f * sp_rng_f01(&kr);
+        /* towards the light, around the camera's side of the head */
+        sp_v3 cz = sp_v3_make(-res->cam.R[2][0], -res->cam.R[2][1], -res->cam.R[2][2]);
+        sp_v3 up = sp_v3_make(0, 1, 0), side = sp_v3_norm(sp_v3_cross(up, cz));
+        sp_v3 dir = sp_v3_add(sp_v3_add(sp_v3_scale(cz, cosf(az) * cosf(el)),
+                                        sp_v3_scale(side, sinf(az) * cosf(el))),
+                              sp_v3_scale(up, sinf(el)));
+        float e = (float)smp_f(s, "lighting.key_intensity") * 3.0f;
+        st.key_dir[0] = dir.x;
+        st.key_dir[1] = dir.y;
+        st.key_dir[2] = dir.z;
+        st.key_irradiance[0] = st.key_irradiance[1] = st.key_irradiance[2] = e;
+    }
+
+    t0 = progress_now();
+    if (rt_render(p->scene, &res->cam, env, &st, p->frame, err)) return -1;
+    res->seconds_render = progress_now() - t0;
+
+    /* landmarks: projection and visibility */
+    float bx0 = 1e30f, by0 = 1e30f, bx1 = -1e30f, by1 = -1e30f;
+    for (int i = 0; i < HM_N_LANDMARKS; i++) {
+        const float *pw = h->lm3d + 3 * i;
+        float *pc = res->lm3d_cam + 3 * i;
+        for (int r = 0; r < 3; r++)
+            pc[r] = res->cam.R[r][0] * pw[0] + res->cam.R[r][1] * pw[1] + res->cam.R[r][2] * pw[2] +
+                    res->cam.t[r];
+        float u = 0, v = 0, z = 0;
+        rt_camera_project(&res->cam, pw, &u, &v, &z);
+        res->lm2d[2 * i] = u;
+        res->lm2d[2 * i + 1] = v;
+        uint16_t occ = 0;
+        enum rt_vis vis = rt_visibility(p->scene, &res->cam, pw, 1e-3f, &occ);
+        res->vis[i] = vis == RT_VISIBLE ? PL_VIS_VISIBLE
+                      : vis == RT_OUTSIDE_FRAME ? PL_VIS_OUTSIDE
+                      : is_hair_label(occ) ? PL_VIS_HAIR : PL_VIS_SELF;
+        if (i < 468) {
+            if (u < bx0) bx0 = u;
+            if (u > bx1) bx1 = u;
+            if (v < by0) by0 = v;
+            if (v > by1) by1 = v;
+        }
+    }
+    res->face_box[0] = bx0;
+    res->face_box[1] = by0;
+    res->face_box[2] = bx1;
+    res->face_box[3] = by1;
+    *out = res;
+    return 0;
+}
+
+void pl_display(const pl_pipeline *p, const rt_frame *f, int with_alpha, uint8_t *out)
+{
+    col_display_apply(p->display, f->rgb, with_alpha ? f->alpha : NULL, f->width * f->height, out);
+}

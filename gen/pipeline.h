@@ -1,0 +1,57 @@
+/* pipeline: one sample through the whole pipeline, in memory.
+ *
+ *   smp_sample --hm_eval--> hm_head --scene--> rt_scene --rt_render--> rt_frame
+ *                                   \--camera framing, landmark projection + visibility
+ *
+ * A pipeline holds everything that lives across samples of a run: the model, one head, the Embree
+ * device and scene (cleared and refilled per sample), the loaded HDRIs (cached by path: a run
+ * uses a handful), the display transform and the frame buffers. Memory is therefore flat over
+ * a run: nothing grows per sample.
+ *
+ * Conventions of the outputs (written into every annotation; see docs/dataset.md):
+ * - world = the head model's frame (metres; +y up, +z out of the face, +x subject's left);
+ * - camera = OpenCV (x right, y down, z forward), x_c = R x_w + t, pixel centres at +0.5;
+ * - visibility: 0 visible, 1 hidden by the head itself, 2 hidden by hair (scalp hair, brows,
+ *   lashes, facial hair), 3 outside the image or behind the camera. */
+#ifndef PL_PIPELINE_H
+#define PL_PIPELINE_H
+
+#include <stdint.h>
+
+#include "hm.h"
+#include "recipe.h"
+#include "rt.h"
+#include "sample.h"
+
+enum { PL_VIS_VISIBLE = 0, PL_VIS_SELF = 1, PL_VIS_HAIR = 2, PL_VIS_OUTSIDE = 3 };
+
+typedef struct pl_result {
+    const smp_sample *sample;
+    const hm_head *head;       /* posed head (world frame) */
+    rt_camera cam;
+    rt_frame *frame;           /* rgb (linear), alpha, depth (m), normal (world), tmpl, label */
+    float lm2d[2 * HM_N_LANDMARKS];   /* pixels, continuous (pixel centre = +0.5) */
+    float lm3d_cam[3 * HM_N_LANDMARKS]; /* camera space, metres */
+    uint8_t vis[HM_N_LANDMARKS];
+    float face_box[4];         /* x0, y0, x1, y1 of the 468 face points, pixels */
+    float cam_pos[3];          /* camera centre, world */
+    int missing_teeth[HM_N_TEETH]; /* 1 = this tooth was dropped */
+    double seconds_eval, seconds_render;
+    const char *hdri_path;     /* resolved HDRI, or "" for a constant environment */
+} pl_result;
+
+typedef struct pl_pipeline pl_pipeline;
+
+/* threads <= 0: all cores. The recipe and model must outlive the pipeline.
+ * Caller frees with pl_free. NULL with err filled on failure. */
+pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err *err);
+void pl_free(pl_pipeline *p);
+
+/* Runs sample s; *out points into the pipeline and stays valid until the next pl_run.
+ * Errors (an unreadable HDRI, a render failure) fill err. */
+int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err);
+
+/* Display-transforms the frame's rgb into 8-bit RGB (3*w*h) or RGBA (with alpha). */
+void pl_display(const pl_pipeline *p, const rt_frame *f, int with_alpha, uint8_t *out);
+
+#endif

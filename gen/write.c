@@ -1,0 +1,278 @@
+/* write: annotation JSON, image and mask files of a sample; see write.h. */
+#include "write.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+
+#include "exr.h"
+#include "img.h"
+#include "lmk.h"
+#include "sp_file.h"
+#include "sp_math.h"
+
+int wr_file_crc(const char *path, uint32_t *crc, sp_err *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return sp_err_set(err, "%s: cannot read back", path);
+    uLong c = crc32(0L, Z_NULL, 0);
+    unsigned char buf[1 << 16];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0) c = crc32(c, buf, (uInt)n);
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) return sp_err_set(err, "%s: read error", path);
+    *crc = (uint32_t)c;
+    return 0;
+}
+
+int wr_bytes(const char *path, const void *data, size_t len, uint32_t *crc, sp_err *err)
+{
+    if (crc) *crc = (uint32_t)crc32(crc32(0L, Z_NULL, 0), data, (uInt)len);
+    return sp_file_write_atomic(path, data, len, err);
+}
+
+static void mat3(jw *w, const float m[9])
+{
+    jw_arr_begin(w);
+    for (int r = 0; r < 3; r++) jw_num_array(w, m + 3 * r, 3, 7);
+    jw_arr_end(w);
+}
+
+/* Yaw/pitch/roll (degrees) of a rotation given in the "viewer" frame (x image right, y up,
+ * z towards the camera): M = Ry(yaw) Rx(pitch) Rz(roll). */
+static void ypr(const float M[9], float out[3])
+{
+    float s = -M[5];
+    if (s > 1) s = 1;
+    if (s < -1) s = -1;
+    out[0] = atan2f(M[2], M[8]) / SP_DEG2RAD;
+    out[1] = asinf(s) / SP_DEG2RAD;
+    out[2] = atan2f(M[3], M[4]) / SP_DEG2RAD;
+}
+
+static void cam_apply(const rt_camera *c, const float v[3], float out[3], int translate)
+{
+    for (int r = 0; r < 3; r++)
+        out[r] = c->R[r][0] * v[0] + c->R[r][1] * v[1] + c->R[r][2] * v[2] +
+                 (translate ? c->t[r] : 0.0f);
+}
+
+void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char *image_name)
+{
+    const rt_camera *c = &res->cam;
+    const hm_head *h = res->head;
+    char id[32], seed[32];
+    snprintf(id, sizeof id, "%06llu", (unsigned long long)res->sample->index);
+    snprintf(seed, sizeof seed, "0x%016llx", (unsigned long long)res->sample->seed);
+
+    jw_obj_begin(w);
+    jw_key(w, "format");
+    jw_str(w, "sphear-gen annotation 1");
+    jw_key(w, "id");
+    jw_str(w, id);
+    jw_key(w, "index");
+    jw_int(w, (int64_t)res->sample->index);
+    jw_key(w, "seed");
+    jw_str(w, seed);
+    jw_key(w, "image");
+    jw_str(w, image_name);
+    jw_key(w, "width");
+    jw_int(w, c->width);
+    jw_key(w, "height");
+    jw_int(w, c->height);
+
+    jw_key(w, "camera");
+    jw_obj_begin(w);
+    float K[9] = {c->fx, 0, c->cx, 0, c->fy, c->cy, 0, 0, 1};
+    float R[9];
+    for (int i = 0; i < 9; i++) R[i] = c->R[i / 3][i % 3];
+    jw_key(w, "K");
+    mat3(w, K);
+    jw_key(w, "R");
+    mat3(w, R);
+    jw_key(w, "t");
+    jw_num_array(w, c->t, 3, 7);
+    jw_key(w, "width");
+    jw_int(w, c->width);
+    jw_key(w, "height");
+    jw_int(w, c->height);
+    jw_key(w, "position_world");
+    jw_num_array(w, res->cam_pos, 3, 7);
+    jw_key(w, "convention");
+    jw_str(w, "OpenCV: x_cam = R x_world + t; x right, y down, z forward; u = fx x/z + cx; "
+              "pixel (i,j) covers [i,i+1)x[j,j+1), centre at i+0.5; metres");
+    jw_obj_end(w);
+
+    jw_key(w, "landmarks_2d");
+    jw_arr_begin(w);
+    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm2d + 2 * i, 2, 3);
+    jw_arr_end(w);
+    jw_key(w, "landmarks_3d");
+    jw_arr_begin(w);
+    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm3d_cam + 3 * i, 3, 6);
+    jw_arr_end(w);
+    jw_key(w, "visibility");
+    jw_arr_begin(w);
+    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(w, res->vis[i]);
+    jw_arr_end(w);
+    if (rcp_bool(r, "outputs.landmarks_68")) {
+        jw_key(w, "landmarks_68");
+        jw_arr_begin(w);
+        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_num_array(w, res->lm2d + 2 * lmk_ibug68(k), 2, 3);
+        jw_arr_end(w);
+        jw_key(w, "visibility_68");
+        jw_arr_begin(w);
+        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(w, res->vis[lmk_ibug68(k)]);
+        jw_arr_end(w);
+    }
+    jw_key(w, "face_box");
+    jw_num_array(w, res->face_box, 4, 3);
+
+    /* head pose relative to the camera */
+    float Rhc[9], M[9], angles[3], tc[3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            float s = 0;
+            for (int k = 0; k < 3; k++) s += c->R[i][k] * h->head_R[3 * k + j];
+            Rhc[3 * i + j] = s;
+        }
+    for (int j = 0; j < 9; j++) M[j] = (j < 3 ? 1.0f : -1.0f) * Rhc[j];
+    ypr(M, angles);
+    float pivot_w[3];
+    for (int r2 = 0; r2 < 3; r2++)
+        pivot_w[r2] = h->head_R[3 * r2] * h->neck_pivot[0] + h->head_R[3 * r2 + 1] * h->neck_pivot[1] +
+                      h->head_R[3 * r2 + 2] * h->neck_pivot[2] + h->head_t[r2];
+    cam_apply(c, pivot_w, tc, 1);
+    jw_key(w, "head_pose");
+    jw_obj_begin(w);
+    jw_key(w, "R");
+    mat3(w, Rhc);
+    jw_key(w, "t");
+    jw_num_array(w, tc, 3, 6);
+    jw_key(w, "yaw_deg");
+    jw_num(w, angles[0], 3);
+    jw_key(w, "pitch_deg");
+    jw_num(w, angles[1], 3);
+    jw_key(w, "roll_deg");
+    jw_num(w, angles[2], 3);
+    jw_key(w, "convention");
+    jw_str(w, "R maps head-model axes (x subject's left, y up, z out of the face) to camera axes; "
+              "t = neck pivot in camera space (m). Angles: diag(1,-1,-1) R = Ry(yaw) Rx(pitch) Rz(roll); "
+              "0,0,0 = facing the camera upright; yaw > 0 turns the face towards the subject's "
+              "left (image right), pitch > 0 tilts it down, roll > 0 tilts the top towards the "
+              "subject's right");
+    jw_obj_end(w);
+
+    jw_key(w, "gaze");
+    jw_obj_begin(w);
+    static const char *const eye_names[2] = {"right", "left"};
+    for (int e = 0; e < 2; e++) {
+        float o[3], d[3];
+        cam_apply(c, h->eye_centre[e], o, 1);
+        cam_apply(c, h->gaze_dir[e], d, 0);
+        float g[3] = {d[0], -d[1], -d[2]};
+        jw_key(w, eye_names[e]);
+        jw_obj_begin(w);
+        jw_key(w, "origin");
+        jw_num_array(w, o, 3, 6);
+        jw_key(w, "direction");
+        jw_num_array(w, d, 3, 6);
+        jw_key(w, "yaw_deg");
+        jw_num(w, atan2f(g[0], g[2]) / SP_DEG2RAD, 3);
+        jw_key(w, "pitch_deg");
+        jw_num(w, asinf(g[1] > 1 ? 1 : g[1] < -1 ? -1 : g[1]) / SP_DEG2RAD, 3);
+        jw_obj_end(w);
+    }
+    jw_obj_end(w);
+
+    jw_key(w, "lighting");
+    jw_obj_begin(w);
+    jw_key(w, "hdri");
+    jw_str(w, res->hdri_path);
+    jw_obj_end(w);
+
+    jw_key(w, "missing_teeth");
+    jw_arr_begin(w);
+    for (int k = 0; k < HM_N_TEETH; k++)
+        if (res->missing_teeth[k]) jw_int(w, k);
+    jw_arr_end(w);
+
+    jw_key(w, "params");
+    smp_write_json(res->sample, w);
+    jw_obj_end(w);
+    jw_newline(w);
+}
+
+static int has_ext(const char *s, const char *ext)
+{
+    size_t n = strlen(s), e = strlen(ext);
+    return n > e && !strcmp(s + n - e, ext);
+}
+
+int wr_image(const char *path, const pl_result *res, const uint8_t *rgb8, int jpeg_quality,
+             uint32_t *crc, sp_err *err)
+{
+    const rt_frame *f = res->frame;
+    int rc;
+    if (has_ext(path, ".exr")) rc = img_write_float(path, f->width, f->height, 3, f->rgb, 1, err);
+    else rc = img_write_u8(path, f->width, f->height, 3, rgb8, jpeg_quality, err);
+    if (rc) return -1;
+    return wr_file_crc(path, crc, err);
+}
+
+int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32_t *crc,
+             sp_err *err)
+{
+    const rt_frame *f = res->frame;
+    size_t n = (size_t)f->width * (size_t)f->height;
+    float *planes = malloc(sizeof(float) * n * 10);
+    uint32_t *label = malloc(sizeof(uint32_t) * n);
+    if (!planes || !label) {
+        free(planes);
+        free(label);
+        return sp_err_set(err, "%s: out of memory", path);
+    }
+    float *tx = planes, *ty = planes + n, *tz = planes + 2 * n;
+    float *nx = planes + 3 * n, *ny = planes + 4 * n, *nz = planes + 5 * n;
+    float *ar = planes + 6 * n, *ag = planes + 7 * n, *ab = planes + 8 * n;
+    for (size_t i = 0; i < n; i++) {
+        tx[i] = f->tmpl[3 * i];
+        ty[i] = f->tmpl[3 * i + 1];
+        tz[i] = f->tmpl[3 * i + 2];
+        label[i] = f->label[i];
+        float nw[3] = {f->normal[3 * i], f->normal[3 * i + 1], f->normal[3 * i + 2]}, nc[3];
+        cam_apply(&res->cam, nw, nc, 0);
+        nx[i] = nc[0];
+        ny[i] = nc[1];
+        nz[i] = nc[2];
+        ar[i] = f->albedo[3 * i];
+        ag[i] = f->albedo[3 * i + 1];
+        ab[i] = f->albedo[3 * i + 2];
+    }
+    exr_channel ch[12];
+    int k = 0;
+    ch[k++] = (exr_channel){"A", EXR_T_HALF, f->alpha};
+    ch[k++] = (exr_channel){"label", EXR_T_UINT, label};
+    ch[k++] = (exr_channel){"tmpl.X", EXR_T_FLOAT, tx};
+    ch[k++] = (exr_channel){"tmpl.Y", EXR_T_FLOAT, ty};
+    ch[k++] = (exr_channel){"tmpl.Z", EXR_T_FLOAT, tz};
+    if (rcp_bool(r, "outputs.depth")) ch[k++] = (exr_channel){"depth.Z", EXR_T_FLOAT, f->depth};
+    if (rcp_bool(r, "outputs.normals")) {
+        ch[k++] = (exr_channel){"N.X", EXR_T_HALF, nx};
+        ch[k++] = (exr_channel){"N.Y", EXR_T_HALF, ny};
+        ch[k++] = (exr_channel){"N.Z", EXR_T_HALF, nz};
+    }
+    if (rcp_bool(r, "outputs.albedo")) {
+        ch[k++] = (exr_channel){"albedo.R", EXR_T_HALF, ar};
+        ch[k++] = (exr_channel){"albedo.G", EXR_T_HALF, ag};
+        ch[k++] = (exr_channel){"albedo.B", EXR_T_HALF, ab};
+    }
+    int rc = exr_write(path, f->width, f->height, k, ch, err);
+    free(planes);
+    free(label);
+    if (rc) return -1;
+    return wr_file_crc(path, crc, err);
+}
