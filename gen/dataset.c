@@ -243,20 +243,32 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
     jw_str(&w, "sphear-gen synthetic faces, 478 MediaPipe FaceMesh keypoints");
     jw_obj_end(&w);
     jw_key(&w, "categories");
-    jw_raw(&w, "[{\"id\":1,\"name\":\"face\",\"supercategory\":\"person\",\"keypoints\":[");
+    jw_arr_begin(&w);
+    jw_obj_begin(&w);
+    jw_key(&w, "id");
+    jw_int(&w, 1);
+    jw_key(&w, "name");
+    jw_str(&w, "face");
+    jw_key(&w, "supercategory");
+    jw_str(&w, "person");
+    jw_key(&w, "keypoints");
+    jw_arr_begin(&w);
     for (int i = 0; i < HM_N_LANDMARKS; i++) {
-        char b[32];
-        snprintf(b, sizeof b, "%s\"fm%03d\"", i ? "," : "", i);
-        w.after_key = 1; /* raw continuation inside the category text */
-        jw_raw(&w, b);
+        char b[16];
+        snprintf(b, sizeof b, "fm%03d", i);
+        jw_str(&w, b);
     }
-    w.after_key = 1;
-    jw_raw(&w, "],\"skeleton\":[]}]");
+    jw_arr_end(&w);
+    jw_key(&w, "skeleton");
+    jw_arr_begin(&w);
+    jw_arr_end(&w);
+    jw_obj_end(&w);
+    jw_arr_end(&w);
     jw_key(&w, "images");
     jw_arr_begin(&w);
-    jw w2;
+    jw w2; /* the annotations array, filled in the same pass */
     jw_init(&w2);
-    w2.first[0] = 1;
+    jw_arr_begin(&w2);
     for (int64_t i = 0; i < n; i++) {
         char path[4096], *text = NULL;
         sp_err e;
@@ -318,11 +330,9 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
         cJSON_Delete(j);
     }
     jw_arr_end(&w);
+    jw_arr_end(&w2);
     jw_key(&w, "annotations");
-    jw_arr_begin(&w);
-    w.after_key = 1;
-    jw_raw(&w, w2.buf ? w2.buf : "");
-    jw_arr_end(&w);
+    jw_raw(&w, w2.buf ? w2.buf : "[]");
     jw_obj_end(&w);
     jw_newline(&w);
     char path[4096];
