@@ -101,6 +101,13 @@ typedef struct hm_model hm_model; /* opaque, read-only after load */
 int hm_model_load(const char *path, hm_model **out, sp_err *err);
 void hm_model_free(hm_model *m);
 
+/* The output vertex holding ICT vertex ict_index (0..26718; the first copy where a UV seam
+ * split it), or -1 if that vertex was dropped (eye blend / eye occlusion) or out of range.
+ * For tests and tools that speak ICT's indices (e.g. its 68 Multi-PIE landmarks). */
+int hm_model_ict_vertex(const hm_model *m, int ict_index);
+/* ICT's 68 Multi-PIE landmark vertex indices (from vertex_indices.json), for the above. */
+const int32_t *hm_model_ict68(const hm_model *m);
+
 /* What hm_model_build measured. Residuals are distances in millimetres. */
 typedef struct hm_build_report {
     int nverts, ntris;                 /* output mesh (after dropping eye blend / occlusion) */

@@ -46,9 +46,27 @@ struct hm_model {
     int part_first[HM_PART_COUNT], part_count[HM_PART_COUNT];
     uint32_t *lid[2][2];    /* lid margins, output vertex ids */
     int lid_n[2][2];
-    int nw_tris;            /* welded triangle list for normals (same order as tris) */
-    uint32_t *wtris;        /* [3*nt] welded ids */
+    uint32_t *wtris;        /* [3*nt] welded ids (same order as tris), for normals */
+    int32_t ict_to_out[26719]; /* first output vertex of each ICT vertex, -1 if dropped */
+    int32_t ict68[68];
+    int deltas_f16;         /* the file stored the deltas as float16 */
 };
+
+#define HM_ICT_NV 26719
+#define HM_ICT_NF 26384
+/* ICT vertex -> welded vertex (eye blend and eye occlusion, ICT 24999..25350, dropped). */
+static inline int hm_ict_to_welded(int i)
+{
+    return i < 24999 ? i : (i <= 25350 ? -1 : i - (25350 - 24999 + 1));
+}
+
+/* Writes m as a model file (metadata strings given as key/value pairs, NULL-terminated). */
+int hm_model_write(const hm_model *m, const char *path, int deltas_f16, const char *const *meta,
+                   sp_err *err);
+void hm_model_clear(hm_model *m); /* frees the arrays of a model built in place */
+/* Accumulated seconds per evaluation stage (identity, expression, gaze, pose, normals), for
+ * bench/bench_model.c. */
+const double *hm_head_timings(const hm_head *h);
 
 /* --- safetensors container (hm_st.c) --- */
 typedef struct hm_st_tensor {

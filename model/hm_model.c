@@ -1,8 +1,34 @@
-/* hm_model: loading the model file, heads and evaluation (skeleton; filled in next). */
+/* hm_model: the model file (write/load), heads, and the evaluation G.
+ *
+ * Evaluation order, all on welded vertices (see hm_internal.h):
+ *   1. identity:   base = template + sum_i identity_i * D_i      (cached per head)
+ *   2. expression: x = base + sum_e w_e * E_e + pupil            (each shape only over the
+ *                  welded range where it is non-zero, found at load)
+ *   3. gaze:       each eye's two shells rotated about the eye centre
+ *   4. pose:       rigid rotation about the neck pivot, blended to zero down the neck
+ *   5. normals:    area-weighted over welded triangles (smooth across UV seams), then
+ *                  gathered to output vertices with positions; landmarks from barycentrics.
+ * Gaze also drives the eyeLook* shapes (lids follow the eye) and blink adds to eyeBlink_*:
+ * the builder removed the eyeball part of the eyeLook* deltas, so the eye turns once. */
 #include "hm_internal.h"
 
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+#include "sp_math.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+
 
 static const char *const part_names[HM_PART_COUNT] = {
     "face", "head_neck", "mouth_socket", "eye_socket_left", "eye_socket_right", "gums_tongue",
@@ -17,38 +43,500 @@ const char *hm_part_name(int part) { return (part >= 0 && part < HM_PART_COUNT) 
 
 void hm_params_neutral(hm_params *p) { memset(p, 0, sizeof *p); }
 
+int hm_model_ict_vertex(const hm_model *m, int i) { return (i >= 0 && i < HM_ICT_NV) ? m->ict_to_out[i] : -1; }
+const int32_t *hm_model_ict68(const hm_model *m) { return m->ict68; }
+
+void hm_model_clear(hm_model *m)
+{
+    free(m->tmpl0); free(m->out_src); free(m->uv); free(m->tmpl); free(m->tris);
+    free(m->tri_part); free(m->tri_label); free(m->tri_region);
+    free(m->id_d); free(m->ex_d); free(m->pu_d); free(m->lm_vid); free(m->lm_w); free(m->wtris);
+    for (int e = 0; e < 2; e++)
+        for (int k = 0; k < 2; k++) free(m->lid[e][k]);
+    memset(m, 0, sizeof *m);
+}
+
+void hm_model_free(hm_model *m)
+{
+    if (!m) return;
+    hm_model_clear(m);
+    free(m);
+}
+
+static const char *lid_tensor[2][2] = {{"lid_margin_right_upper", "lid_margin_right_lower"},
+                                       {"lid_margin_left_upper", "lid_margin_left_lower"}};
+
+/* ------------------------------------------------------------------ writing */
+
+int hm_model_write(const hm_model *m, const char *path, int deltas_f16, const char *const *meta,
+                   sp_err *err)
+{
+    hm_st_writer w;
+    hm_st_init(&w);
+    int rc = -1;
+    uint16_t *h16 = NULL;
+    size_t n_id = (size_t)HM_N_IDENTITY * 3 * m->nv0, n_ex = (size_t)HM_N_EXPRESSION * 3 * m->nv0,
+           n_pu = (size_t)HM_N_PUPIL * 3 * m->nv0;
+    int32_t eye_range[4], part_ranges[2 * HM_PART_COUNT];
+    float eye_off[6], eye_axis[6], eye_look[8], neck[5];
+    for (int e = 0; e < 2; e++) {
+        eye_range[2 * e] = m->eye[e].rot_lo;
+        eye_range[2 * e + 1] = m->eye[e].rot_hi;
+        for (int k = 0; k < 3; k++) { eye_off[3 * e + k] = m->eye[e].centre_off[k]; eye_axis[3 * e + k] = m->eye[e].axis[k]; }
+        for (int k = 0; k < 4; k++) eye_look[4 * e + k] = m->eye[e].look_deg[k];
+    }
+    for (int p = 0; p < HM_PART_COUNT; p++) { part_ranges[2 * p] = m->part_first[p]; part_ranges[2 * p + 1] = m->part_count[p]; }
+    for (int k = 0; k < 3; k++) neck[k] = m->neck_pivot[k];
+    neck[3] = m->neck_y0;
+    neck[4] = m->neck_y1;
+    for (const char *const *kv = meta; kv && kv[0]; kv += 2)
+        if (hm_st_meta(&w, kv[0], kv[1], err)) goto done;
+    char fv[16];
+    snprintf(fv, sizeof fv, "%d", HM_FORMAT_VERSION);
+    if (hm_st_meta(&w, "format_version", fv, err) ||
+        hm_st_meta(&w, "deltas_dtype", deltas_f16 ? "F16" : "F32", err))
+        goto done;
+    {
+        int64_t s_v0[2] = {m->nv0, 3}, s_v[1] = {m->nv}, s_uv[2] = {m->nv, 2}, s_t[2] = {m->nt, 3},
+                s_t1[1] = {m->nt}, s_id[3] = {HM_N_IDENTITY, m->nv0, 3},
+                s_ex[3] = {HM_N_EXPRESSION, m->nv0, 3}, s_pu[3] = {HM_N_PUPIL, m->nv0, 3},
+                s_lm[2] = {HM_N_LANDMARKS, 3}, s_e2[2] = {2, 2}, s_e3[2] = {2, 3}, s_e4[2] = {2, 4},
+                s_n[1] = {5}, s_pr[2] = {HM_PART_COUNT, 2}, s_68[1] = {68};
+        const char *dt = deltas_f16 ? "F16" : "F32";
+        const void *id = m->id_d, *ex = m->ex_d, *pu = m->pu_d;
+        if (deltas_f16) {
+            h16 = malloc((n_id + n_ex + n_pu) * sizeof *h16);
+            if (!h16) { sp_err_set(err, "out of memory"); goto done; }
+            for (size_t i = 0; i < n_id; i++) h16[i] = hm_f32_to_f16(m->id_d[i]);
+            for (size_t i = 0; i < n_ex; i++) h16[n_id + i] = hm_f32_to_f16(m->ex_d[i]);
+            for (size_t i = 0; i < n_pu; i++) h16[n_id + n_ex + i] = hm_f32_to_f16(m->pu_d[i]);
+            id = h16; ex = h16 + n_id; pu = h16 + n_id + n_ex;
+        }
+        if (hm_st_add(&w, "template", "F32", 2, s_v0, m->tmpl0, err) ||
+            hm_st_add(&w, "vertex_source", "I32", 1, s_v, m->out_src, err) ||
+            hm_st_add(&w, "uv", "F32", 2, s_uv, m->uv, err) ||
+            hm_st_add(&w, "triangles", "I32", 2, s_t, m->tris, err) ||
+            hm_st_add(&w, "triangle_part", "U8", 1, s_t1, m->tri_part, err) ||
+            hm_st_add(&w, "triangle_label", "U8", 1, s_t1, m->tri_label, err) ||
+            hm_st_add(&w, "triangle_region", "U8", 1, s_t1, m->tri_region, err) ||
+            hm_st_add(&w, "part_ranges", "I32", 2, s_pr, part_ranges, err) ||
+            hm_st_add(&w, "identity_deltas", dt, 3, s_id, id, err) ||
+            hm_st_add(&w, "expression_deltas", dt, 3, s_ex, ex, err) ||
+            hm_st_add(&w, "pupil_deltas", dt, 3, s_pu, pu, err) ||
+            hm_st_add(&w, "landmark_vertices", "I32", 2, s_lm, m->lm_vid, err) ||
+            hm_st_add(&w, "landmark_weights", "F32", 2, s_lm, m->lm_w, err) ||
+            hm_st_add(&w, "eye_rotated_range", "I32", 2, s_e2, eye_range, err) ||
+            hm_st_add(&w, "eye_centre_offset", "F32", 2, s_e3, eye_off, err) ||
+            hm_st_add(&w, "eye_axis", "F32", 2, s_e3, eye_axis, err) ||
+            hm_st_add(&w, "eye_look_deg", "F32", 2, s_e4, eye_look, err) ||
+            hm_st_add(&w, "neck_pivot_blend", "F32", 1, s_n, neck, err) ||
+            hm_st_add(&w, "ict68_vertices", "I32", 1, s_68, m->ict68, err))
+            goto done;
+        for (int e = 0; e < 2; e++)
+            for (int k = 0; k < 2; k++) {
+                int64_t s[1] = {m->lid_n[e][k]};
+                if (hm_st_add(&w, lid_tensor[e][k], "I32", 1, s, m->lid[e][k], err)) goto done;
+            }
+    }
+    rc = hm_st_write(&w, path, err);
+done:
+    free(h16);
+    hm_st_free(&w);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ loading */
+
+static int get_copy(const hm_st_file *f, const char *name, const char *dtype, int ndim,
+                    const int64_t *shape, void **dst, hm_st_tensor *t, sp_err *err)
+{
+    if (hm_st_get(f, name, dtype, ndim, shape, t, err)) return -1;
+    *dst = malloc(t->nbytes ? t->nbytes : 1);
+    if (!*dst) return sp_err_set(err, "%s: out of memory", f->path);
+    memcpy(*dst, t->data, t->nbytes);
+    return 0;
+}
+
+static int get_deltas(const hm_st_file *f, const char *name, int f16, int n, int nv0, float **dst,
+                      sp_err *err)
+{
+    hm_st_tensor t;
+    int64_t s[3] = {n, nv0, 3};
+    if (hm_st_get(f, name, f16 ? "F16" : "F32", 3, s, &t, err)) return -1;
+    size_t cnt = (size_t)n * nv0 * 3;
+    *dst = malloc(cnt * sizeof(float) + 1);
+    if (!*dst) return sp_err_set(err, "%s: out of memory", f->path);
+    if (f16) {
+        const unsigned char *b = t.data;
+        for (size_t i = 0; i < cnt; i++) (*dst)[i] = hm_f16_to_f32((uint16_t)(b[2 * i] | (b[2 * i + 1] << 8)));
+    } else
+        memcpy(*dst, t.data, cnt * sizeof(float));
+    return 0;
+}
+
+/* Welded range [lo, hi) where a shape's deltas are non-zero. */
+static void nonzero_range(const float *d, int nv0, int *lo, int *hi)
+{
+    int a = 0, b = nv0;
+    while (a < nv0 && d[3 * a] == 0 && d[3 * a + 1] == 0 && d[3 * a + 2] == 0) a++;
+    while (b > a && d[3 * b - 3] == 0 && d[3 * b - 2] == 0 && d[3 * b - 1] == 0) b--;
+    *lo = a;
+    *hi = b;
+}
+
 int hm_model_load(const char *path, hm_model **out, sp_err *err)
 {
     *out = NULL;
-    return sp_err_set(err, "%s: hm_model_load not implemented yet", path);
+    hm_st_file f;
+    if (hm_st_open(path, &f, err)) return -1;
+    hm_model *m = calloc(1, sizeof *m);
+    if (!m) { hm_st_close(&f); return sp_err_set(err, "out of memory"); }
+    hm_st_tensor t;
+    const char *fv = hm_st_meta_get(&f, "format_version");
+    if (!fv || atoi(fv) != HM_FORMAT_VERSION) {
+        sp_err_set(err, "%s: model format version %s, this build reads version %d (rebuild it with "
+                   "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION, path);
+        goto fail;
+    }
+    const char *dd = hm_st_meta_get(&f, "deltas_dtype");
+    m->deltas_f16 = dd && strcmp(dd, "F16") == 0;
+    const char *names = hm_st_meta_get(&f, "expression_names");
+    {
+        cJSON *a = names ? cJSON_Parse(names) : NULL;
+        int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
+        for (int i = 0; ok && i < HM_N_EXPRESSION; i++) {
+            cJSON *s = cJSON_GetArrayItem(a, i);
+            ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
+        }
+        cJSON_Delete(a);
+        if (!ok) { sp_err_set(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path); goto fail; }
+    }
+    if (hm_st_get(&f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    m->nv0 = (int)t.shape[0];
+    if (hm_st_get(&f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) goto fail;
+    m->nv = (int)t.shape[0];
+    if (hm_st_get(&f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    m->nt = (int)t.shape[0];
+    int64_t s_v0[2] = {m->nv0, 3}, s_v[1] = {m->nv}, s_uv[2] = {m->nv, 2}, s_t[2] = {m->nt, 3},
+            s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3}, s_pr[2] = {HM_PART_COUNT, 2};
+    if (get_copy(&f, "template", "F32", 2, s_v0, (void **)&m->tmpl0, &t, err) ||
+        get_copy(&f, "vertex_source", "I32", 1, s_v, (void **)&m->out_src, &t, err) ||
+        get_copy(&f, "uv", "F32", 2, s_uv, (void **)&m->uv, &t, err) ||
+        get_copy(&f, "triangles", "I32", 2, s_t, (void **)&m->tris, &t, err) ||
+        get_copy(&f, "triangle_part", "U8", 1, s_t1, (void **)&m->tri_part, &t, err) ||
+        get_copy(&f, "triangle_label", "U8", 1, s_t1, (void **)&m->tri_label, &t, err) ||
+        get_copy(&f, "triangle_region", "U8", 1, s_t1, (void **)&m->tri_region, &t, err) ||
+        get_copy(&f, "landmark_vertices", "I32", 2, s_lm, (void **)&m->lm_vid, &t, err) ||
+        get_copy(&f, "landmark_weights", "F32", 2, s_lm, (void **)&m->lm_w, &t, err) ||
+        get_deltas(&f, "identity_deltas", m->deltas_f16, HM_N_IDENTITY, m->nv0, &m->id_d, err) ||
+        get_deltas(&f, "expression_deltas", m->deltas_f16, HM_N_EXPRESSION, m->nv0, &m->ex_d, err) ||
+        get_deltas(&f, "pupil_deltas", m->deltas_f16, HM_N_PUPIL, m->nv0, &m->pu_d, err))
+        goto fail;
+    {
+        int32_t pr[2 * HM_PART_COUNT], er[4];
+        float eo[6], ea[6], el[8], nk[5];
+        if (hm_st_get(&f, "part_ranges", "I32", 2, s_pr, &t, err)) goto fail;
+        memcpy(pr, t.data, sizeof pr);
+        if (hm_st_get(&f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) goto fail;
+        memcpy(er, t.data, sizeof er);
+        if (hm_st_get(&f, "eye_centre_offset", "F32", 2, (int64_t[]){2, 3}, &t, err)) goto fail;
+        memcpy(eo, t.data, sizeof eo);
+        if (hm_st_get(&f, "eye_axis", "F32", 2, (int64_t[]){2, 3}, &t, err)) goto fail;
+        memcpy(ea, t.data, sizeof ea);
+        if (hm_st_get(&f, "eye_look_deg", "F32", 2, (int64_t[]){2, 4}, &t, err)) goto fail;
+        memcpy(el, t.data, sizeof el);
+        if (hm_st_get(&f, "neck_pivot_blend", "F32", 1, (int64_t[]){5}, &t, err)) goto fail;
+        memcpy(nk, t.data, sizeof nk);
+        if (hm_st_get(&f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) goto fail;
+        memcpy(m->ict68, t.data, sizeof m->ict68);
+        for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
+        for (int e = 0; e < 2; e++) {
+            m->eye[e].rot_lo = er[2 * e];
+            m->eye[e].rot_hi = er[2 * e + 1];
+            for (int k = 0; k < 3; k++) { m->eye[e].centre_off[k] = eo[3 * e + k]; m->eye[e].axis[k] = ea[3 * e + k]; }
+            for (int k = 0; k < 4; k++) m->eye[e].look_deg[k] = el[4 * e + k];
+        }
+        for (int k = 0; k < 3; k++) m->neck_pivot[k] = nk[k];
+        m->neck_y0 = nk[3];
+        m->neck_y1 = nk[4];
+        for (int e = 0; e < 2; e++)
+            for (int k = 0; k < 2; k++) {
+                if (get_copy(&f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) goto fail;
+                m->lid_n[e][k] = (int)t.shape[0];
+            }
+    }
+    /* validate indices: a corrupt file must give an error, not a crash */
+    for (int i = 0; i < m->nv; i++)
+        if (m->out_src[i] >= (uint32_t)m->nv0) { sp_err_set(err, "%s: vertex_source[%d] out of range", path, i); goto fail; }
+    for (int i = 0; i < 3 * m->nt; i++)
+        if (m->tris[i] >= (uint32_t)m->nv) { sp_err_set(err, "%s: triangles[%d] out of range", path, i / 3); goto fail; }
+    for (int i = 0; i < m->nt; i++)
+        if (m->tri_part[i] >= HM_PART_COUNT) { sp_err_set(err, "%s: triangle_part[%d] out of range", path, i); goto fail; }
+    for (int i = 0; i < 3 * HM_N_LANDMARKS; i++)
+        if (m->lm_vid[i] < -1 || m->lm_vid[i] >= m->nv0) { sp_err_set(err, "%s: landmark_vertices out of range", path); goto fail; }
+    for (int p = 0; p < HM_PART_COUNT; p++)
+        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] + m->part_count[p] > m->nt) {
+            sp_err_set(err, "%s: part_ranges[%d] out of range", path, p);
+            goto fail;
+        }
+    for (int e = 0; e < 2; e++) {
+        if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi) {
+            sp_err_set(err, "%s: eye_rotated_range out of range", path);
+            goto fail;
+        }
+        for (int k = 0; k < 2; k++)
+            for (int i = 0; i < m->lid_n[e][k]; i++)
+                if (m->lid[e][k][i] >= (uint32_t)m->nv) { sp_err_set(err, "%s: %s out of range", path, lid_tensor[e][k]); goto fail; }
+    }
+    for (int i = 0; i < 68; i++)
+        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) { sp_err_set(err, "%s: ict68_vertices out of range", path); goto fail; }
+    /* derived arrays */
+    m->tmpl = malloc(sizeof(float) * 3 * (size_t)m->nv);
+    m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)m->nt);
+    if (!m->tmpl || !m->wtris) { sp_err_set(err, "out of memory"); goto fail; }
+    for (int i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
+    for (int i = 0; i < 3 * m->nt; i++) m->wtris[i] = m->out_src[m->tris[i]];
+    for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
+    for (int i = m->nv - 1; i >= 0; i--) {
+        int w = (int)m->out_src[i];
+        int ict = w < 24999 ? w : w + (25350 - 24999 + 1);
+        if (ict < HM_ICT_NV) m->ict_to_out[ict] = i;
+    }
+    for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
+    for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
+    hm_st_close(&f);
+    *out = m;
+    return 0;
+fail:
+    hm_st_close(&f);
+    hm_model_free(m);
+    return -1;
 }
 
-void hm_model_free(hm_model *m) { free(m); }
+/* ------------------------------------------------------------------ heads */
+
+struct hm_head_cache {
+    double t[5];   /* seconds spent: identity, expression, gaze, pose, normals+gather (bench) */
+    float identity[HM_N_IDENTITY];
+    int valid;
+    float *base;   /* [3*nv0] template + identity */
+    float *x;      /* [3*nv0] working positions */
+    float *n;      /* [3*nv0] normal accumulator */
+    float *wblend; /* [nv0] pose weight per welded vertex */
+};
+
+const double *hm_head_timings(const hm_head *h) { return h->cache->t; }
+
+void hm_head_free(hm_head *h)
+{
+    if (!h) return;
+    if (h->cache) {
+        free(h->cache->base);
+        free(h->cache->x);
+        free(h->cache->n);
+        free(h->cache->wblend);
+        free(h->cache);
+    }
+    free(h->pos);
+    free(h->nrm);
+    free(h);
+}
 
 hm_head *hm_head_new(const hm_model *m)
 {
-    (void)m;
-    return NULL;
+    hm_head *h = calloc(1, sizeof *h);
+    if (!h) return NULL;
+    h->cache = calloc(1, sizeof *h->cache);
+    h->pos = malloc(sizeof(float) * 3 * (size_t)m->nv);
+    h->nrm = malloc(sizeof(float) * 3 * (size_t)m->nv);
+    if (!h->cache || !h->pos || !h->nrm) { hm_head_free(h); return NULL; }
+    struct hm_head_cache *c = h->cache;
+    c->base = malloc(sizeof(float) * 3 * (size_t)m->nv0);
+    c->x = malloc(sizeof(float) * 3 * (size_t)m->nv0);
+    c->n = malloc(sizeof(float) * 3 * (size_t)m->nv0);
+    c->wblend = malloc(sizeof(float) * (size_t)m->nv0);
+    if (!c->base || !c->x || !c->n || !c->wblend) { hm_head_free(h); return NULL; }
+    for (int i = 0; i < m->nv0; i++) {
+        float y = m->tmpl0[3 * i + 1], t = (y - m->neck_y0) / (m->neck_y1 - m->neck_y0);
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        c->wblend[i] = t * t * (3 - 2 * t);
+    }
+    h->nverts = m->nv;
+    h->uv = m->uv;
+    h->tmpl = m->tmpl;
+    h->ntris = m->nt;
+    h->tris = m->tris;
+    h->tri_part = m->tri_part;
+    h->tri_label = m->tri_label;
+    h->tri_region = m->tri_region;
+    for (int p = 0; p < HM_PART_COUNT; p++) { h->part_first[p] = m->part_first[p]; h->part_count[p] = m->part_count[p]; }
+    for (int k = 0; k < HM_N_TEETH; k++) {
+        h->tooth_first[k] = m->part_first[HM_PART_TOOTH0 + k];
+        h->tooth_count[k] = m->part_count[HM_PART_TOOTH0 + k];
+    }
+    for (int e = 0; e < 2; e++)
+        for (int k = 0; k < 2; k++) { h->lid_margin[e][k] = m->lid[e][k]; h->lid_margin_n[e][k] = m->lid_n[e][k]; }
+    hm_params p;
+    hm_params_neutral(&p);
+    sp_err err;
+    if (hm_eval(m, &p, h, &err)) { hm_head_free(h); return NULL; }
+    return h;
 }
 
-void hm_head_free(hm_head *h) { free(h); }
+static float clamp01(float x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
 
-int hm_eval(const hm_model *m, const hm_params *p, hm_head *head, sp_err *err)
+/* Rotation taking +z to the gaze direction (yaw about +y towards +x, pitch up). */
+static sp_m3 gaze_rot(float yaw_deg, float pitch_deg)
 {
-    (void)m; (void)p; (void)head;
-    return sp_err_set(err, "hm_eval not implemented yet");
+    return sp_m3_mul(sp_m3_rot_y(yaw_deg * SP_DEG2RAD), sp_m3_rot_x(-pitch_deg * SP_DEG2RAD));
 }
 
-int hm_model_build(const char *ict_dir, const char *facemesh_data_path, const char *out_path,
-                   hm_build_report *rep, sp_err *err)
+int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
 {
-    (void)ict_dir; (void)facemesh_data_path; (void)rep;
-    return sp_err_set(err, "%s: hm_model_build not implemented yet", out_path);
-}
-
-int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
-                          float *lm_canon_reg, hm_build_report *rep, sp_err *err)
-{
-    (void)in; (void)lm_vid; (void)lm_w; (void)lm_canon_reg; (void)rep;
-    return sp_err_set(err, "not implemented");
+    struct hm_head_cache *c = h->cache;
+    const size_t n3 = 3 * (size_t)m->nv0;
+    for (int i = 0; i < HM_N_IDENTITY; i++)
+        if (!isfinite(p->identity[i])) return sp_err_set(err, "identity[%d] is not finite", i);
+    double t0 = now_s(), t1;
+    /* 1. identity (cached) */
+    if (!c->valid || memcmp(c->identity, p->identity, sizeof c->identity) != 0) {
+        memcpy(c->base, m->tmpl0, n3 * sizeof(float));
+        for (int i = 0; i < HM_N_IDENTITY; i++) {
+            float w = p->identity[i];
+            if (w == 0.0f) continue;
+            const float *d = m->id_d + (size_t)i * n3;
+            float *b = c->base;
+            for (size_t k = 0; k < n3; k++) b[k] += w * d[k];
+        }
+        memcpy(c->identity, p->identity, sizeof c->identity);
+        c->valid = 1;
+    }
+    t1 = now_s(); c->t[0] += t1 - t0; t0 = t1;
+    /* 2. expression weights: user's, plus blink and the gaze-driven lid shapes */
+    float w[HM_N_EXPRESSION];
+    for (int e = 0; e < HM_N_EXPRESSION; e++) {
+        if (!isfinite(p->expression[e])) return sp_err_set(err, "expression[%d] is not finite", e);
+        w[e] = clamp01(p->expression[e]);
+    }
+    if (!isfinite(p->gaze_yaw_deg) || !isfinite(p->gaze_pitch_deg) || !isfinite(p->head_yaw_deg) ||
+        !isfinite(p->head_pitch_deg) || !isfinite(p->head_roll_deg) || !isfinite(p->blink) || !isfinite(p->pupil))
+        return sp_err_set(err, "pose/gaze/blink/pupil parameters must be finite");
+    w[HM_EXPR_EYE_BLINK_L] = clamp01(w[HM_EXPR_EYE_BLINK_L] + p->blink);
+    w[HM_EXPR_EYE_BLINK_R] = clamp01(w[HM_EXPR_EYE_BLINK_R] + p->blink);
+    {
+        /* look_deg order: up, down, in, out. Yaw > 0 looks towards +x: the left eye (at +x)
+         * looks out, the right eye in. */
+        float yaw = p->gaze_yaw_deg, pitch = p->gaze_pitch_deg;
+        const hm_eye *L = &m->eye[HM_EYE_LEFT], *R = &m->eye[HM_EYE_RIGHT];
+#define ADDW(e, a, deg) w[e] = clamp01(w[e] + ((deg) > 0 ? (a) / (deg) : 0))
+        if (pitch > 0) { ADDW(HM_EXPR_EYE_LOOK_UP_L, pitch, L->look_deg[0]); ADDW(HM_EXPR_EYE_LOOK_UP_R, pitch, R->look_deg[0]); }
+        if (pitch < 0) { ADDW(HM_EXPR_EYE_LOOK_DOWN_L, -pitch, L->look_deg[1]); ADDW(HM_EXPR_EYE_LOOK_DOWN_R, -pitch, R->look_deg[1]); }
+        if (yaw > 0) { ADDW(HM_EXPR_EYE_LOOK_OUT_L, yaw, L->look_deg[3]); ADDW(HM_EXPR_EYE_LOOK_IN_R, yaw, R->look_deg[2]); }
+        if (yaw < 0) { ADDW(HM_EXPR_EYE_LOOK_IN_L, -yaw, L->look_deg[2]); ADDW(HM_EXPR_EYE_LOOK_OUT_R, -yaw, R->look_deg[3]); }
+#undef ADDW
+    }
+    float *x = c->x;
+    memcpy(x, c->base, n3 * sizeof(float));
+    for (int e = 0; e < HM_N_EXPRESSION; e++) {
+        if (w[e] == 0.0f) continue;
+        const float *d = m->ex_d + (size_t)e * n3;
+        for (size_t k = 3 * (size_t)m->ex_lo[e]; k < 3 * (size_t)m->ex_hi[e]; k++) x[k] += w[e] * d[k];
+    }
+    {
+        float pu = p->pupil < -1 ? -1 : (p->pupil > 1 ? 1 : p->pupil);
+        for (int e = 0; pu != 0.0f && e < HM_N_PUPIL; e++) {
+            const float *d = m->pu_d + (size_t)e * n3;
+            for (size_t k = 3 * (size_t)m->pu_lo[e]; k < 3 * (size_t)m->pu_hi[e]; k++) x[k] += pu * d[k];
+        }
+    }
+    t1 = now_s(); c->t[1] += t1 - t0; t0 = t1;
+    /* 3. gaze: rotate each eye's shells about its centre */
+    sp_m3 G = gaze_rot(p->gaze_yaw_deg, p->gaze_pitch_deg);
+    sp_v3 centre[2], dir[2];
+    for (int e = 0; e < 2; e++) {
+        const hm_eye *E = &m->eye[e];
+        double s[3] = {0, 0, 0};
+        for (int i = E->rot_lo; i < E->rot_hi; i++)
+            for (int k = 0; k < 3; k++) s[k] += x[3 * i + k];
+        double inv = 1.0 / (E->rot_hi - E->rot_lo);
+        sp_v3 cc = sp_v3_make((float)(s[0] * inv) + E->centre_off[0], (float)(s[1] * inv) + E->centre_off[1],
+                              (float)(s[2] * inv) + E->centre_off[2]);
+        centre[e] = cc;
+        dir[e] = sp_m3_apply(G, sp_v3_make(E->axis[0], E->axis[1], E->axis[2]));
+        if (p->gaze_yaw_deg == 0.0f && p->gaze_pitch_deg == 0.0f) continue;
+        for (int i = E->rot_lo; i < E->rot_hi; i++) {
+            sp_v3 q = sp_v3_sub(sp_v3_make(x[3 * i], x[3 * i + 1], x[3 * i + 2]), cc);
+            q = sp_v3_add(sp_m3_apply(G, q), cc);
+            x[3 * i] = q.x; x[3 * i + 1] = q.y; x[3 * i + 2] = q.z;
+        }
+    }
+    t1 = now_s(); c->t[2] += t1 - t0; t0 = t1;
+    /* 4. pose about the neck pivot, blended down the neck */
+    sp_m3 R = sp_m3_mul(sp_m3_rot_y(p->head_yaw_deg * SP_DEG2RAD),
+                        sp_m3_mul(sp_m3_rot_x(p->head_pitch_deg * SP_DEG2RAD), sp_m3_rot_z(p->head_roll_deg * SP_DEG2RAD)));
+    sp_v3 piv = sp_v3_make(m->neck_pivot[0], m->neck_pivot[1], m->neck_pivot[2]);
+    sp_v3 t = sp_v3_sub(piv, sp_m3_apply(R, piv));
+    int posed = p->head_yaw_deg != 0.0f || p->head_pitch_deg != 0.0f || p->head_roll_deg != 0.0f;
+    if (posed)
+        for (int i = 0; i < m->nv0; i++) {
+            sp_v3 q = sp_v3_make(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+            sp_v3 r = sp_v3_add(sp_m3_apply(R, q), t);
+            float b = c->wblend[i];
+            x[3 * i] = q.x + b * (r.x - q.x);
+            x[3 * i + 1] = q.y + b * (r.y - q.y);
+            x[3 * i + 2] = q.z + b * (r.z - q.z);
+        }
+    for (int e = 0; e < 2; e++) {
+        sp_v3 cc = sp_v3_add(sp_m3_apply(R, centre[e]), t), d = sp_v3_norm(sp_m3_apply(R, dir[e]));
+        h->eye_centre[e][0] = cc.x; h->eye_centre[e][1] = cc.y; h->eye_centre[e][2] = cc.z;
+        h->gaze_dir[e][0] = d.x; h->gaze_dir[e][1] = d.y; h->gaze_dir[e][2] = d.z;
+    }
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) h->head_R[3 * r + k] = R.m[r][k];
+    h->head_t[0] = t.x; h->head_t[1] = t.y; h->head_t[2] = t.z;
+    for (int k = 0; k < 3; k++) h->neck_pivot[k] = m->neck_pivot[k];
+    t1 = now_s(); c->t[3] += t1 - t0; t0 = t1;
+    /* 5. normals (area-weighted), gather to output vertices, landmarks */
+    float *nn = c->n;
+    memset(nn, 0, n3 * sizeof(float));
+    for (int i = 0; i < m->nt; i++) {
+        const uint32_t *tv = m->wtris + 3 * i;
+        const float *a = x + 3 * tv[0], *b = x + 3 * tv[1], *d = x + 3 * tv[2];
+        float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        float cr[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++) nn[3 * tv[k] + j] += cr[j];
+    }
+    for (int i = 0; i < m->nv0; i++) {
+        float *v = nn + 3 * i;
+        float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
+        else { v[0] = 0; v[1] = 0; v[2] = 1; }
+    }
+    for (int i = 0; i < m->nv; i++) {
+        const uint32_t s = m->out_src[i];
+        for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + k]; h->nrm[3 * i + k] = nn[3 * s + k]; }
+    }
+    for (int l = 0; l < HM_N_LANDMARKS; l++) {
+        const int32_t *vid = m->lm_vid + 3 * l;
+        const float *bw = m->lm_w + 3 * l;
+        float q[3] = {0, 0, 0};
+        if (vid[0] >= 0)
+            for (int j = 0; j < 3; j++)
+                for (int k = 0; k < 3; k++) q[k] += bw[j] * x[3 * vid[j] + k];
+        for (int k = 0; k < 3; k++) h->lm3d[3 * l + k] = q[k];
+    }
+    /* iris centres (468, 473): the mean of their four rim points, on the iris plane */
+    for (int e = 0; e < 2; e++) {
+        int c0 = e == HM_EYE_RIGHT ? 468 : 473;
+        if (m->lm_vid[3 * c0] >= 0) continue;
+        for (int k = 0; k < 3; k++) {
+            float s = 0;
+            for (int r = 1; r <= 4; r++) s += h->lm3d[3 * (c0 + r) + k];
+            h->lm3d[3 * c0 + k] = 0.25f * s;
+        }
+    }
+    c->t[4] += now_s() - t0;
+    return 0;
 }

@@ -1,0 +1,7 @@
+# model.build: builds the default model file from ICT-FaceKit + the FaceMesh npm package into
+# the build directory. Every model/render/gen test requires its fixture (sphear_model).
+add_test(NAME model.build
+  COMMAND $<TARGET_FILE:sphear-gen> model build -o ${CMAKE_BINARY_DIR}/assets/sphear-head.safetensors
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(model.build PROPERTIES FIXTURES_SETUP sphear_model LABELS model
+  ENVIRONMENT "${SPHEAR_TEST_ENV}")
