@@ -1,0 +1,182 @@
+/* End to end: the real sphear-gen binary on a tiny recipe with the real model, renderer and
+ * writers. Asserts determinism (threads, shards, --only, repeat), resume after SIGKILL, that
+ * every file decodes with the libraries a user would use and agrees with the annotation,
+ * and that bad input is answered with an error naming what was wrong. */
+#include <cJSON.h>
+#include <math.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include "exr.h"
+#include "gen_util.h"
+#include "img.h"
+
+static const char *bin;
+static char root[4096];
+
+static const char recipe_text[] =
+    "[dataset]\nname = \"tiny\"\ncount = 4\nseed = 7\n"
+    "[image]\nwidth = 96\nheight = 96\nspp = 4\nmax_depth = 3\n"
+    "[outputs]\nmasks = true\ndepth = true\nnormals = true\nlandmarks_68 = true\ncoco = true\n"
+    "[head]\nexpression = { choice = [\"neutral\", \"smile\", \"surprise\"] }\n"
+    "yaw_deg = { uniform = [-25, 25] }\n"
+    "[camera]\nyaw_deg = { uniform = [-15, 15] }\n";
+
+static int run_tiny(const char *dir, const char *extra)
+{
+    return gu_run(NULL, "%s %s/tiny.toml -o %s/%s %s", bin, root, root, dir, extra);
+}
+
+static void check_same_run(const char *a, const char *b, const char *what)
+{
+    char pa[4096], pb[4096];
+    snprintf(pa, sizeof pa, "%s/%s", root, a);
+    snprintf(pb, sizeof pb, "%s/%s", root, b);
+    static const char *const subs[] = {"images", "annotations", "masks", "records"};
+    for (int i = 0; i < 4; i++) {
+        int n = gu_same_dir(pa, pb, subs[i]);
+        CHECK(n == 4, "%s: %s/%s has %d identical files, expected 4", what, b, subs[i], n);
+    }
+    char ma[4200], mb[4200];
+    snprintf(ma, sizeof ma, "%s/manifest.jsonl", pa);
+    snprintf(mb, sizeof mb, "%s/manifest.jsonl", pb);
+    CHECK(gu_same_file(ma, mb), "%s: manifest differs", what);
+}
+
+static void check_decodes(const char *dir)
+{
+    for (int i = 0; i < 4; i++) {
+        char p[4200];
+        snprintf(p, sizeof p, "%s/%s/annotations/%06d.json", root, dir, i);
+        size_t len;
+        char *t = gu_read(p, &len);
+        REQUIRE(t, "missing %s", p);
+        cJSON *j = cJSON_Parse(t);
+        free(t);
+        REQUIRE(j, "%s does not parse", p);
+        cJSON *lm = cJSON_GetObjectItem(j, "landmarks_2d");
+        cJSON *l3 = cJSON_GetObjectItem(j, "landmarks_3d");
+        cJSON *vis = cJSON_GetObjectItem(j, "visibility");
+        CHECK(cJSON_GetArraySize(lm) == 478 && cJSON_GetArraySize(l3) == 478 &&
+                  cJSON_GetArraySize(vis) == 478, "478 landmarks in %s", p);
+        CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(j, "landmarks_68")) == 68, "68 subset");
+        cJSON *cam = cJSON_GetObjectItem(j, "camera");
+        cJSON *K = cJSON_GetObjectItem(cam, "K");
+        double fx = cJSON_GetArrayItem(cJSON_GetArrayItem(K, 0), 0)->valuedouble;
+        double cx = cJSON_GetArrayItem(cJSON_GetArrayItem(K, 0), 2)->valuedouble;
+        double fy = cJSON_GetArrayItem(cJSON_GetArrayItem(K, 1), 1)->valuedouble;
+        double cy = cJSON_GetArrayItem(cJSON_GetArrayItem(K, 1), 2)->valuedouble;
+        /* 2D = K * 3D (camera space) for every landmark */
+        double worst = 0;
+        int nvisible = 0;
+        for (int k = 0; k < 478; k++) {
+            cJSON *a = cJSON_GetArrayItem(l3, k), *b = cJSON_GetArrayItem(lm, k);
+            double X = cJSON_GetArrayItem(a, 0)->valuedouble, Y = cJSON_GetArrayItem(a, 1)->valuedouble,
+                   Z = cJSON_GetArrayItem(a, 2)->valuedouble;
+            double u = fx * X / Z + cx, v = fy * Y / Z + cy;
+            double d = hypot(u - cJSON_GetArrayItem(b, 0)->valuedouble, v - cJSON_GetArrayItem(b, 1)->valuedouble);
+            if (d > worst) worst = d;
+            nvisible += cJSON_GetArrayItem(vis, k)->valueint == 0;
+        }
+        CHECK(worst < 0.05, "landmarks_2d = K landmarks_3d within 0.05 px (worst %.4f)", worst);
+        CHECK(nvisible > 200, "a near-frontal face shows most landmarks (%d visible)", nvisible);
+
+        /* the image decodes to the annotation's size */
+        int w, h, c;
+        float *px;
+        sp_err err;
+        char ip[4200];
+        snprintf(ip, sizeof ip, "%s/%s/%s", root, dir, cJSON_GetObjectItem(j, "image")->valuestring);
+        REQUIRE(img_read_float(ip, &w, &h, &c, &px, &err) == 0, "%s", err.msg);
+        CHECK(w == 96 && h == 96 && c == 3, "image %dx%dx%d", w, h, c);
+        double mean = 0;
+        for (int k = 0; k < w * h * c; k++) mean += px[k];
+        mean /= w * h * c;
+        CHECK(mean > 0.02 && mean < 0.98, "image is neither black nor white (mean %.3f)", mean);
+        free(px);
+        /* the mask decodes; its label plane has a face where the landmarks are */
+        snprintf(ip, sizeof ip, "%s/%s/masks/%06d.exr", root, dir, i);
+        void *lab;
+        exr_type ty;
+        REQUIRE(exr_read(ip, "label", &w, &h, &ty, &lab, &err) == 0, "%s", err.msg);
+        CHECK(ty == EXR_T_UINT && w == 96, "label channel uint");
+        cJSON *nose = cJSON_GetArrayItem(lm, 1);
+        int nx = (int)cJSON_GetArrayItem(nose, 0)->valuedouble, ny = (int)cJSON_GetArrayItem(nose, 1)->valuedouble;
+        if (nx >= 0 && ny >= 0 && nx < 96 && ny < 96)
+            CHECK(((uint32_t *)lab)[ny * 96 + nx] != 0, "nose tip pixel is on the head");
+        free(lab);
+        cJSON_Delete(j);
+    }
+}
+
+int main(void)
+{
+    bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
+    snprintf(root, sizeof root, "%s/test_gen_dataset", sp_test_env("TMPDIR_TEST", "."));
+    REQUIRE(gu_run(NULL, "rm -rf %s && mkdir -p %s", root, root) == 0, "mkdir");
+    char rp[4200];
+    snprintf(rp, sizeof rp, "%s/tiny.toml", root);
+    sp_err err;
+    REQUIRE(sp_file_write_atomic(rp, recipe_text, sizeof recipe_text - 1, &err) == 0, "%s", err.msg);
+
+    REQUIRE(run_tiny("a", "--threads 2") == 0, "full run failed");
+    check_decodes("a");
+    CHECK(run_tiny("b", "--threads 1") == 0, "1-thread run");
+    check_same_run("a", "b", "1 vs 2 threads");
+    CHECK(run_tiny("c", "--shard 0/2") == 0 && run_tiny("c", "--shard 1/2") == 0, "shards");
+    check_same_run("a", "c", "shards 0/2 + 1/2");
+    CHECK(run_tiny("d", "--only 2") == 0, "--only");
+    {
+        char pa[4200], pd[4200];
+        snprintf(pa, sizeof pa, "%s/a/images/000002.png", root);
+        snprintf(pd, sizeof pd, "%s/d/images/000002.png", root);
+        CHECK(gu_same_file(pa, pd), "--only 2 equals sample 2 of the full run");
+        snprintf(pa, sizeof pa, "%s/a/annotations/000002.json", root);
+        snprintf(pd, sizeof pd, "%s/d/annotations/000002.json", root);
+        CHECK(gu_same_file(pa, pd), "--only 2 annotation equals the full run's");
+        snprintf(pd, sizeof pd, "%s/d/images/000001.png", root);
+        CHECK(!sp_path_exists(pd), "--only 2 wrote only sample 2");
+    }
+
+    /* resume: kill -9 part-way, run again, compare with the uninterrupted run */
+    {
+        char out[4200], first[4300], cmd[8400];
+        snprintf(out, sizeof out, "%s/e", root);
+        snprintf(first, sizeof first, "%s/records/000000.json", out);
+        pid_t pid = fork();
+        REQUIRE(pid >= 0, "fork");
+        if (pid == 0) {
+            snprintf(cmd, sizeof cmd, "%s/tiny.toml", root);
+            execl(bin, bin, cmd, "-o", out, (char *)NULL);
+            _exit(127);
+        }
+        for (int t = 0; t < 6000 && !sp_path_exists(first); t++) usleep(10000);
+        kill(pid, SIGKILL);
+        int st;
+        waitpid(pid, &st, 0);
+        CHECK(run_tiny("e", "") == 0, "resume run");
+        check_same_run("a", "e", "killed + resumed");
+    }
+
+    /* repeat run into the same directory: nothing re-rendered, nothing changed */
+    CHECK(run_tiny("a", "") == 0, "repeat run");
+    check_same_run("a", "b", "repeat");
+
+    /* bad input */
+    char ep[4200];
+    snprintf(ep, sizeof ep, "%s/stderr.txt", root);
+    CHECK(gu_run(ep, "%s %s/missing.toml", bin, root) == 3, "missing recipe: exit 3");
+    char *msg = gu_read(ep, NULL);
+    CHECK(msg && strstr(msg, "missing.toml"), "message names the recipe: %s", msg ? msg : "");
+    free(msg);
+    CHECK(gu_run(ep, "%s %s/tiny.toml -n abc", bin, root) == 2, "-n abc: exit 2");
+    CHECK(gu_run(ep, "%s %s/tiny.toml --shard 2/2", bin, root) == 2, "--shard 2/2: exit 2");
+    char bad[4200];
+    snprintf(bad, sizeof bad, "%s/bad.safetensors", root);
+    sp_file_write_atomic(bad, "garbage!garbage!", 16, &err);
+    CHECK(gu_run(ep, "%s %s/tiny.toml -o %s/f --model %s", bin, root, root, bad) == 1, "corrupt model: exit 1");
+    msg = gu_read(ep, NULL);
+    CHECK(msg && strstr(msg, "bad.safetensors"), "message names the model file: %s", msg ? msg : "");
+    free(msg);
+    return sp_test_result();
+}
