@@ -51,8 +51,8 @@ static int gu_same_file(const char *a, const char *b)
 static int gu_same_dir(const char *a, const char *b, const char *sub)
 {
     char da[4096], db[4096];
-    snprintf(da, sizeof da, "%s/%s", a, sub);
-    snprintf(db, sizeof db, "%s/%s", b, sub);
+    sp_pathf(da, sizeof da, "%s/%s", a, sub);
+    sp_pathf(db, sizeof db, "%s/%s", b, sub);
     DIR *d = opendir(da);
     if (!d) { fprintf(stderr, "cannot open %s\n", da); return -1; }
     struct dirent *e;
@@ -60,8 +60,8 @@ static int gu_same_dir(const char *a, const char *b, const char *sub)
     while ((e = readdir(d))) {
         if (e->d_name[0] == '.') continue;
         char fa[8300], fb[8300];
-        snprintf(fa, sizeof fa, "%s/%s", da, e->d_name);
-        snprintf(fb, sizeof fb, "%s/%s", db, e->d_name);
+        sp_pathf(fa, sizeof fa, "%s/%s", da, e->d_name);
+        sp_pathf(fb, sizeof fb, "%s/%s", db, e->d_name);
         if (!gu_same_file(fa, fb)) {
             fprintf(stderr, "differ: %s vs %s\n", fa, fb);
             closedir(d);

@@ -5,6 +5,7 @@
 #include <cJSON.h>
 #include <math.h>
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "exr.h"
@@ -30,16 +31,16 @@ static int run_tiny(const char *dir, const char *extra)
 static void check_same_run(const char *a, const char *b, const char *what)
 {
     char pa[4096], pb[4096];
-    snprintf(pa, sizeof pa, "%s/%s", root, a);
-    snprintf(pb, sizeof pb, "%s/%s", root, b);
+    sp_pathf(pa, sizeof pa, "%s/%s", root, a);
+    sp_pathf(pb, sizeof pb, "%s/%s", root, b);
     static const char *const subs[] = {"images", "annotations", "masks", "records"};
     for (int i = 0; i < 4; i++) {
         int n = gu_same_dir(pa, pb, subs[i]);
         CHECK(n == 4, "%s: %s/%s has %d identical files, expected 4", what, b, subs[i], n);
     }
     char ma[4200], mb[4200];
-    snprintf(ma, sizeof ma, "%s/manifest.jsonl", pa);
-    snprintf(mb, sizeof mb, "%s/manifest.jsonl", pb);
+    sp_pathf(ma, sizeof ma, "%s/manifest.jsonl", pa);
+    sp_pathf(mb, sizeof mb, "%s/manifest.jsonl", pb);
     CHECK(gu_same_file(ma, mb), "%s: manifest differs", what);
 }
 
@@ -47,7 +48,7 @@ static void check_decodes(const char *dir)
 {
     for (int i = 0; i < 4; i++) {
         char p[4200];
-        snprintf(p, sizeof p, "%s/%s/annotations/%06d.json", root, dir, i);
+        sp_pathf(p, sizeof p, "%s/%s/annotations/%06d.json", root, dir, i);
         size_t len;
         char *t = gu_read(p, &len);
         REQUIRE(t, "missing %s", p);
@@ -86,7 +87,7 @@ static void check_decodes(const char *dir)
         float *px;
         sp_err err;
         char ip[4200];
-        snprintf(ip, sizeof ip, "%s/%s/%s", root, dir, cJSON_GetObjectItem(j, "image")->valuestring);
+        sp_pathf(ip, sizeof ip, "%s/%s/%s", root, dir, cJSON_GetObjectItem(j, "image")->valuestring);
         REQUIRE(img_read_float(ip, &w, &h, &c, &px, &err) == 0, "%s", err.msg);
         CHECK(w == 96 && h == 96 && c == 3, "image %dx%dx%d", w, h, c);
         double mean = 0;
@@ -95,7 +96,7 @@ static void check_decodes(const char *dir)
         CHECK(mean > 0.02 && mean < 0.98, "image is neither black nor white (mean %.3f)", mean);
         free(px);
         /* the mask decodes; its label plane has a face where the landmarks are */
-        snprintf(ip, sizeof ip, "%s/%s/masks/%06d.exr", root, dir, i);
+        sp_pathf(ip, sizeof ip, "%s/%s/masks/%06d.exr", root, dir, i);
         void *lab;
         exr_type ty;
         REQUIRE(exr_read(ip, "label", &w, &h, &ty, &lab, &err) == 0, "%s", err.msg);
@@ -115,7 +116,7 @@ int main(void)
     snprintf(root, sizeof root, "%s/test_gen_dataset", sp_test_env("TMPDIR_TEST", "."));
     REQUIRE(gu_run(NULL, "rm -rf %s && mkdir -p %s", root, root) == 0, "mkdir");
     char rp[4200];
-    snprintf(rp, sizeof rp, "%s/tiny.toml", root);
+    sp_pathf(rp, sizeof rp, "%s/tiny.toml", root);
     sp_err err;
     REQUIRE(sp_file_write_atomic(rp, recipe_text, sizeof recipe_text - 1, &err) == 0, "%s", err.msg);
 
@@ -128,10 +129,10 @@ int main(void)
     CHECK(run_tiny("d", "--only 2") == 0, "--only");
     {
         char pa[4200], pd[4200];
-        snprintf(pa, sizeof pa, "%s/a/images/000002.png", root);
+        sp_pathf(pa, sizeof pa, "%s/a/images/000002.png", root);
         snprintf(pd, sizeof pd, "%s/d/images/000002.png", root);
         CHECK(gu_same_file(pa, pd), "--only 2 equals sample 2 of the full run");
-        snprintf(pa, sizeof pa, "%s/a/annotations/000002.json", root);
+        sp_pathf(pa, sizeof pa, "%s/a/annotations/000002.json", root);
         snprintf(pd, sizeof pd, "%s/d/annotations/000002.json", root);
         CHECK(gu_same_file(pa, pd), "--only 2 annotation equals the full run's");
         snprintf(pd, sizeof pd, "%s/d/images/000001.png", root);
@@ -141,16 +142,16 @@ int main(void)
     /* resume: kill -9 part-way, run again, compare with the uninterrupted run */
     {
         char out[4200], first[4300], cmd[8400];
-        snprintf(out, sizeof out, "%s/e", root);
-        snprintf(first, sizeof first, "%s/records/000000.json", out);
+        sp_pathf(out, sizeof out, "%s/e", root);
+        sp_pathf(first, sizeof first, "%s/records/000000.json", out);
         pid_t pid = fork();
         REQUIRE(pid >= 0, "fork");
         if (pid == 0) {
-            snprintf(cmd, sizeof cmd, "%s/tiny.toml", root);
+            sp_pathf(cmd, sizeof cmd, "%s/tiny.toml", root);
             execl(bin, bin, cmd, "-o", out, (char *)NULL);
             _exit(127);
         }
-        for (int t = 0; t < 6000 && !sp_path_exists(first); t++) usleep(10000);
+        for (int t = 0; t < 6000 && !sp_path_exists(first); t++) nanosleep(&(struct timespec){0, 10000000}, NULL);
         kill(pid, SIGKILL);
         int st;
         waitpid(pid, &st, 0);
@@ -164,7 +165,7 @@ int main(void)
 
     /* bad input */
     char ep[4200];
-    snprintf(ep, sizeof ep, "%s/stderr.txt", root);
+    sp_pathf(ep, sizeof ep, "%s/stderr.txt", root);
     CHECK(gu_run(ep, "%s %s/missing.toml", bin, root) == 3, "missing recipe: exit 3");
     char *msg = gu_read(ep, NULL);
     CHECK(msg && strstr(msg, "missing.toml"), "message names the recipe: %s", msg ? msg : "");
@@ -172,7 +173,7 @@ int main(void)
     CHECK(gu_run(ep, "%s %s/tiny.toml -n abc", bin, root) == 2, "-n abc: exit 2");
     CHECK(gu_run(ep, "%s %s/tiny.toml --shard 2/2", bin, root) == 2, "--shard 2/2: exit 2");
     char bad[4200];
-    snprintf(bad, sizeof bad, "%s/bad.safetensors", root);
+    sp_pathf(bad, sizeof bad, "%s/bad.safetensors", root);
     sp_file_write_atomic(bad, "garbage!garbage!", 16, &err);
     CHECK(gu_run(ep, "%s %s/tiny.toml -o %s/f --model %s", bin, root, root, bad) == 1, "corrupt model: exit 1");
     msg = gu_read(ep, NULL);
