@@ -219,6 +219,11 @@ typedef struct rt_settings {
     float key_irradiance[3];
     float key_dir[3];
     float clamp_indirect; /* >0: clamp each indirect contribution's max channel (fireflies) */
+    enum rt_strategy {
+        RT_STRATEGY_MIS = 0,        /* the default */
+        RT_STRATEGY_LIGHT_ONLY = 1, /* env only by light sampling (tests) */
+        RT_STRATEGY_BSDF_ONLY = 2   /* env only by BSDF sampling (tests) */
+    } strategy;
 } rt_settings;
 
 /* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp. */

@@ -49,6 +49,7 @@ typedef struct rt_geom {
     int32_t *prim_material;          /* per triangle / per curve segment */
     uint16_t *prim_label;
     float *seg_attrib;               /* curves: 3 per segment */
+    int flat;                        /* curves: flat ribbons */
     int has_dielectric;              /* some primitive uses a DIELECTRIC material */
     int has_aov_transparent;
 } rt_geom;

@@ -1,8 +1,41 @@
-/* rt_render: placeholder until the integrator lands (keeps the public API linkable). */
+/* rt_render: the integrator, the AOVs and the visibility query.
+ *
+ * Unidirectional path tracing with next-event estimation: at every non-delta vertex one
+ * environment sample (importance-sampled from the map) and the optional distant key light are
+ * connected by shadow rays, and the BSDF-sampled continuation that escapes to the environment
+ * is weighted against the environment sample by the power heuristic (Veach 1995), each
+ * strategy using the other's pdf for the same direction. Russian roulette after rr_depth.
+ *
+ * Dielectrics follow a "caustics off" rule, as production renderers offer it: camera rays and
+ * their purely specular continuations refract and reflect at dielectrics exactly (the iris is
+ * seen through the refracting cornea, the cornea mirrors the environment), but once a path has
+ * scattered off a non-delta surface, dielectrics are crossed in a straight line with weight 1,
+ * and shadow rays pass through them too (an occlusion filter in rt_scene.c). Light sampling and
+ * BSDF sampling then see the same world, so MIS stays consistent, and the iris and sclera under
+ * the cornea are lit by NEE instead of by chance refracted paths (no noise from the eye shell).
+ *
+ * Determinism: sample k of pixel (i, j) draws all its numbers from a PCG stream seeded by
+ * sp_hash3(seed, pixel index, k); the pixel's samples are summed in order by one thread. So the
+ * bytes do not depend on the number of threads or on which thread ran which tile.
+ *
+ * AOVs: alpha, albedo and normal from the path samples (coverage-weighted); depth, template
+ * coordinates and label from one extra ray through the pixel centre (exact ids, no blending of
+ * template coordinates across silhouettes). Both skip AOV_TRANSPARENT surfaces. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "rt_bsdf.h"
 #include "rt_internal.h"
+#include "sp_rng.h"
+
+#define TILE 16
+#define MAX_PASS 16 /* straight crossings of dielectric / transparent surfaces per segment */
+
+static inline float maxf(float a, float b) { return a > b ? a : b; }
+static inline float max3(sp_v3 v) { return maxf(v.x, maxf(v.y, v.z)); }
+static inline sp_v3 v3(float x, float y, float z) { return sp_v3_make(x, y, z); }
+static inline int finite3(sp_v3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 
 rt_settings rt_settings_default(void)
 {
@@ -39,17 +72,17 @@ rt_frame *rt_frame_new(int w, int h)
 void rt_frame_free(rt_frame *f)
 {
     if (!f) return;
-    free(f->rgb); free(f->alpha); free(f->depth); free(f->normal);
-    free(f->tmpl); free(f->albedo); free(f->label);
+    free(f->rgb);
+    free(f->alpha);
+    free(f->depth);
+    free(f->normal);
+    free(f->tmpl);
+    free(f->albedo);
+    free(f->label);
     free(f);
 }
 
-int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt_settings *s,
-              rt_frame *out, sp_err *err)
-{
-    (void)scene; (void)cam; (void)env; (void)s; (void)out;
-    return sp_err_set(err, "rt_render: not implemented yet");
-}
+/* ---- camera ---- */
 
 int rt_camera_project(const rt_camera *cam, const float p[3], float *u, float *v, float *z)
 {
@@ -63,10 +96,568 @@ int rt_camera_project(const rt_camera *cam, const float p[3], float *u, float *v
     return 1;
 }
 
+static sp_v3 cam_center(const rt_camera *c)
+{
+    /* C = -R^T t */
+    return v3(-(c->R[0][0] * c->t[0] + c->R[1][0] * c->t[1] + c->R[2][0] * c->t[2]),
+              -(c->R[0][1] * c->t[0] + c->R[1][1] * c->t[1] + c->R[2][1] * c->t[2]),
+              -(c->R[0][2] * c->t[0] + c->R[1][2] * c->t[1] + c->R[2][2] * c->t[2]));
+}
+
+/* World direction through continuous pixel (u, v), scaled so that its camera z is 1. */
+static sp_v3 cam_dir(const rt_camera *c, float u, float v)
+{
+    float x = (u - c->cx) / c->fx, y = (v - c->cy) / c->fy;
+    return v3(c->R[0][0] * x + c->R[1][0] * y + c->R[2][0], c->R[0][1] * x + c->R[1][1] * y + c->R[2][1],
+              c->R[0][2] * x + c->R[1][2] * y + c->R[2][2]);
+}
+
+/* ---- rays ---- */
+
+static inline float int_as_float(int32_t i) { float f; memcpy(&f, &i, 4); return f; }
+static inline int32_t float_as_int(float f) { int32_t i; memcpy(&i, &f, 4); return i; }
+
+/* Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (RT Gems 6):
+ * moves p off the surface along n by a few ulps, independent of the scene's scale. */
+static sp_v3 offset_origin(sp_v3 p, sp_v3 n)
+{
+    const float origin = 1.0f / 32.0f, fscale = 1.0f / 65536.0f, iscale = 256.0f;
+    int32_t ox = (int32_t)(iscale * n.x), oy = (int32_t)(iscale * n.y), oz = (int32_t)(iscale * n.z);
+    sp_v3 pi = v3(int_as_float(float_as_int(p.x) + (p.x < 0 ? -ox : ox)),
+                  int_as_float(float_as_int(p.y) + (p.y < 0 ? -oy : oy)),
+                  int_as_float(float_as_int(p.z) + (p.z < 0 ? -oz : oz)));
+    return v3(fabsf(p.x) < origin ? p.x + fscale * n.x : pi.x, fabsf(p.y) < origin ? p.y + fscale * n.y : pi.y,
+              fabsf(p.z) < origin ? p.z + fscale * n.z : pi.z);
+}
+
+typedef struct hit {
+    int valid;
+    float t;
+    unsigned geom, prim;
+    float u, v;
+    sp_v3 ng_embree;
+} hit;
+
+static hit trace(const rt_scene *s, sp_v3 o, sp_v3 d, float tnear, float tfar)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRayHit rh;
+    rh.ray.org_x = o.x; rh.ray.org_y = o.y; rh.ray.org_z = o.z;
+    rh.ray.dir_x = d.x; rh.ray.dir_y = d.y; rh.ray.dir_z = d.z;
+    rh.ray.tnear = tnear;
+    rh.ray.tfar = tfar;
+    rh.ray.time = 0;
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(s->es, &ctx, &rh);
+    hit h;
+    h.valid = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+    h.t = rh.ray.tfar;
+    h.geom = rh.hit.geomID;
+    h.prim = rh.hit.primID;
+    h.u = rh.hit.u;
+    h.v = rh.hit.v;
+    h.ng_embree = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    return h;
+}
+
+static int occluded(const rt_scene *s, sp_v3 o, sp_v3 d, float tnear, float tfar)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRay r;
+    r.org_x = o.x; r.org_y = o.y; r.org_z = o.z;
+    r.dir_x = d.x; r.dir_y = d.y; r.dir_z = d.z;
+    r.tnear = tnear;
+    r.tfar = tfar;
+    r.time = 0;
+    r.mask = 0xffffffffu;
+    r.id = 0;
+    r.flags = 0;
+    rtcOccluded1(s->es, &ctx, &r);
+    return r.tfar < 0.0f;
+}
+
+/* ---- surface interaction ---- */
+
+typedef struct surf {
+    sp_v3 p, ng, ns;   /* ng: outward/front geometric normal (unit); ns: shading normal */
+    sp_v3 tangent;     /* curves: along the fibre */
+    sp_v3 axis;        /* curves: the point on the axis at the hit's curve parameter */
+    float radius;      /* curves */
+    float uv[2];
+    int has_uv, curve, flat;
+    const rt_material *m;
+    const rt_geom *g;
+    uint16_t label;
+} surf;
+
+static void surf_from_hit(const rt_scene *s, const hit *h, sp_v3 o, sp_v3 d, surf *sf)
+{
+    const rt_geom *g = &s->geoms[h->geom];
+    sf->g = g;
+    sf->m = &s->mats[g->prim_material[h->prim]];
+    sf->label = g->prim_label[h->prim];
+    sf->p = sp_v3_add(o, sp_v3_scale(d, h->t));
+    sf->has_uv = 0;
+    sf->curve = g->kind == RT_GEOM_CURVES;
+    if (!sf->curve) {
+        const uint32_t *tri = g->tris + 3 * h->prim;
+        const float *p0 = g->pos + 3 * tri[0], *p1 = g->pos + 3 * tri[1], *p2 = g->pos + 3 * tri[2];
+        sp_v3 e1 = v3(p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]);
+        sp_v3 e2 = v3(p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]);
+        sp_v3 ng = sp_v3_norm(sp_v3_cross(e1, e2));
+        float b0 = 1.0f - h->u - h->v, b1 = h->u, b2 = h->v;
+        /* Position from barycentrics (more precise than o + t d far from the origin). */
+        sf->p = v3(b0 * p0[0] + b1 * p1[0] + b2 * p2[0], b0 * p0[1] + b1 * p1[1] + b2 * p2[1],
+                   b0 * p0[2] + b1 * p1[2] + b2 * p2[2]);
+        sf->ng = ng;
+        sf->ns = ng;
+        if (g->normals) {
+            const float *n0 = g->normals + 3 * tri[0], *n1 = g->normals + 3 * tri[1], *n2 = g->normals + 3 * tri[2];
+            sp_v3 n = v3(b0 * n0[0] + b1 * n1[0] + b2 * n2[0], b0 * n0[1] + b1 * n1[1] + b2 * n2[1],
+                         b0 * n0[2] + b1 * n1[2] + b2 * n2[2]);
+            float l = sp_v3_len(n);
+            if (l > 1e-12f) {
+                n = sp_v3_scale(n, 1.0f / l);
+                /* Vertex normals are trusted for orientation only if they agree with the face. */
+                sf->ns = sp_v3_dot(n, ng) >= 0 ? n : sp_v3_scale(n, -1.0f);
+            }
+        }
+        sf->tangent = sp_v3_norm(e1);
+        if (g->uvs) {
+            const float *t0 = g->uvs + 2 * tri[0], *t1 = g->uvs + 2 * tri[1], *t2 = g->uvs + 2 * tri[2];
+            sf->uv[0] = b0 * t0[0] + b1 * t1[0] + b2 * t2[0];
+            sf->uv[1] = b0 * t0[1] + b1 * t1[1] + b2 * t2[1];
+            sf->has_uv = 1;
+            /* dp/du from the triangle's uv parametrisation, for normal maps. */
+            float du1 = t1[0] - t0[0], dv1 = t1[1] - t0[1], du2 = t2[0] - t0[0], dv2 = t2[1] - t0[1];
+            float det = du1 * dv2 - du2 * dv1;
+            if (fabsf(det) > 1e-20f) {
+                float r = 1.0f / det;
+                sp_v3 dpdu = sp_v3_scale(sp_v3_sub(sp_v3_scale(e1, dv2), sp_v3_scale(e2, dv1)), r);
+                if (sp_v3_len(dpdu) > 0) sf->tangent = sp_v3_norm(dpdu);
+            }
+        }
+    } else {
+        float P[4], dP[4];
+        rtcInterpolate1(g->g, h->prim, h->u, h->v, RTC_BUFFER_TYPE_VERTEX, 0, P, dP, NULL, 4);
+        sf->tangent = sp_v3_norm(v3(dP[0], dP[1], dP[2]));
+        sf->axis = v3(P[0], P[1], P[2]);
+        sf->radius = P[3] > 0 ? P[3] : 1e-6f;
+        sf->flat = g->flat;
+        sp_v3 n = sp_v3_norm(h->ng_embree);
+        if (!(sp_v3_len(n) > 0.5f)) n = sp_v3_scale(d, -1.0f);
+        sf->ng = n;
+        sf->ns = n;
+    }
+}
+
+/* Shading albedo and roughness of a surface point (textures applied). */
+static sp_v3 surf_albedo(const surf *sf, float *rough)
+{
+    const rt_material *m = sf->m;
+    sp_v3 a = v3(m->albedo[0], m->albedo[1], m->albedo[2]);
+    *rough = m->roughness;
+    if (sf->has_uv && m->albedo_tex) {
+        float c[4] = {1, 1, 1, 1};
+        rt_texture_sample(m->albedo_tex, sf->uv[0], sf->uv[1], c);
+        if (m->albedo_tex->c >= 3) a = sp_v3_mul(a, v3(c[0], c[1], c[2]));
+        else a = sp_v3_scale(a, c[0]);
+    }
+    if (sf->has_uv && m->roughness_tex) {
+        float c[4] = {1, 1, 1, 1};
+        rt_texture_sample(m->roughness_tex, sf->uv[0], sf->uv[1], c);
+        *rough *= c[0];
+    }
+    if (m->type == RT_MAT_EYE && !m->albedo_tex) {
+        sp_v3 dirp = sp_v3_norm(v3(sf->p.x - m->eye_center[0], sf->p.y - m->eye_center[1],
+                                   sf->p.z - m->eye_center[2]));
+        float c = dirp.x * m->eye_axis[0] + dirp.y * m->eye_axis[1] + dirp.z * m->eye_axis[2];
+        float ang = acosf(c < -1 ? -1 : (c > 1 ? 1 : c));
+        const float soft = 0.02f;
+        float tp = (ang - m->pupil_angle) / soft + 0.5f, ti = (ang - m->iris_angle) / soft + 0.5f;
+        tp = tp < 0 ? 0 : (tp > 1 ? 1 : tp);
+        ti = ti < 0 ? 0 : (ti > 1 ? 1 : ti);
+        /* iris darkens towards the limbus */
+        float limbus = 1.0f - 0.5f * (ang / (m->iris_angle > 0 ? m->iris_angle : 1.0f));
+        limbus = limbus < 0.3f ? 0.3f : limbus;
+        sp_v3 iris = sp_v3_scale(v3(m->iris_color[0], m->iris_color[1], m->iris_color[2]), limbus);
+        sp_v3 pupil = v3(0.01f, 0.01f, 0.01f);
+        sp_v3 sclera = v3(m->sclera_color[0], m->sclera_color[1], m->sclera_color[2]);
+        sp_v3 inner = sp_v3_add(sp_v3_scale(pupil, 1 - tp), sp_v3_scale(iris, tp));
+        a = sp_v3_add(sp_v3_scale(inner, 1 - ti), sp_v3_scale(sclera, ti));
+    }
+    return a;
+}
+
+/* Builds the BSDF at a surface point seen from direction wo. Returns the albedo for the AOV. */
+static sp_v3 setup_bsdf(const surf *sf, sp_v3 wo, rt_bsdf *b, sp_v3 *aov_normal)
+{
+    const rt_material *m = sf->m;
+    memset(b, 0, sizeof *b);
+    if (m->type == RT_MAT_DIELECTRIC) {
+        b->kind = RT_BSDF_DIELECTRIC;
+        b->n = sf->ns;
+        b->ng = sf->ng;
+        b->eta = m->ior;
+        b->thin = (m->flags & RT_MATF_THIN) != 0;
+        *aov_normal = sf->ns;
+        return v3(1, 1, 1);
+    }
+    if (sf->curve) {
+        sp_v3 x = sf->tangent;
+        sp_v3 z = sp_v3_sub(wo, sp_v3_scale(x, sp_v3_dot(wo, x)));
+        if (sp_v3_len(z) < 1e-6f) {
+            sp_v3 t, bb;
+            sp_basis(x, &t, &bb);
+            z = t;
+        }
+        z = sp_v3_norm(z);
+        sp_v3 y = sp_v3_cross(z, x);
+        if (m->type == RT_MAT_HAIR) {
+            b->kind = RT_BSDF_HAIR;
+            b->t = x; b->b = y; b->n = z;
+            b->ng = sf->ng;
+            rt_hair_params_from_melanin(m->eumelanin, m->pheomelanin, &b->hp);
+            if (m->hair_roughness > 0) b->hp.beta_m = m->hair_roughness;
+            if (m->hair_azimuthal_roughness > 0) b->hp.beta_n = m->hair_azimuthal_roughness;
+            b->hp.alpha = m->cuticle_tilt_deg;
+            /* h from the hit's surface normal in the local frame (round curves), or across
+             * the ribbon (flat: Embree's normal faces the ray, so h is 0 there: use v). */
+            sp_v3 nl = v3(sp_v3_dot(sf->ng, x), sp_v3_dot(sf->ng, y), sp_v3_dot(sf->ng, z));
+            float wol[3] = {sp_v3_dot(wo, x), sp_v3_dot(wo, y), sp_v3_dot(wo, z)};
+            float nla[3] = {nl.x, nl.y, nl.z};
+            if (sf->flat) {
+                float hh = sp_v3_dot(sp_v3_sub(sf->p, sf->axis), y) / sf->radius;
+                b->h = hh < -1 ? -1 : (hh > 1 ? 1 : hh);
+            } else {
+                b->h = rt_hair_h_from_normal(wol, nla);
+            }
+            *aov_normal = sf->ng;
+            return rt_hair_albedo(&b->hp);
+        }
+        /* other materials on curves: a diffuse tube */
+    }
+    float rough;
+    sp_v3 alb = surf_albedo(sf, &rough);
+    if (m->type == RT_MAT_HAIR) {
+        rt_hair_params hp;
+        rt_hair_params_from_melanin(m->eumelanin, m->pheomelanin, &hp);
+        alb = rt_hair_albedo(&hp);
+    }
+    rt_bsdf_layered_from_material(b, m, alb, rough);
+    /* two-sided: put both normals on wo's side */
+    sp_v3 ng = sf->ng, ns = sf->ns;
+    if (sp_v3_dot(wo, ng) < 0) { ng = sp_v3_scale(ng, -1.0f); ns = sp_v3_scale(ns, -1.0f); }
+    if (m->normal_tex && sf->has_uv && !sf->curve) {
+        float c[4] = {0.5f, 0.5f, 1, 1};
+        rt_texture_sample(m->normal_tex, sf->uv[0], sf->uv[1], c);
+        sp_v3 t = sp_v3_norm(sp_v3_sub(sf->tangent, sp_v3_scale(ns, sp_v3_dot(sf->tangent, ns))));
+        sp_v3 bt = sp_v3_cross(ns, t);
+        float k = m->normal_strength;
+        sp_v3 nt = v3((2 * c[0] - 1) * k, (2 * c[1] - 1) * k, 2 * c[2] - 1);
+        sp_v3 n = sp_v3_norm(sp_v3_add(sp_v3_add(sp_v3_scale(t, nt.x), sp_v3_scale(bt, nt.y)), sp_v3_scale(ns, nt.z)));
+        if (sp_v3_len(n) > 0.5f) ns = n;
+    }
+    /* A shading normal facing away from wo would make the BSDF black: fall back to ng. */
+    if (sp_v3_dot(wo, ns) <= 1e-4f) ns = ng;
+    b->n = ns;
+    b->ng = ng;
+    sp_basis(ns, &b->t, &b->b);
+    *aov_normal = ns;
+    return alb;
+}
+
+/* ---- render ---- */
+
+typedef struct render_ctx {
+    const rt_scene *s;
+    const rt_camera *cam;
+    const rt_env *env;
+    const rt_settings *st;
+    rt_frame *out;
+    sp_v3 cam_o;
+    float env_scale;
+    sp_m3 env_rot, env_rot_inv; /* world <- map, map <- world */
+    int key_on;
+    sp_v3 key_dir, key_E;
+    int tiles_x;
+} render_ctx;
+
+static sp_v3 env_radiance(const render_ctx *c, sp_v3 d)
+{
+    return sp_v3_scale(rt_env_lookup(c->env, sp_m3_apply(c->env_rot_inv, d)), c->env_scale);
+}
+
+static float env_pdf(const render_ctx *c, sp_v3 d) { return rt_env_pdf(c->env, sp_m3_apply(c->env_rot_inv, d)); }
+
+static inline float power_heuristic(float a, float b)
+{
+    float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0f;
+}
+
+/* Ray start for a new segment leaving a surface point in direction d. */
+static void spawn(const surf *sf, sp_v3 d, sp_v3 *o, float *tnear)
+{
+    if (sf->curve) {
+        /* Curves: start at the hit and skip the fibre's own thickness (a chord of the tube is
+         * at most 2r / sin(angle to the axis)). */
+        float sa = sqrtf(maxf(0.0f, 1.0f - sp_v3_dot(d, sf->tangent) * sp_v3_dot(d, sf->tangent)));
+        *o = sf->p;
+        *tnear = 2.05f * sf->radius / maxf(sa, 0.25f);
+        return;
+    }
+    *o = offset_origin(sf->p, sp_v3_dot(d, sf->ng) >= 0 ? sf->ng : sp_v3_scale(sf->ng, -1.0f));
+    *tnear = 0.0f;
+}
+
+static void shade_pixel(const render_ctx *c, int px, int py)
+{
+    const rt_scene *s = c->s;
+    const rt_settings *st = c->st;
+    const rt_camera *cam = c->cam;
+    size_t pix = (size_t)py * (size_t)cam->width + (size_t)px;
+    sp_v3 sum = v3(0, 0, 0), asum = v3(0, 0, 0), nsum = v3(0, 0, 0);
+    float hits = 0, aovhits = 0;
+    for (int k = 0; k < st->spp; k++) {
+        sp_rng rng = sp_rng_make(sp_hash3(st->seed, pix, (uint64_t)k), 0x72656e646572ULL);
+        float jx = sp_rng_f01(&rng), jy = sp_rng_f01(&rng);
+        sp_v3 o = c->cam_o;
+        sp_v3 d = sp_v3_norm(cam_dir(cam, (float)px + jx, (float)py + jy));
+        float tnear = 0;
+        sp_v3 L = v3(0, 0, 0), beta = v3(1, 1, 1);
+        int depth = 0, nonspec = 0, prev_delta = 1, aov_done = 0, passes = 0;
+        float prev_pdf = 0;
+        for (;;) {
+            hit h = trace(s, o, d, tnear, INFINITY);
+            if (!h.valid) {
+                sp_v3 Le;
+                if (depth == 0 && passes == 0 && st->background != RT_BG_ENV)
+                    Le = st->background == RT_BG_COLOR ? v3(st->bg_color[0], st->bg_color[1], st->bg_color[2]) : v3(0, 0, 0);
+                else
+                    Le = env_radiance(c, d);
+                float w = 1.0f;
+                if (!prev_delta) {
+                    if (st->strategy == RT_STRATEGY_MIS) w = power_heuristic(prev_pdf, env_pdf(c, d));
+                    else if (st->strategy == RT_STRATEGY_LIGHT_ONLY) w = 0.0f;
+                }
+                sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(Le, w));
+                if (depth > 0 && st->clamp_indirect > 0 && max3(contrib) > st->clamp_indirect)
+                    contrib = sp_v3_scale(contrib, st->clamp_indirect / max3(contrib));
+                L = sp_v3_add(L, contrib);
+                break;
+            }
+            if (depth == 0 && passes == 0) hits += 1.0f;
+            surf sf;
+            surf_from_hit(s, &h, o, d, &sf);
+            sp_v3 wo = sp_v3_scale(d, -1.0f);
+            /* Dielectrics after a non-specular vertex, and AOV-transparent... : straight. */
+            if (sf.m->type == RT_MAT_DIELECTRIC && nonspec) {
+                if (++passes > MAX_PASS) break;
+                spawn(&sf, d, &o, &tnear);
+                continue;
+            }
+            rt_bsdf b;
+            sp_v3 an;
+            sp_v3 alb = setup_bsdf(&sf, wo, &b, &an);
+            if (!aov_done && !(sf.m->flags & RT_MATF_AOV_TRANSPARENT)) {
+                aov_done = 1;
+                aovhits += 1.0f;
+                asum = sp_v3_add(asum, alb);
+                nsum = sp_v3_add(nsum, an);
+            }
+            if (depth >= st->max_depth) break;
+            if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY) {
+                /* NEE: environment */
+                float u1 = sp_rng_f01(&rng), u2 = sp_rng_f01(&rng);
+                sp_v3 ld;
+                float lpdf;
+                sp_v3 Le = rt_env_sample(c->env, u1, u2, &ld, &lpdf);
+                ld = sp_m3_apply(c->env_rot, ld);
+                if (lpdf > 0) {
+                    float bpdf;
+                    sp_v3 f = rt_bsdf_eval(&b, wo, ld, &bpdf);
+                    if (max3(f) > 0) {
+                        sp_v3 so;
+                        float sn;
+                        spawn(&sf, ld, &so, &sn);
+                        if (!occluded(s, so, ld, sn, INFINITY)) {
+                            float w = st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
+                            sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(sp_v3_mul(f, Le), c->env_scale * w / lpdf));
+                            if (depth > 0 && st->clamp_indirect > 0 && max3(contrib) > st->clamp_indirect)
+                                contrib = sp_v3_scale(contrib, st->clamp_indirect / max3(contrib));
+                            L = sp_v3_add(L, contrib);
+                        }
+                    }
+                }
+            }
+            if (!rt_bsdf_is_delta(&b) && c->key_on) {
+                {
+                    float bpdf;
+                    sp_v3 f = rt_bsdf_eval(&b, wo, c->key_dir, &bpdf);
+                    if (max3(f) > 0) {
+                        sp_v3 so;
+                        float sn;
+                        spawn(&sf, c->key_dir, &so, &sn);
+                        if (!occluded(s, so, c->key_dir, sn, INFINITY))
+                            L = sp_v3_add(L, sp_v3_mul(beta, sp_v3_mul(f, c->key_E)));
+                    }
+                }
+            }
+            /* BSDF sampling */
+            float u[4] = {sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng)};
+            sp_v3 wi, wt;
+            float pdf;
+            int delta;
+            if (!rt_bsdf_sample(&b, wo, u, &wi, &wt, &pdf, &delta)) break;
+            if (!finite3(wt) || max3(wt) <= 0) break;
+            beta = sp_v3_mul(beta, wt);
+            prev_delta = delta;
+            prev_pdf = pdf;
+            if (!delta) nonspec = 1;
+            depth++;
+            if (depth >= st->rr_depth) {
+                float q = max3(beta);
+                q = q > 0.95f ? 0.95f : q;
+                if (sp_rng_f01(&rng) >= q) break;
+                beta = sp_v3_scale(beta, 1.0f / q);
+            }
+            spawn(&sf, wi, &o, &tnear);
+            d = wi;
+            passes = 0;
+        }
+        if (finite3(L)) sum = sp_v3_add(sum, L);
+    }
+    float inv = 1.0f / (float)st->spp;
+    c->out->rgb[3 * pix + 0] = sum.x * inv;
+    c->out->rgb[3 * pix + 1] = sum.y * inv;
+    c->out->rgb[3 * pix + 2] = sum.z * inv;
+    c->out->alpha[pix] = hits * inv;
+    if (aovhits > 0) {
+        c->out->albedo[3 * pix + 0] = asum.x / aovhits;
+        c->out->albedo[3 * pix + 1] = asum.y / aovhits;
+        c->out->albedo[3 * pix + 2] = asum.z / aovhits;
+        sp_v3 n = sp_v3_norm(nsum);
+        c->out->normal[3 * pix + 0] = n.x;
+        c->out->normal[3 * pix + 1] = n.y;
+        c->out->normal[3 * pix + 2] = n.z;
+    } else {
+        memset(c->out->albedo + 3 * pix, 0, 3 * sizeof(float));
+        memset(c->out->normal + 3 * pix, 0, 3 * sizeof(float));
+    }
+}
+
+/* First hit along a ray from the camera centre that is not AOV_TRANSPARENT, up to tfar. */
+static hit first_opaque(const rt_scene *s, sp_v3 o, sp_v3 d, float tfar)
+{
+    float tnear = 0;
+    for (int i = 0; i < MAX_PASS; i++) {
+        hit h = trace(s, o, d, tnear, tfar);
+        if (!h.valid) return h;
+        const rt_geom *g = &s->geoms[h.geom];
+        if (!(s->mats[g->prim_material[h.prim]].flags & RT_MATF_AOV_TRANSPARENT)) return h;
+        tnear = nextafterf(h.t, INFINITY) * (1.0f + 1e-6f);
+    }
+    hit none;
+    memset(&none, 0, sizeof none);
+    return none;
+}
+
+static void center_aovs(const render_ctx *c, int px, int py)
+{
+    const rt_camera *cam = c->cam;
+    size_t pix = (size_t)py * (size_t)cam->width + (size_t)px;
+    sp_v3 d = cam_dir(cam, (float)px + 0.5f, (float)py + 0.5f); /* camera z = 1: t is depth */
+    hit h = first_opaque(c->s, c->cam_o, d, INFINITY);
+    float *tm = c->out->tmpl + 3 * pix;
+    if (!h.valid) {
+        c->out->depth[pix] = 0;
+        tm[0] = tm[1] = tm[2] = 0;
+        c->out->label[pix] = 0;
+        return;
+    }
+    const rt_geom *g = &c->s->geoms[h.geom];
+    c->out->depth[pix] = h.t;
+    c->out->label[pix] = g->prim_label[h.prim];
+    if (g->kind == RT_GEOM_MESH && g->attrib) {
+        const uint32_t *tri = g->tris + 3 * h.prim;
+        float b0 = 1.0f - h.u - h.v, b1 = h.u, b2 = h.v;
+        for (int k = 0; k < 3; k++)
+            tm[k] = b0 * g->attrib[3 * tri[0] + k] + b1 * g->attrib[3 * tri[1] + k] + b2 * g->attrib[3 * tri[2] + k];
+    } else if (g->kind == RT_GEOM_CURVES && g->seg_attrib) {
+        for (int k = 0; k < 3; k++) tm[k] = g->seg_attrib[3 * h.prim + k];
+    } else {
+        tm[0] = tm[1] = tm[2] = 0;
+    }
+}
+
+static void render_tile(void *ctx, int item, int thread)
+{
+    (void)thread;
+    const render_ctx *c = ctx;
+    int tx = item % c->tiles_x, ty = item / c->tiles_x;
+    int x0 = tx * TILE, y0 = ty * TILE;
+    int x1 = x0 + TILE < c->cam->width ? x0 + TILE : c->cam->width;
+    int y1 = y0 + TILE < c->cam->height ? y0 + TILE : c->cam->height;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            shade_pixel(c, x, y);
+            center_aovs(c, x, y);
+        }
+}
+
+int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt_settings *st,
+              rt_frame *out, sp_err *err)
+{
+    if (!scene || !cam || !env || !st || !out) return sp_err_set(err, "rt_render: NULL argument");
+    if (!scene->committed) return sp_err_set(err, "rt_render: scene not committed (call rt_scene_commit)");
+    if (cam->width != out->width || cam->height != out->height)
+        return sp_err_set(err, "rt_render: frame is %dx%d but camera is %dx%d", out->width, out->height,
+                          cam->width, cam->height);
+    if (!(cam->fx > 0) || !(cam->fy > 0)) return sp_err_set(err, "rt_render: focal lengths must be > 0");
+    if (st->spp < 1 || st->max_depth < 0) return sp_err_set(err, "rt_render: spp must be >= 1, max_depth >= 0");
+    render_ctx c;
+    memset(&c, 0, sizeof c);
+    c.s = scene;
+    c.cam = cam;
+    c.env = env;
+    c.st = st;
+    c.out = out;
+    c.cam_o = cam_center(cam);
+    c.env_scale = exp2f(st->env_exposure_ev);
+    c.env_rot = sp_m3_rot_y(st->env_rotation_deg * SP_DEG2RAD);
+    c.env_rot_inv = sp_m3_transpose(c.env_rot);
+    sp_v3 E = v3(st->key_irradiance[0], st->key_irradiance[1], st->key_irradiance[2]);
+    sp_v3 kd = v3(st->key_dir[0], st->key_dir[1], st->key_dir[2]);
+    c.key_on = max3(E) > 0 && sp_v3_len(kd) > 0;
+    c.key_dir = sp_v3_norm(kd);
+    c.key_E = E;
+    c.tiles_x = (cam->width + TILE - 1) / TILE;
+    int tiles_y = (cam->height + TILE - 1) / TILE;
+    rt_pool_run(&scene->dev->pool, c.tiles_x * tiles_y, render_tile, &c);
+    return 0;
+}
+
 enum rt_vis rt_visibility(rt_scene *scene, const rt_camera *cam, const float p[3], float eps,
                           uint16_t *occluder_label)
 {
-    (void)scene; (void)cam; (void)p; (void)eps;
     if (occluder_label) *occluder_label = 0;
-    return RT_VISIBLE;
+    float u, v, z;
+    if (!rt_camera_project(cam, p, &u, &v, &z)) return RT_OUTSIDE_FRAME;
+    if (!(u >= 0 && v >= 0 && u < (float)cam->width && v < (float)cam->height)) return RT_OUTSIDE_FRAME;
+    sp_v3 o = cam_center(cam);
+    sp_v3 d = sp_v3_sub(v3(p[0], p[1], p[2]), o);
+    float dist = sp_v3_len(d);
+    if (!(dist > eps)) return RT_VISIBLE;
+    float tfar = 1.0f - eps / dist; /* in units of d */
+    hit h = first_opaque(scene, o, d, tfar);
+    if (!h.valid) return RT_VISIBLE;
+    if (occluder_label) *occluder_label = scene->geoms[h.geom].prim_label[h.prim];
+    return RT_OCCLUDED;
 }

@@ -352,6 +352,7 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
     rt_geom *g = geom_push(s, err);
     if (!g) return -1;
     g->kind = RT_GEOM_CURVES;
+    g->flat = d->shape == RT_CURVE_FLAT;
     g->nprim = (int)nseg;
     g->prim_material = malloc(nseg * sizeof(int32_t));
     g->prim_label = malloc(nseg * sizeof(uint16_t));
