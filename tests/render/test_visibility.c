@@ -118,7 +118,11 @@ int main(void)
     }
     long r1 = rss_kb();
     printf("memory: RSS after 50 cycles %ld kB, after 300 %ld kB\n", r0, r1);
+#if defined(__SANITIZE_ADDRESS__)
+    (void)r0; /* ASan's quarantine holds freed memory; its leak checker covers this build */
+#else
     CHECK(r1 - r0 < 2048, "memory grows over scene cycles: %ld -> %ld kB", r0, r1);
+#endif
     rt_frame_free(f);
     rt_env_free(env);
     tu_mesh_free(&sp);
