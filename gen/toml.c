@@ -1079,7 +1079,7 @@ int tml_parse(const char *src, size_t len, const char *name, tml_doc **out, sp_e
     tml_node root = new_node(d, TML_TABLE, p0);
     if (root == TML_NONE) { oom(P_); goto fail; }
     d->nodes[root].flags = T_EXPLICIT;
-    if (!memcmp(st.p, "\xEF\xBB\xBF", 3)) {
+    if (len >= 3 && !memcmp(st.p, "\xEF\xBB\xBF", 3)) {
         st.p += 3;
         st.line_start = st.p;
     }
