@@ -204,6 +204,10 @@ static const char *list_text(const char *const *allowed, char *buf, size_t n)
 /* Shortest round-tripping text of a number, for messages. */
 static const char *num(double v, char *buf, size_t n)
 {
+    if (v == floor(v) && fabs(v) < 1e16) {
+        snprintf(buf, n, "%.0f", v);
+        return buf;
+    }
     for (int prec = 6; prec <= 17; prec++) {
         snprintf(buf, n, "%.*g", prec, v);
         if (strtod(buf, NULL) == v) break;
@@ -305,8 +309,8 @@ static int get_num_array(const ctx *c, tml_node n, const rcp_key *k, const char 
         if (range && (v[i] < k->lo || v[i] > k->hi)) {
             char a[32], b[32];
             free(v);
-            return verr(c, it, k->path, "%s %s is outside the valid range [%s, %s]", what,
-                        num(tml_number(c->doc, it), x, sizeof x), num(k->lo, a, sizeof a), num(k->hi, b, sizeof b));
+            return verr(c, it, k->path, "value %s in %s is outside the valid range [%s, %s]",
+                        num(tml_number(c->doc, it), x, sizeof x), what, num(k->lo, a, sizeof a), num(k->hi, b, sizeof b));
         }
     }
     *out = v;

@@ -422,7 +422,7 @@ static int escape(P *P_, sbuf *b)
  * keys_only: multi-line forms are refused (keys). */
 static int parse_string(P *P_, sbuf *b, int keys_only)
 {
-    const char *start = P_->p;
+    tml_pos spos = here(P_);
     char q = *P_->p;
     int literal = q == '\'';
     int multi = P_->p[1] == q && P_->p[2] == q;
@@ -435,7 +435,7 @@ static int parse_string(P *P_, sbuf *b, int keys_only)
             unsigned char c = (unsigned char)*P_->p;
             if (c == (unsigned char)q) { P_->p++; return 0; }
             if (c == 0)
-                return errat(P_, pos_of(P_, start), "unterminated string (expected a closing %c)", q);
+                return errat(P_, spos, "unterminated string (expected a closing %c)", q);
             if (c == '\n' || c == '\r')
                 return errat(P_, here(P_),
                              "end of line inside a single-line string (expected a closing %c; "
@@ -475,7 +475,7 @@ static int parse_string(P *P_, sbuf *b, int keys_only)
             continue;
         }
         if (c == 0)
-            return errat(P_, pos_of(P_, start),
+            return errat(P_, spos,
                          "unterminated multi-line string (expected a closing %c%c%c)", q, q, q);
         if (c == '\n' || c == '\r') {
             if (!eat_newline(P_))
