@@ -7,6 +7,8 @@
 #include "dataset.h"
 
 #include <cJSON.h>
+#include <dirent.h>
+#include <signal.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -135,8 +137,14 @@ static int write_labels(const char *dir, sp_err *err)
 
 /* ---- records --------------------------------------------------------------------------- */
 
+/* The last file whose CRC was verified: a shard's samples all list the same tar, which is
+ * read once, not once per sample. */
+typedef struct verified {
+    char path[4096], crc[9];
+} verified;
+
 /* 1 if sample idx is complete: its record parses and every listed file has its CRC. */
-static int sample_done(const char *dir, uint64_t idx)
+static int sample_done(const char *dir, uint64_t idx, verified *vc)
 {
     char path[4096];
     sp_pathf(path, sizeof path, "%s/records/%06llu.json", dir, (unsigned long long)idx);
@@ -154,7 +162,15 @@ static int sample_done(const char *dir, uint64_t idx)
         if (!ok) break;
         char fp[4096], hex[9];
         sp_pathf(fp, sizeof fp, "%s/%s", dir, it->string);
-        if (!cJSON_IsString(it) || file_crc_hex(fp, hex, &e) || strcmp(hex, it->valuestring)) ok = 0;
+        if (!cJSON_IsString(it)) { ok = 0; break; }
+        if (!strcmp(vc->path, fp)) {
+            memcpy(hex, vc->crc, sizeof hex);
+        } else {
+            if (file_crc_hex(fp, hex, &e)) { ok = 0; break; }
+            memcpy(vc->path, fp, sizeof vc->path);
+            memcpy(vc->crc, hex, sizeof hex);
+        }
+        if (strcmp(hex, it->valuestring)) ok = 0;
     }
     cJSON_Delete(j);
     return ok;
@@ -165,8 +181,9 @@ typedef struct rec_file {
     uint32_t crc;
 } rec_file;
 
+/* members (webdataset): the sample's members inside the shard, with their CRCs; else NULL. */
 static int write_record(const char *dir, const smp_sample *s, const rec_file *files, int nfiles,
-                        sp_err *err)
+                        const rec_file *members, int nmembers, sp_err *err)
 {
     jw w;
     jw_init(&w);
@@ -193,6 +210,17 @@ static int write_record(const char *dir, const smp_sample *s, const rec_file *fi
         jw_str(&w, hex);
     }
     jw_obj_end(&w);
+    if (members) {
+        jw_key(&w, "members");
+        jw_obj_begin(&w);
+        for (int i = 0; i < nmembers; i++) {
+            char hex[9];
+            snprintf(hex, sizeof hex, "%08x", members[i].crc);
+            jw_key(&w, members[i].name);
+            jw_str(&w, hex);
+        }
+        jw_obj_end(&w);
+    }
     jw_obj_end(&w);
     jw_newline(&w);
     char path[4096];
@@ -353,39 +381,92 @@ typedef struct run_ctx {
     uint8_t *rgb8;
     const char *ext;
     int masks;
+    tarw *tar;              /* webdataset: the shard being written */
+    char tar_name[64];      /* "shards/shard-000000.tar" */
 } run_ctx;
 
-static int make_sample(run_ctx *c, smp_sample *s, sp_err *err)
+/* Encodes the sample's files. Layout files: each under its real name. Layout webdataset: the
+ * image and masks go through a staging name (the image libraries write files), then all
+ * members into the open shard. files[] receives names and CRCs (of the members for a shard). */
+static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, sp_err *err)
 {
     const pl_result *res;
     if (pl_run(c->pl, s, &res, err)) return -1;
-    rec_file files[4];
     int nf = 0;
     char id[32], path[4096];
     snprintf(id, sizeof id, "%06llu", (unsigned long long)s->index);
+    const char *tmpl_img = c->tar ? "shards/.stage-%s.%s" : "images/%s.%s";
+    const char *tmpl_msk = c->tar ? "shards/.stage-%s.exr" : "masks/%s.exr";
 
-    sp_pathf(files[nf].name, sizeof files[nf].name, "images/%s.%s", id, c->ext);
+    sp_pathf(files[nf].name, sizeof files[nf].name, tmpl_img, id, c->ext);
     sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
     pl_display(c->pl, res->frame, 0, c->rgb8);
     if (wr_image(path, res, c->rgb8, (int)rcp_int(c->r, "image.jpeg_quality"), &files[nf].crc, err))
         return -1;
     nf++;
     if (c->masks) {
-        sp_pathf(files[nf].name, sizeof files[nf].name, "masks/%s.exr", id);
+        sp_pathf(files[nf].name, sizeof files[nf].name, tmpl_msk, id);
         sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
         if (wr_masks(path, res, c->r, &files[nf].crc, err)) return -1;
         nf++;
     }
+    char img_name[64];
+    sp_pathf(img_name, sizeof img_name, c->tar ? "%s.%s" : "images/%s.%s", id, c->ext);
     jw w;
     jw_init(&w);
-    wr_annotation(&w, res, c->r, files[0].name);
-    sp_pathf(files[nf].name, sizeof files[nf].name, "annotations/%s.json", id);
-    sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
-    int rc = jw_ok(&w) ? wr_bytes(path, w.buf, w.len, &files[nf].crc, err) : sp_err_set(err, "out of memory");
+    wr_annotation(&w, res, c->r, img_name);
+    int rc = 0;
+    if (!jw_ok(&w)) rc = sp_err_set(err, "out of memory");
+    if (!c->tar) {
+        sp_pathf(files[nf].name, sizeof files[nf].name, "annotations/%s.json", id);
+        sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
+        if (!rc) rc = wr_bytes(path, w.buf, w.len, &files[nf].crc, err);
+        nf++;
+    } else if (!rc) {
+        /* shard members: NNNNNN.png, NNNNNN.exr (staged files, removed after), NNNNNN.json */
+        for (int k = 0; k < nf && !rc; k++) {
+            char *data = NULL;
+            size_t len = 0;
+            sp_pathf(path, sizeof path, "%s/%s", c->dir, files[k].name);
+            rc = sp_file_read_all(path, &data, &len, err);
+            const char *ext = strrchr(files[k].name, '.');
+            sp_pathf(files[k].name, sizeof files[k].name, "%s%s", id, ext);
+            if (!rc) rc = tarw_add(c->tar, files[k].name, data, len, err);
+            free(data);
+            remove(path);
+        }
+        sp_pathf(files[nf].name, sizeof files[nf].name, "%s.json", id);
+        files[nf].crc = (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)w.buf, (uInt)w.len);
+        if (!rc) rc = tarw_add(c->tar, files[nf].name, w.buf, w.len, err);
+        nf++;
+    }
     jw_free(&w);
-    if (rc) return -1;
-    nf++;
-    return write_record(c->dir, s, files, nf, err);
+    *nfiles = nf;
+    return rc;
+}
+
+/* Removes temporary files ("*.tmp.<pid>", staging files) left by runs that were killed, but
+ * never those of a process that is still running (another shard in the same directory). */
+static void remove_stale_temps(const char *dir)
+{
+    static const char *const subs[] = {"", "images", "annotations", "masks", "records", "shards"};
+    for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
+        char d[4096];
+        sp_pathf(d, sizeof d, "%s/%s", dir, subs[i]);
+        DIR *dh = opendir(d);
+        if (!dh) continue;
+        struct dirent *e;
+        while ((e = readdir(dh))) {
+            const char *t = strstr(e->d_name, ".tmp.");
+            if (!t) continue;
+            long pid = strtol(t + 5, NULL, 10);
+            if (pid <= 0 || (kill((pid_t)pid, 0) == 0 || errno == EPERM)) continue;
+            char f[8192];
+            sp_pathf(f, sizeof f, "%s/%s", d, e->d_name);
+            remove(f);
+        }
+        closedir(dh);
+    }
 }
 
 int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
@@ -397,20 +478,24 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     int64_t n = o->count >= 0 ? o->count : rcp_int(r, "dataset.count");
     uint64_t seed = (uint64_t)(o->have_seed ? o->seed : rcp_int(r, "dataset.seed"));
     int sk = o->shard_k, sn = o->shard_n > 1 ? o->shard_n : 1;
-    if (o->only >= n) return sp_err_set(err, "--only %lld: outside 0..%lld (-n %lld)", (long long)o->only,
-                                        (long long)(n - 1), (long long)n);
-    if (!strcmp(rcp_string(r, "dataset.layout"), "webdataset"))
-        return sp_err_set(err, "dataset.layout = \"webdataset\": not available yet in this build; "
-                          "use \"files\"");
+    int wds = !strcmp(rcp_string(r, "dataset.layout"), "webdataset");
+    int64_t per = wds ? rcp_int(r, "dataset.shard_size") : 1;
+    if (o->only >= n)
+        return sp_err_set(err, "--only %lld: outside 0..%lld (-n %lld)", (long long)o->only,
+                          (long long)(n - 1), (long long)n);
+    if (o->only >= 0 && wds)
+        return sp_err_set(err, "--only rebuilds one sample as plain files: use it with "
+                          "--set dataset.layout=files");
 
     if (ds_find_model(o->model_path, model_path, sizeof model_path, err)) return -1;
     hm_model *m = NULL;
     if (hm_model_load(model_path, &m, err)) return -1;
 
     char sub[4096];
-    const char *subs[] = {"", "/images", "/annotations", "/records", "/masks"};
     int masks = rcp_bool(r, "outputs.masks");
-    for (int i = 0; i < (masks ? 5 : 4); i++) {
+    const char *subs[] = {"", "/records", wds ? "/shards" : "/images", "/annotations", "/masks"};
+    int nsubs = wds ? 3 : (masks ? 5 : 4);
+    for (int i = 0; i < nsubs; i++) {
         sp_pathf(sub, sizeof sub, "%s%s", dir, subs[i]);
         if (sp_mkdirs(sub, err)) { hm_model_free(m); return -1; }
     }
@@ -418,8 +503,9 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         hm_model_free(m);
         return -1;
     }
+    remove_stale_temps(dir);
 
-    run_ctx c = {r, dir, NULL, NULL, NULL, masks};
+    run_ctx c = {r, dir, NULL, NULL, NULL, masks, NULL, ""};
     const char *fmt = rcp_string(r, "image.format");
     c.ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
     c.pl = pl_new(r, m, o->threads, err);
@@ -435,25 +521,64 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         return -1;
     }
 
+    /* Units of work: single samples (files) or whole shards (webdataset); --shard K/N takes
+     * the units u with u % N == K. */
+    int64_t nunits = (n + per - 1) / per;
     int64_t todo = 0;
-    for (int64_t i = 0; i < n; i++)
-        if ((o->only < 0 || i == o->only) && i % sn == sk) todo++;
+    for (int64_t u = 0; u < nunits; u++)
+        if (u % sn == sk && (o->only < 0 || u == o->only))
+            todo += (u + 1) * per <= n ? per : n - u * per;
     progress pr;
     progress_start(&pr, "sphear-gen", todo);
-    for (int64_t i = 0; i < n && rc == 0; i++) {
-        if (o->only >= 0 && i != o->only) continue;
-        if (i % sn != sk) continue;
-        if (o->only < 0 && sample_done(dir, (uint64_t)i)) {
-            progress_step(&pr, 1);
+    rec_file (*files)[4] = calloc((size_t)per, sizeof *files);
+    int *nfiles = calloc((size_t)per, sizeof *nfiles);
+    if (!files || !nfiles) rc = sp_err_set(err, "out of memory");
+    for (int64_t u = 0; u < nunits && rc == 0; u++) {
+        if (u % sn != sk || (o->only >= 0 && u != o->only)) continue;
+        int64_t i0 = u * per, i1 = i0 + per < n ? i0 + per : n;
+        int done = o->only < 0;
+        verified vc = {"", ""};
+        for (int64_t i = i0; i < i1 && done; i++) done = sample_done(dir, (uint64_t)i, &vc);
+        if (done) {
+            for (int64_t i = i0; i < i1; i++) progress_step(&pr, 1);
             continue;
         }
-        if (smp_draw(&s, seed, (uint64_t)i, err) || make_sample(&c, &s, err)) {
-            sp_err_prefix(err, "sample %lld", (long long)i);
-            rc = -1;
-            break;
+        if (wds) {
+            sp_pathf(c.tar_name, sizeof c.tar_name, "shards/shard-%06lld.tar", (long long)u);
+            sp_pathf(sub, sizeof sub, "%s/%s", dir, c.tar_name);
+            c.tar = tarw_open(sub, err);
+            if (!c.tar) { rc = -1; break; }
         }
-        progress_step(&pr, 0);
+        for (int64_t i = i0; i < i1 && rc == 0; i++) {
+            if (smp_draw(&s, seed, (uint64_t)i, err) ||
+                make_sample(&c, &s, files[i - i0], &nfiles[i - i0], err)) {
+                sp_err_prefix(err, "sample %lld", (long long)i);
+                rc = -1;
+                break;
+            }
+            if (!wds) rc = write_record(dir, &s, files[0], nfiles[0], NULL, 0, err);
+            progress_step(&pr, 0);
+        }
+        if (wds) {
+            if (rc) {
+                tarw_abort(c.tar);
+            } else {
+                rec_file shard;
+                sp_pathf(shard.name, sizeof shard.name, "%s", c.tar_name);
+                rc = tarw_close(c.tar, err);
+                if (!rc) rc = wr_file_crc(sub, &shard.crc, err);
+                /* the shard's records, after the shard itself is in place */
+                for (int64_t i = i0; i < i1 && rc == 0; i++) {
+                    s.index = (uint64_t)i;
+                    s.seed = sp_hash2(seed, (uint64_t)i);
+                    rc = write_record(dir, &s, &shard, 1, files[i - i0], nfiles[i - i0], err);
+                }
+            }
+            c.tar = NULL;
+        }
     }
+    free(files);
+    free(nfiles);
     progress_finish(&pr);
     if (rc == 0) {
         int64_t missing = 0;
@@ -461,7 +586,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         if (rc == 0 && missing > 0 && sn > 1)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)(n - missing), (long long)n);
-        if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, n, err);
+        if (rc == 0 && !wds && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, n, err);
     }
     smp_free(&s);
     pl_free(c.pl);
