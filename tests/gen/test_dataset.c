@@ -106,6 +106,20 @@ static void check_decodes(const char *dir)
         if (nx >= 0 && ny >= 0 && nx < 96 && ny < 96)
             CHECK(((uint32_t *)lab)[ny * 96 + nx] != 0, "nose tip pixel is on the head");
         free(lab);
+        /* depth at visible landmarks agrees with their camera-space z */
+        void *dep;
+        REQUIRE(exr_read(ip, "depth.Z", &w, &h, &ty, &dep, &err) == 0, "%s", err.msg);
+        int agree = 0, tested = 0;
+        for (int k = 0; k < 468; k++) {
+            if (cJSON_GetArrayItem(vis, k)->valueint != 0) continue;
+            cJSON *pt = cJSON_GetArrayItem(lm, k);
+            int x = (int)cJSON_GetArrayItem(pt, 0)->valuedouble, y = (int)cJSON_GetArrayItem(pt, 1)->valuedouble;
+            double z = cJSON_GetArrayItem(cJSON_GetArrayItem(l3, k), 2)->valuedouble;
+            tested++;
+            agree += fabs(((float *)dep)[y * 96 + x] - z) < 0.01;
+        }
+        CHECK(agree * 10 >= tested * 9, "depth within 1 cm of landmark z at %d of %d visible points", agree, tested);
+        free(dep);
         cJSON_Delete(j);
     }
 }
@@ -157,6 +171,31 @@ int main(void)
         waitpid(pid, &st, 0);
         CHECK(run_tiny("e", "") == 0, "resume run");
         check_same_run("a", "e", "killed + resumed");
+    }
+
+    /* webdataset: tar shards hold the same bytes as the files layout */
+    CHECK(run_tiny("w", "--set dataset.layout=webdataset --set dataset.shard_size=3") == 0, "webdataset run");
+    {
+        char tp[4200], ip[4200];
+        sp_pathf(tp, sizeof tp, "%s/w/shards/shard-000001.tar", root);
+        size_t len;
+        char *tar = gu_read(tp, &len);
+        REQUIRE(tar, "missing %s", tp);
+        int found = 0;
+        for (size_t off = 0; off + 512 <= len && tar[off]; ) {
+            size_t sz = strtoul(tar + off + 124, NULL, 8);
+            if (!strcmp(tar + off, "000003.png")) {
+                sp_pathf(ip, sizeof ip, "%s/a/images/000003.png", root);
+                size_t il;
+                char *img = gu_read(ip, &il);
+                CHECK(img && il == sz && !memcmp(img, tar + off + 512, sz), "shard member equals the file");
+                free(img);
+                found = 1;
+            }
+            off += 512 + (sz + 511) / 512 * 512;
+        }
+        CHECK(found, "000003.png in shard 1");
+        free(tar);
     }
 
     /* repeat run into the same directory: nothing re-rendered, nothing changed */
