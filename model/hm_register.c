@@ -16,6 +16,7 @@
  *  the plane of the iris disc, in MediaPipe's order (+x, up, -x, down); centres are the mean of
  *  their rims, so they lie on the disc plane and turn with the gaze. */
 #include <float.h>
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -200,10 +201,11 @@ static void umeyama(const v3d *src, const v3d *dst, int n, double *s, double R[3
     *t = vsub(md, vmul(rms, *s));
 }
 
-/* MediaPipe contours (subject's right eye, left eye, inner lips), corner to corner. */
-static const int eye_r[] = {33, 7, 163, 144, 145, 153, 154, 155, 133, 173, 157, 158, 159, 160, 161, 246};
-static const int eye_l[] = {263, 249, 390, 373, 374, 380, 381, 382, 362, 398, 384, 385, 386, 387, 388, 466};
-static const int lips_in[] = {78, 191, 80, 81, 82, 13, 312, 311, 310, 415, 308, 324, 318, 402, 317, 14, 87, 178, 88, 95};
+/* MediaPipe contours (subject's right eye, left eye, inner lips): corners, upper, lower. */
+static const int eye_r[3][9] = {{33, 133}, {173, 157, 158, 159, 160, 161, 246}, {7, 163, 144, 145, 153, 154, 155}};
+static const int eye_l[3][9] = {{263, 362}, {398, 384, 385, 386, 387, 388, 466}, {249, 390, 373, 374, 380, 381, 382}};
+static const int lips_in[3][9] = {{78, 308}, {191, 80, 81, 82, 13, 312, 311, 310, 415}, {95, 88, 178, 87, 14, 317, 402, 318, 324}};
+static const int contour_n[3] = {2, 7, 7}, lips_n[3] = {2, 9, 9};
 
 /* Silhouette segments of the face (vertex normal . axis changes sign along an edge) inside a
  * region, as point pairs. */
@@ -221,31 +223,38 @@ static void seg_push(segs *s, v3d a, v3d b)
 
 typedef int (*region_fn)(v3d p, const void *ctx);
 
+/* out[0]: silhouettes of an upper lid/lip (normal pointing down there), out[1]: of a lower
+ * lid/lip (normal pointing up). */
 static void silhouette(const float *pos, const v3d *nrm, const uint32_t *tris, const int *sel, int nsel,
-                       v3d axis, region_fn in_region, const void *ctx, segs *out)
+                       v3d axis, region_fn in_region, const void *ctx, segs out[2])
 {
     for (int s = 0; s < nsel; s++) {
         const uint32_t *tv = tris + 3 * sel[s];
         v3d pts[3];
-        int np = 0;
+        int np = 0, upper = 0;
         for (int e = 0; e < 3; e++) {
             int a = (int)tv[e], b = (int)tv[(e + 1) % 3];
             double fa = vdot(nrm[a], axis), fb = vdot(nrm[b], axis);
             if ((fa < 0) != (fb < 0)) {
                 double t = fa / (fa - fb);
                 v3d pa = vget(pos, a), pb = vget(pos, b);
+                /* at the silhouette the normal is across the view; it points down under an
+                 * upper lid/lip and up over a lower one */
+                if (np == 0) upper = nrm[a].y + t * (nrm[b].y - nrm[a].y) < 0;
                 if (np < 3) pts[np++] = vadd(pa, vmul(vsub(pb, pa), t));
             }
         }
-        if (np == 2 && in_region(pts[0], ctx) && in_region(pts[1], ctx)) seg_push(out, pts[0], pts[1]);
+        if (np == 2 && in_region(pts[0], ctx) && in_region(pts[1], ctx)) seg_push(&out[upper ? 0 : 1], pts[0], pts[1]);
     }
 }
 
-static v3d closest_seg(v3d p, const segs *s, double *dist)
+static v3d closest_seg(v3d p, const segs *sets, int nsets, double *dist)
 {
     double best = DBL_MAX;
     v3d bq = p;
-    for (int i = 0; i < s->n; i++) {
+    for (int k = 0; k < nsets; k++)
+    for (int i = 0; i < sets[k].n; i++) {
+        const segs *s = &sets[k];
         v3d ab = vsub(s->b[i], s->a[i]);
         double l2 = vdot(ab, ab), t = l2 > 0 ? vdot(vsub(p, s->a[i]), ab) / l2 : 0;
         t = t < 0 ? 0 : (t > 1 ? 1 : t);
@@ -253,6 +262,25 @@ static v3d closest_seg(v3d p, const segs *s, double *dist)
         double d = vlen(vsub(q, p));
         if (d < best) { best = d; bq = q; }
     }
+    *dist = best;
+    return bq;
+}
+
+/* The silhouette point straight above/below p (same x): keeps the order of the contour
+ * points along x, so snapped contours cannot fold. Falls back to the nearest point. */
+static v3d vertical_seg(v3d p, const segs *s, double *dist)
+{
+    double best = DBL_MAX;
+    v3d bq = p;
+    for (int i = 0; i < s->n; i++) {
+        v3d a = s->a[i], b = s->b[i];
+        if ((a.x - p.x) * (b.x - p.x) > 0 || a.x == b.x) continue;
+        double t = (p.x - a.x) / (b.x - a.x);
+        v3d q = vadd(a, vmul(vsub(b, a), t));
+        double d = vlen(vsub(q, p));
+        if (d < best) { best = d; bq = q; }
+    }
+    if (best > 0.3) return closest_seg(p, s, 1, dist);
     *dist = best;
     return bq;
 }
@@ -298,7 +326,7 @@ int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
     int *adj_start = calloc(n + 1, sizeof(int)), *adj = malloc(sizeof(int) * 6 * FM_NT);
     int *ctri = malloc(sizeof(int) * n);
     double (*cb)[3] = malloc(sizeof(double[3]) * n);
-    segs sil[3];
+    segs sil[3][2];
     memset(sil, 0, sizeof sil);
     grid g;
     memset(&g, 0, sizeof g);
@@ -407,27 +435,51 @@ int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
             for (int i = E->rot_lo; i < E->rot_hi; i++) s3 = vadd(s3, vget(in->pos, i));
             ec[e].c = vadd(vmul(s3, 1.0 / (E->rot_hi - E->rot_lo)), vmul(V(E->centre_off[0], E->centre_off[1], E->centre_off[2]), 100.0));
             ec[e].a = V(E->axis[0], E->axis[1], E->axis[2]);
-            silhouette(in->pos, nrm, in->wtris, sel, nsel, ec[e].a, in_eye, &ec[e], &sil[e]);
+            silhouette(in->pos, nrm, in->wtris, sel, nsel, ec[e].a, in_eye, &ec[e], sil[e]);
         }
         v3d mc0 = vget(in->pos, hm_ict_to_welded(in->ict68[48])), mc1 = vget(in->pos, hm_ict_to_welded(in->ict68[54]));
         v3d lu = vget(in->pos, hm_ict_to_welded(in->ict68[51])), ll = vget(in->pos, hm_ict_to_welded(in->ict68[57]));
         mouth_ctx mctx = {fmax(fabs(mc0.x), fabs(mc1.x)) + 0.2, ll.y, lu.y, fmin(mc0.z, mc1.z) - 0.3};
-        silhouette(in->pos, nrm, in->wtris, sel, nsel, V(0, 0, 1), in_mouth, &mctx, &sil[2]);
-        if (sil[0].n < 10 || sil[1].n < 10 || sil[2].n < 10) {
-            sp_err_set(err, "landmark registration: lid/lip silhouettes not found (%d, %d, %d segments)", sil[0].n, sil[1].n, sil[2].n);
-            goto done;
+        silhouette(in->pos, nrm, in->wtris, sel, nsel, V(0, 0, 1), in_mouth, &mctx, sil[2]);
+        if (getenv("HM_DEBUG_SIL")) {
+            FILE *df = fopen(getenv("HM_DEBUG_SIL"), "w");
+            for (int l = 0; df && l < 3; l++)
+                for (int u2 = 0; u2 < 2; u2++)
+                    for (int i = 0; i < sil[l][u2].n; i++)
+                        fprintf(df, "%d %d %f %f %f %f %f %f\n", l, u2, sil[l][u2].a[i].x, sil[l][u2].a[i].y, sil[l][u2].a[i].z, sil[l][u2].b[i].x, sil[l][u2].b[i].y, sil[l][u2].b[i].z);
+            for (int i = 0; df && i < n; i++) fprintf(df, "p %d %f %f %f\n", i, x[i].x, x[i].y, x[i].z);
+            if (df) fclose(df);
         }
+        for (int l = 0; l < 3; l++)
+            if (sil[l][0].n < 5 || sil[l][1].n < 5) {
+                sp_err_set(err, "landmark registration: %s silhouettes not found (%d upper, %d lower segments)",
+                           l == 2 ? "lip" : "lid", sil[l][0].n, sil[l][1].n);
+                goto done;
+            }
         char fixed[FM_NV] = {0};
         v3d target[FM_NV];
-        const int *lists[3] = {eye_r, eye_l, lips_in};
-        const int counts[3] = {16, 16, 20};
+        const int (*lists[3])[9] = {eye_r, eye_l, lips_in};
         for (int l = 0; l < 3; l++)
-            for (int k = 0; k < counts[l]; k++) {
-                int i = lists[l][k];
-                double dd;
-                target[i] = closest_seg(x[i], &sil[l], &dd);
-                fixed[i] = 1;
+            for (int g2 = 0; g2 < 3; g2++)
+                for (int k = 0; k < (l == 2 ? lips_n : contour_n)[g2]; k++) {
+                    int i = lists[l][g2][k];
+                    double dd;
+                    /* corners: either silhouette; upper points: the upper one; lower: lower */
+                    target[i] = g2 == 0 ? closest_seg(x[i], sil[l], 2, &dd) : vertical_seg(x[i], &sil[l][g2 - 1], &dd);
+                    fixed[i] = 1;
+                }
+        /* Near the mouth corners the two lips' silhouettes cross in the frontal view (the
+         * contact line runs back into the commissure): there the lips touch, and MediaPipe's
+         * upper and lower inner-lip points meet, so an upper point never ends below its lower
+         * partner. */
+        for (int k = 0; k < 9; k++) {
+            int u = lips_in[1][k], lo = lips_in[2][k];
+            if (target[u].y < target[lo].y + 0.01) {
+                v3d mid = vmul(vadd(target[u], target[lo]), 0.5);
+                target[u] = vadd(mid, V(0, 0.005, 0));
+                target[lo] = vsub(mid, V(0, 0.005, 0));
             }
+        }
         /* constrained ICP round: snapped points held, the rest follow smoothly */
         for (int it = 0; it < 6; it++) {
             for (int i = 0; i < n; i++) {
@@ -521,7 +573,8 @@ int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
     rc = 0;
 done:
     grid_free(&g);
-    for (int k = 0; k < 3; k++) { free(sil[k].a); free(sil[k].b); }
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 2; j++) { free(sil[k][j].a); free(sil[k][j].b); }
     free(sel); free(x0); free(x); free(c); free(d); free(w); free(nrm); free(adj_start); free(adj); free(ctri); free(cb);
     return rc;
 }
