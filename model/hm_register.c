@@ -10,7 +10,11 @@
  *     (sum |d_i - d_j|^2), stiff first, then looser; solved by Gauss-Seidel.
  *  3. Snap: the 32 lid-margin points and 20 inner-lip points go to the visible lid margin and
  *     lip crease, found as the silhouette (normal . view axis = 0) of the ICT face near the eye
- *     opening / mouth; the rest of the mesh follows in a last constrained ICP round.
+ *     opening / mouth, split into upper and lower by the normal's y there; each point moves
+ *     straight up/down onto its silhouette (so contours keep their order), lateral corners go
+ *     to the silhouette's extremes, the medial eye corners to ICT's (the canthus lies past the
+ *     caruncle, beyond the eyeball's silhouette); the rest of the mesh follows in a last
+ *     constrained ICP round.
  *  4. Every point is projected onto the ICT face and stored as (triangle, barycentric).
  *  The 10 iris points come from ICT's eyeball (inner) shell: rims 0.6 cm from the eye axis on
  *  the plane of the iris disc, in MediaPipe's order (+x, up, -x, down); centres are the mean of
@@ -291,7 +295,7 @@ static int in_eye(v3d p, const void *ctx)
     const eye_ctx *e = ctx;
     v3d d = vsub(p, e->c);
     double h = vdot(d, e->a), r = vlen(d);
-    return h > 0.5 && r < 2.0;
+    return h > 0.2 && r < 2.3;
 }
 typedef struct mouth_ctx { double xmax, ylo, yhi, zmin; } mouth_ctx;
 static int in_mouth(v3d p, const void *ctx)
@@ -459,13 +463,37 @@ int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
         char fixed[FM_NV] = {0};
         v3d target[FM_NV];
         const int (*lists[3])[9] = {eye_r, eye_l, lips_in};
+        /* corners (33/133, 263/362, 78/308): the silhouette's lateral and medial extremes,
+         * where the upper and lower margins meet */
+        v3d ext[3][2];
+        for (int l = 0; l < 3; l++) {
+            ext[l][0] = V(1e9, 0, 0);
+            ext[l][1] = V(-1e9, 0, 0);
+            for (int u2 = 0; u2 < 2; u2++)
+                for (int i = 0; i < sil[l][u2].n; i++) {
+                    v3d q[2] = {sil[l][u2].a[i], sil[l][u2].b[i]};
+                    for (int j = 0; j < 2; j++) {
+                        if (q[j].x < ext[l][0].x) ext[l][0] = q[j];
+                        if (q[j].x > ext[l][1].x) ext[l][1] = q[j];
+                    }
+                }
+        }
         for (int l = 0; l < 3; l++)
             for (int g2 = 0; g2 < 3; g2++)
                 for (int k = 0; k < (l == 2 ? lips_n : contour_n)[g2]; k++) {
                     int i = lists[l][g2][k];
                     double dd;
-                    /* corners: either silhouette; upper points: the upper one; lower: lower */
-                    target[i] = g2 == 0 ? closest_seg(x[i], sil[l], 2, &dd) : vertical_seg(x[i], &sil[l][g2 - 1], &dd);
+                    /* corners: the nearer extreme; upper points: the upper silhouette; lower: lower */
+                    if (g2 == 0) {
+                        double d0 = vlen(vsub(x[i], ext[l][0])), d1 = vlen(vsub(x[i], ext[l][1]));
+                        target[i] = d0 < d1 ? ext[l][0] : ext[l][1];
+                        /* the medial canthus lies beyond the eyeball's silhouette, past the
+                         * caruncle (ICT's eye-socket part): there ICT's own corner is the
+                         * canthus (its lateral corners agree with the silhouette to 0.3 mm) */
+                        if (i == 133) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[39]));
+                        if (i == 362) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[42]));
+                    } else
+                        target[i] = vertical_seg(x[i], &sil[l][g2 - 1], &dd);
                     fixed[i] = 1;
                 }
         /* Near the mouth corners the two lips' silhouettes cross in the frontal view (the

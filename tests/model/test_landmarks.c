@@ -125,7 +125,7 @@ int main(void)
         REQUIRE(v >= 0, "ICT vertex");
         double d = dist3(lm + 3 * fm_c[k], h->pos + 3 * v);
         printf("eye corner %d vs ICT %d: %.2f mm\n", fm_c[k], ict_c[k], 1e3 * d);
-        CHECK(d < 0.004, "eye corner %d is %.1f mm from ICT 68-pt %d", fm_c[k], 1e3 * d, ict_c[k]);
+        CHECK(d < 0.003, "eye corner %d is %.1f mm from ICT 68-pt %d", fm_c[k], 1e3 * d, ict_c[k]);
     }
     /* 33 is the subject's right (-x) outer corner, 263 the left outer */
     CHECK(lm[3 * 33] < lm[3 * 133] && lm[3 * 133] < 0 && lm[3 * 362] > 0 && lm[3 * 362] < lm[3 * 263], "eye corner order along x");
