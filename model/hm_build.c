@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <zlib.h>
 
 #include "fm_canon.h"
 #include "hm_paths.h"
@@ -72,13 +73,48 @@ static int ict_path(const char *dir, const char *name, char *out, size_t n, sp_e
                       "expected the full FaceXModel folder of commit %s)", dir, name, HM_ICT_COMMIT);
 }
 
+/* The start of a (possibly gzipped) OBJ up to its first "vt" line: shape files need only
+ * their vertex block, a third of the file, so the rest is not even inflated. */
+static int read_vertex_block(const char *path, char **out, size_t *len, sp_err *err)
+{
+    gzFile g = gzopen(path, "rb");
+    if (!g) return sp_err_set(err, "%s: cannot open", path);
+    size_t cap = 1 << 20, n = 0;
+    char *buf = malloc(cap + 1);
+    if (!buf) { gzclose(g); return sp_err_set(err, "%s: out of memory", path); }
+    for (;;) {
+        if (cap - n < (1 << 18)) {
+            char *nb = realloc(buf, 2 * cap + 1);
+            if (!nb) { free(buf); gzclose(g); return sp_err_set(err, "%s: out of memory", path); }
+            buf = nb;
+            cap *= 2;
+        }
+        int r = gzread(g, buf + n, 1 << 18);
+        if (r < 0) {
+            int e;
+            sp_err_set(err, "%s: read error (corrupt gzip?): %s", path, gzerror(g, &e));
+            free(buf);
+            gzclose(g);
+            return -1;
+        }
+        size_t from = n > 3 ? n - 3 : 0;
+        n += (size_t)r;
+        buf[n] = 0;
+        if (r == 0 || strstr(buf + from, "\nvt ")) break;
+    }
+    gzclose(g);
+    *out = buf;
+    *len = n;
+    return 0;
+}
+
 static int read_obj(const char *dir, const char *name, int vertices_only, hm_obj *o, sp_err *err)
 {
     char p[4096];
     if (ict_path(dir, name, p, sizeof p, err)) return -1;
     char *text;
     size_t len;
-    if (sp_file_read_all(p, &text, &len, err)) return -1;
+    if ((vertices_only ? read_vertex_block(p, &text, &len, err) : sp_file_read_all(p, &text, &len, err))) return -1;
     int rc = hm_obj_parse(p, text, len, vertices_only, o, err);
     free(text);
     if (rc == 0 && o->nv != HM_ICT_NV) {
