@@ -1,9 +1,288 @@
-/* cmd_appearance: placeholder until its issue lands. */
-#include "cmd.h"
+/* cmd_appearance: `sphear-gen appearance sheet|maps` - look at what model/ap makes.
+ *
+ *   sheet -o sheet.png   a contact sheet of generated face albedo maps: one row per
+ *                        Fitzpatrick type (I..VI), columns ages 20/40/60/80 (with freckles on
+ *                        I-II, stubble on the 60-year-olds, moles), then an iris and a teeth
+ *                        tile; below, the seven iris colours and six teeth conditions
+ *                        (healthy, yellowed, stained, eroded, cavities, missing teeth).
+ *   maps -o DIR          every map of one sample as EXR (linear) and PNG (sRGB preview).
+ *
+ * The surface is the real head model when one loads (--model, $SPHEAR_MODEL, or the build's
+ * assets/sphear-head.safetensors), else ap_surface_synthetic (the same tile layout on a
+ * parametric face), and the command says which it used. The sheet shows the maps themselves
+ * (in UV layout), not renders of the head. */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ap.h"
+#include "cmd.h"
+#include "hm.h"
+#include "img.h"
+#include "sp_file.h"
+
+typedef struct ap_src {
+    hm_model *model;
+    hm_head *head;
+    void *synth;
+    ap_surface surf;
+    int real;
+} ap_src;
+
+static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
+{
+    memset(s, 0, sizeof *s);
+    const char *path = model_path;
+    if (!path || !*path) path = getenv("SPHEAR_MODEL");
+    if (path && *path && sp_path_exists(path)) {
+        sp_err e2 = {{0}};
+        if (hm_model_load(path, &s->model, &e2) == 0) {
+            s->head = hm_head_new(s->model);
+            hm_params hp;
+            hm_params_neutral(&hp);
+            if (s->head && hm_eval(s->model, &hp, s->head, &e2) == 0) {
+                ap_surface_from_head(s->head, &s->surf);
+                s->real = 1;
+                fprintf(stderr, "appearance: surface from model %s\n", path);
+                return 0;
+            }
+        }
+        fprintf(stderr, "appearance: model %s not usable (%s); using the synthetic surface\n", path, e2.msg);
+        if (s->head) hm_head_free(s->head);
+        if (s->model) hm_model_free(s->model);
+        s->head = NULL;
+        s->model = NULL;
+    } else if (model_path && *model_path) {
+        return sp_err_set(err, "%s: no such model file", model_path);
+    } else {
+        fprintf(stderr, "appearance: no model file; using the synthetic surface\n");
+    }
+    return ap_surface_synthetic(&s->surf, &s->synth, err);
+}
+
+static void ap_src_close(ap_src *s)
+{
+    if (s->head) hm_head_free(s->head);
+    if (s->model) hm_model_free(s->model);
+    ap_surface_synthetic_free(s->synth);
+}
+
+/* Box-filtered, v-flipped (so the image shows v up) copy of an ap_image into an RGB canvas. */
+static void blit(float *canvas, int cw, int ch, int x0, int y0, int size, const ap_image *im)
+{
+    for (int j = 0; j < size; j++)
+        for (int i = 0; i < size; i++) {
+            int sx0 = i * im->w / size, sx1 = (i + 1) * im->w / size;
+            int sy0 = (size - 1 - j) * im->h / size, sy1 = (size - j) * im->h / size;
+            if (sx1 <= sx0) sx1 = sx0 + 1;
+            if (sy1 <= sy0) sy1 = sy0 + 1;
+            double acc[3] = {0, 0, 0};
+            int n = 0;
+            for (int y = sy0; y < sy1; y++)
+                for (int x = sx0; x < sx1; x++, n++)
+                    for (int c = 0; c < 3; c++)
+                        acc[c] += im->data[((size_t)y * im->w + x) * im->channels + (im->channels >= 3 ? c : 0)];
+            int X = x0 + i, Y = y0 + j;
+            if (X < 0 || Y < 0 || X >= cw || Y >= ch) continue;
+            for (int c = 0; c < 3; c++) canvas[3 * ((size_t)Y * cw + X) + c] = (float)(acc[c] / n);
+        }
+}
+
+static int write_srgb_png(const char *path, int w, int h, const float *rgb, sp_err *err)
+{
+    col_display *d = col_display_new("srgb", err);
+    if (!d) return -1;
+    uint8_t *px = malloc((size_t)w * h * 3);
+    if (!px) { col_display_free(d); return sp_err_set(err, "out of memory"); }
+    col_display_apply(d, rgb, NULL, w * h, px);
+    int rc = img_write_u8(path, w, h, 3, px, 0, err);
+    free(px);
+    col_display_free(d);
+    return rc;
+}
+
+static int gen_one(const ap_params *p, uint64_t seed, const ap_raster *r, ap_maps *m, sp_err *err)
+{
+    memset(m, 0, sizeof *m);
+    if (ap_generate(p, seed, r, 2, m, err)) { ap_maps_free(m); return -1; }
+    return 0;
+}
+
+static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model)
+{
+    sp_err err = {{0}};
+    ap_src src;
+    if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }
+    ap_raster *r = NULL;
+    if (ap_surface_raster(&src.surf, res, &r, &err)) {
+        fprintf(stderr, "sphear-gen appearance: %s\n", err.msg);
+        ap_src_close(&src);
+        return CMD_EXIT_FAIL;
+    }
+    const int S = 160, cols = 7, W = S * cols, H = S * 8;
+    float *canvas = calloc((size_t)W * H * 3, sizeof(float));
+    if (!canvas) { ap_raster_free(r); ap_src_close(&src); return CMD_EXIT_FAIL; }
+    for (size_t k = 0; k < (size_t)W * H * 3; k++) canvas[k] = 0.18f;
+    static const float ages[4] = {20, 40, 60, 80};
+    int rc = CMD_EXIT_OK;
+    double tsum = 0;
+    int ngen = 0;
+    for (int type = 1; type <= 6 && rc == CMD_EXIT_OK; type++) {
+        for (int a = 0; a < 4; a++) {
+            ap_params p;
+            p.resolution = res;
+            sp_rng rng = sp_rng_make(seed, (uint64_t)(type * 16 + a));
+            if (ap_params_sample(type, &rng, &p, &err)) { rc = CMD_EXIT_FAIL; break; }
+            p.age = ages[a];
+            p.freckles = type <= 2 && a < 2 ? 0.8f : 0.0f;
+            p.stubble = a == 2 ? 0.8f : 0.0f;
+            p.moles = 0.4f;
+            ap_maps m;
+            if (gen_one(&p, seed + (uint64_t)(type * 16 + a), r, &m, &err)) { rc = CMD_EXIT_FAIL; break; }
+            tsum += m.seconds;
+            ngen++;
+            blit(canvas, W, H, a * S, (type - 1) * S, S, &m.albedo[AP_TILE_FACE]);
+            if (a == 0) {
+                blit(canvas, W, H, 4 * S, (type - 1) * S, S, &m.albedo[AP_TILE_EYE]);
+                blit(canvas, W, H, 5 * S, (type - 1) * S, S, &m.albedo[AP_TILE_TEETH]);
+                blit(canvas, W, H, 6 * S, (type - 1) * S, S, &m.albedo[AP_TILE_HEAD]);
+                printf("type %d: melanin %.3f eumelanin %.2f blood %.3f -> albedo %.3f %.3f %.3f, ITA %.1f deg, iris %s\n",
+                       type, p.melanin, p.eumelanin, p.blood, m.skin_mean_albedo[0], m.skin_mean_albedo[1],
+                       m.skin_mean_albedo[2], m.skin_ita_deg, ap_iris_name(p.iris));
+            }
+            ap_maps_free(&m);
+        }
+    }
+    for (int c = 0; c < AP_IRIS_COUNT && rc == CMD_EXIT_OK; c++) {
+        ap_params p;
+        ap_params_default(&p);
+        p.iris = c;
+        ap_image im;
+        if (ap_iris_image(&p, seed + (uint64_t)c, S, &im, &err)) { rc = CMD_EXIT_FAIL; break; }
+        blit(canvas, W, H, c * S, 6 * S, S, &im);
+        free(im.data);
+    }
+    for (int t = 0; t < 6 && rc == CMD_EXIT_OK; t++) {
+        ap_params p;
+        ap_params_default(&p);
+        p.resolution = res;
+        if (t == 1) { p.teeth_yellowing = 0.9f; p.teeth_shade = 0.7f; }
+        if (t == 2) p.teeth_staining = 0.9f;
+        if (t == 3) p.teeth_erosion = 1.0f;
+        if (t == 4) p.teeth_cavities = 0.6f;
+        if (t == 5) p.teeth_missing = 0.25f;
+        ap_maps m;
+        if (gen_one(&p, seed + 100u + (uint64_t)t, r, &m, &err)) { rc = CMD_EXIT_FAIL; break; }
+        blit(canvas, W, H, t * S, 7 * S, S, &m.albedo[AP_TILE_TEETH]);
+        int nm = 0;
+        for (int k = 0; k < AP_N_TEETH; k++) nm += m.teeth[k].missing;
+        if (t == 5) printf("teeth: %d of 32 missing at teeth_missing = 0.25\n", nm);
+        ap_maps_free(&m);
+    }
+    if (rc == CMD_EXIT_OK) {
+        if (write_srgb_png(out, W, H, canvas, &err)) rc = CMD_EXIT_FAIL;
+        else
+            printf("wrote %s (%dx%d; %s surface; maps at %d: %.1f ms per sample on average)\n"
+                   "rows 1-6: Fitzpatrick I-VI; columns: face albedo at age 20, 40, 60 (stubble), 80; eye; teeth; back of head\n"
+                   "row 7: iris brown, dark_brown, hazel, amber, green, blue, grey\n"
+                   "row 8: teeth healthy, yellowed, stained, eroded, cavities, missing (map only: missing teeth\n"
+                   "       are dropped as geometry, see ap_tooth.missing)\n",
+                   out, W, H, src.real ? "model" : "synthetic", res, 1e3 * tsum / (ngen ? ngen : 1));
+    }
+    if (rc != CMD_EXIT_OK) fprintf(stderr, "sphear-gen appearance: %s\n", err.msg);
+    free(canvas);
+    ap_raster_free(r);
+    ap_src_close(&src);
+    return rc;
+}
+
+static int write_map(const char *dir, const char *name, const ap_image *im, int srgb_preview, sp_err *err)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s.exr", dir, name);
+    if (img_write_float(path, im->w, im->h, im->channels, im->data, 1, err)) return -1;
+    if (!srgb_preview) return 0;
+    snprintf(path, sizeof path, "%s/%s.png", dir, name);
+    return write_srgb_png(path, im->w, im->h, im->data, err);
+}
+
+static int cmd_maps(const char *dir, int res, uint64_t seed, int type, const char *model)
+{
+    sp_err err = {{0}};
+    if (sp_mkdirs(dir, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_FAIL; }
+    ap_src src;
+    if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }
+    ap_raster *r = NULL;
+    ap_maps m;
+    memset(&m, 0, sizeof m);
+    int rc = CMD_EXIT_FAIL;
+    ap_params p;
+    p.resolution = res;
+    sp_rng rng = sp_rng_make(seed, 1);
+    if (ap_params_sample(type, &rng, &p, &err) == 0 && ap_surface_raster(&src.surf, res, &r, &err) == 0 &&
+        ap_generate(&p, seed, r, 2, &m, &err) == 0) {
+        static const char *const tiles[AP_N_TILES] = {"face", "head", "mouth", "teeth", "eye"};
+        rc = CMD_EXIT_OK;
+        char name[64];
+        for (int t = 0; t < AP_N_TILES && rc == CMD_EXIT_OK; t++) {
+            snprintf(name, sizeof name, "%s_albedo", tiles[t]);
+            if (write_map(dir, name, &m.albedo[t], 1, &err)) rc = CMD_EXIT_FAIL;
+            snprintf(name, sizeof name, "%s_normal", tiles[t]);
+            if (rc == CMD_EXIT_OK && write_map(dir, name, &m.normal[t], 0, &err)) rc = CMD_EXIT_FAIL;
+            snprintf(name, sizeof name, "%s_roughness", tiles[t]);
+            if (rc == CMD_EXIT_OK && write_map(dir, name, &m.roughness[t], 0, &err)) rc = CMD_EXIT_FAIL;
+        }
+        if (rc == CMD_EXIT_OK)
+            printf("wrote maps of a Fitzpatrick %d sample (seed %llu) to %s in %.1f ms\n", type,
+                   (unsigned long long)seed, dir, 1e3 * m.seconds);
+    }
+    if (rc != CMD_EXIT_OK) fprintf(stderr, "sphear-gen appearance: %s\n", err.msg);
+    ap_maps_free(&m);
+    ap_raster_free(r);
+    ap_src_close(&src);
+    return rc;
+}
+
+static const char usage_ap[] =
+    "usage: sphear-gen appearance sheet -o SHEET.png [--res N] [--seed S] [--model FILE]\n"
+    "       sphear-gen appearance maps -o DIR [--type 1..6] [--res N] [--seed S] [--model FILE]\n";
+
 int cmd_appearance(int argc, char **argv)
 {
-    (void)argc;
-    fprintf(stderr, "sphear-gen %s: not available yet\n", argv[0]);
-    return CMD_EXIT_UNAVAILABLE;
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        fputs(usage_ap, argc < 2 ? stderr : stdout);
+        return argc < 2 ? CMD_EXIT_USAGE : CMD_EXIT_OK;
+    }
+    const char *sub = argv[1], *out = NULL, *model = NULL;
+    int res = 512, type = 3;
+    unsigned long long seed = 1;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        char *end = NULL;
+        if (!strcmp(a, "-o") && v) { out = v; i++; }
+        else if (!strcmp(a, "--model") && v) { model = v; i++; }
+        else if (!strcmp(a, "--res") && v) {
+            long x = strtol(v, &end, 10);
+            if (*end || x < 64 || x > 4096) { fprintf(stderr, "sphear-gen appearance: --res %s: expected 64..4096\n", v); return CMD_EXIT_USAGE; }
+            res = (int)x;
+            i++;
+        } else if (!strcmp(a, "--type") && v) {
+            long x = strtol(v, &end, 10);
+            if (*end || x < 1 || x > 6) { fprintf(stderr, "sphear-gen appearance: --type %s: expected 1..6\n", v); return CMD_EXIT_USAGE; }
+            type = (int)x;
+            i++;
+        } else if (!strcmp(a, "--seed") && v) {
+            seed = strtoull(v, &end, 10);
+            if (*end) { fprintf(stderr, "sphear-gen appearance: --seed %s: expected an integer\n", v); return CMD_EXIT_USAGE; }
+            i++;
+        } else {
+            fprintf(stderr, "sphear-gen appearance: unknown or incomplete option '%s'\n%s", a, usage_ap);
+            return CMD_EXIT_USAGE;
+        }
+    }
+    if (!out) { fprintf(stderr, "sphear-gen appearance %s: -o is required\n%s", sub, usage_ap); return CMD_EXIT_USAGE; }
+    if (!strcmp(sub, "sheet")) return cmd_sheet(out, res, seed, model);
+    if (!strcmp(sub, "maps")) return cmd_maps(out, res, seed, type, model);
+    fprintf(stderr, "sphear-gen appearance: unknown subcommand '%s'\n%s", sub, usage_ap);
+    return CMD_EXIT_USAGE;
 }
