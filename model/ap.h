@@ -4,7 +4,7 @@
  * a small set of named parameters (or a 32-d code beta_t mapped onto them), deterministically
  * per seed. See docs/appearance.md for the model and its sources.
  *
- * Skin albedo comes from a two-layer chromophore model evaluated spectrally (380-780 nm):
+ * Skin albedo comes from a two-layer chromophore model evaluated spectrally (380-780 nm, 10 nm steps):
  * an epidermis holding melanin (volume fraction, eumelanin/pheomelanin blend) over a dermis
  * holding blood (volume fraction, oxygenation); the reflectance spectrum is integrated against
  * the CIE 1931 observer under D65 and converted to linear Rec.709. Fitzpatrick types I-VI are
@@ -89,8 +89,8 @@ typedef struct ap_params {
     float teeth_cavities;  /* per-tooth probability of a carious lesion */
     float teeth_missing;   /* mean per-tooth probability of a missing tooth (see ap_teeth_missing) */
     /* output */
-    int resolution;       /* skin map size (texels per side of the face tile) [64, 4096]; the
-                             back-of-head tile gets half; eyes, mouth, teeth use min(res, 512) */
+    int resolution;       /* skin map size (texels per side of the face tile) [64, 4096]; every
+                             other tile gets min(res / 2, 512) */
 } ap_params;
 
 /* Median adult, Fitzpatrick III, brown eyes, no teeth problems, resolution 512. */
@@ -139,7 +139,7 @@ void ap_params_from_code(const float beta[AP_CODE_DIM], ap_params *p);
 /* ---- skin colour ----------------------------------------------------------------------- */
 
 /* Diffuse albedo (linear Rec.709, D65) of skin with these chromophores: the two-layer model
- * evaluated at 5 nm and integrated with the CIE 1931 2-degree observer. */
+ * evaluated at 10 nm and integrated with the CIE 1931 2-degree observer. */
 void ap_skin_albedo(float melanin, float eumelanin, float blood, float oxygenation, float rgb[3]);
 /* Spectral diffuse reflectance at wavelength nm (380..780) of the same model. */
 double ap_skin_reflectance(double nm, double melanin, double eumelanin, double blood, double oxygenation);
@@ -181,6 +181,18 @@ typedef struct ap_surface {
     ap_anchors anchors;
 } ap_surface;
 
+struct hm_head;
+/* The surface of an evaluated head (model/hm.h) - evaluate it at neutral parameters (hm_params_
+ * neutral), so that its landmarks and eye centres are in template coordinates. Borrows the
+ * head's arrays: keep the head alive while the surface is used. */
+void ap_surface_from_head(const struct hm_head *head, ap_surface *out);
+
+/* A synthetic stand-in with ICT's tile layout (a face sheet, a head band, a right eyeball,
+ * gums, tongue and 32 teeth quads) and anchors, for tools and tests that run before a model
+ * is built. *storage is freed with ap_surface_synthetic_free after the surface's last use. */
+int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err);
+void ap_surface_synthetic_free(void *storage);
+
 typedef struct ap_raster ap_raster; /* opaque: per-texel template position, part, label */
 
 /* Rasterises the surface into the UV tiles the maps use, at the resolutions of `resolution`
@@ -218,7 +230,8 @@ typedef struct ap_tooth {
 } ap_tooth;
 
 typedef struct ap_maps {
-    /* per tile: albedo (3 ch), normal (3 ch, tangent space, encoded), roughness (1 ch).
+    /* per tile: albedo (3 ch), normal (3 ch, tangent space, encoded), roughness (1 ch,
+     * ABSOLUTE roughness: a renderer that multiplies sets the material's roughness to 1).
      * Tiles FACE and HEAD are skin; MOUTH and TEETH have albedo and roughness (normal flat);
      * EYE has albedo only (iris, pupil, sclera on the inner eyeball). */
     ap_image albedo[AP_N_TILES], normal[AP_N_TILES], roughness[AP_N_TILES];
@@ -234,10 +247,13 @@ typedef struct ap_maps {
     double seconds; /* time ap_generate took */
 } ap_maps;
 
-/* Generates all maps for one sample. The raster must come from ap_surface_raster with the
- * same p->resolution. Deterministic in (p, seed). Out-of-range parameters are errors.
+/* Generates all maps for one sample on `threads` threads (<= 1: the caller's thread only;
+ * the bytes do not depend on it). The raster must come from ap_surface_raster with the same
+ * p->resolution. Deterministic in (p, seed). Out-of-range parameters are errors.
+ * *out must be zeroed before its first use; passing a previous result reuses its buffers.
  * Caller frees with ap_maps_free (also after a failure). */
-int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *raster, ap_maps *out, sp_err *err);
+int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *raster, int threads, ap_maps *out,
+                sp_err *err);
 void ap_maps_free(ap_maps *m);
 
 /* Iris texture alone, as a square polar-free image (w x w, pupil at the centre, limbus at the

@@ -158,16 +158,20 @@ static inline float ap_clampf(float x, float lo, float hi) { return x < lo ? lo 
 
 /* ---- skin colour table ----------------------------------------------------------------- */
 
-#define AP_LUT_N 20
+#define AP_LUT_N 16
 #define AP_LUT_MMIN 0.35f /* melanin multiplier range */
 #define AP_LUT_MMAX 8.0f
 #define AP_LUT_BMIN 0.002f
 #define AP_LUT_BMAX 0.30f
 
 typedef struct ap_lut {
-    float rgb[AP_LUT_N][AP_LUT_N][3]; /* [melanin][blood] */
+    float rgb[2][AP_LUT_N][AP_LUT_N][3]; /* [base, flush][melanin][blood] */
     float lm0, lm1, lb0, lb1;
 } ap_lut;
+
+/* Oxygen saturation of flushed skin: erythema is extra arterial (oxygenated) blood, whose
+ * low red absorption is what makes a flush red rather than dark. */
+#define AP_FLUSH_OX 0.97f
 
 static void ap_lut_build(ap_lut *L, float melanin, float eu, float ox)
 {
@@ -180,12 +184,14 @@ static void ap_lut_build(ap_lut *L, float melanin, float eu, float ox)
         if (m > 0.8f) m = 0.8f;
         for (int j = 0; j < AP_LUT_N; j++) {
             float b = expf(L->lb0 + (L->lb1 - L->lb0) * j / (AP_LUT_N - 1));
-            ap_skin_albedo(m, eu, b, ox, L->rgb[i][j]);
+            ap_skin_albedo(m, eu, b, ox, L->rgb[0][i][j]);
+            ap_skin_albedo(m, eu, b, AP_FLUSH_OX > ox ? AP_FLUSH_OX : ox, L->rgb[1][i][j]);
         }
     }
 }
 
-static void ap_lut_get(const ap_lut *L, float mmul, float blood, float rgb[3])
+/* flush in [0,1] blends towards the oxygenated table */
+static void ap_lut_get(const ap_lut *L, float mmul, float blood, float flush, float rgb[3])
 {
     float x = (logf(ap_clampf(mmul, AP_LUT_MMIN, AP_LUT_MMAX)) - L->lm0) / (L->lm1 - L->lm0) * (AP_LUT_N - 1);
     float y = (logf(ap_clampf(blood, AP_LUT_BMIN, AP_LUT_BMAX)) - L->lb0) / (L->lb1 - L->lb0) * (AP_LUT_N - 1);
@@ -194,9 +200,13 @@ static void ap_lut_get(const ap_lut *L, float mmul, float blood, float rgb[3])
     if (j > AP_LUT_N - 2) j = AP_LUT_N - 2;
     float fx = x - i, fy = y - j;
     for (int c = 0; c < 3; c++) {
-        float a = L->rgb[i][j][c] + (L->rgb[i + 1][j][c] - L->rgb[i][j][c]) * fx;
-        float b = L->rgb[i][j + 1][c] + (L->rgb[i + 1][j + 1][c] - L->rgb[i][j + 1][c]) * fx;
-        rgb[c] = a + (b - a) * fy;
+        float v[2];
+        for (int t = 0; t < 2; t++) {
+            float a = L->rgb[t][i][j][c] + (L->rgb[t][i + 1][j][c] - L->rgb[t][i][j][c]) * fx;
+            float b = L->rgb[t][i][j + 1][c] + (L->rgb[t][i + 1][j + 1][c] - L->rgb[t][i][j + 1][c]) * fx;
+            v[t] = a + (b - a) * fy;
+        }
+        rgb[c] = v[0] + (v[1] - v[0]) * flush;
     }
 }
 
@@ -298,7 +308,8 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
         float d2 = (p[0] - m->p[0]) * (p[0] - m->p[0]) + (p[1] - m->p[1]) * (p[1] - m->p[1]) + (p[2] - m->p[2]) * (p[2] - m->p[2]);
         if (d2 < m->r * m->r * 2.0f) mmul *= 1.0f + 5.0f * (1.0f - ap_smooth(0.6f * m->r, m->r, sqrtf(d2)));
     }
-    ap_lut_get(&C->lut, mmul, blood, rgb);
+    float flush = ap_clampf(0.5f * (blood / P->blood - 1.0f), 0, 1);
+    ap_lut_get(&C->lut, mmul, blood, flush, rgb);
 
     /* hair in the skin and age; the pore field doubles as the stubble density */
     float pn = ap_noise(p[0] / 0.0007f, p[1] / 0.0007f, p[2] / 0.0007f, C->seed + 53u);
@@ -361,7 +372,7 @@ static void ap_skin_band(const ap_ctx *C, const ap_rtile *rt, ap_image *alb, ap_
 {
     int W = rt->w;
     float mean[3];
-    ap_lut_get(&C->lut, 1.0f, C->P->blood, mean);
+    ap_lut_get(&C->lut, 1.0f, C->P->blood, 0.0f, mean);
     for (int j = j0; j < j1; j++)
         for (int i = 0; i < W; i++) {
             size_t k = (size_t)j * W + i;
@@ -813,7 +824,7 @@ int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *R, int threa
     free(X->hf[1]);
     free(X);
 
-    ap_lut_get(&C->lut, 1.0f, p->blood, M->skin_mean_albedo);
+    ap_lut_get(&C->lut, 1.0f, p->blood, 0.0f, M->skin_mean_albedo);
     M->skin_ita_deg = ap_ita_deg(M->skin_mean_albedo);
     M->skin_roughness = p->roughness;
     M->skin_specular = 1.0f;

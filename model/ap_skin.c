@@ -1,6 +1,7 @@
 /* ap_skin: skin colour from chromophores, and the appearance parameters.
  *
- * The albedo model is a two-layer one, evaluated every 5 nm from 380 to 780 nm:
+ * The albedo model is a two-layer one, evaluated every 10 nm from 380 to 780 nm (the
+ * resolution of the tabulated spectra):
  *   epidermis (thickness 50 um): melanin, a eumelanin/pheomelanin blend, plus baseline tissue
  *     absorption and a small lumped carotene/bilirubin band; scattering as the dermis, doubled.
  *     Treated as a Kubelka-Munk layer (K = 2 mu_a, S = mu_s') giving R1, T1.
@@ -115,8 +116,8 @@ static void ap_xyz_to_rgb(const double xyz[3], float rgb[3])
 void ap_skin_albedo(float mel, float eu, float blood, float ox, float rgb[3])
 {
     double xyz[3] = {0, 0, 0}, n = 0;
-    for (int i = 0; i <= 80; i++) {
-        double l = 380.0 + 5.0 * i, x, y, z, e = ap_lerp10(l, 0, 0);
+    for (int i = 0; i <= 40; i++) {
+        double l = 380.0 + 10.0 * i, x, y, z, e = ap_lerp10(l, 0, 0);
         ap_cmf(l, &x, &y, &z);
         double r = ap_skin_reflectance(l, mel, eu, blood, ox);
         xyz[0] += x * e * r;
