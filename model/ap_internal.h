@@ -22,6 +22,7 @@ struct ap_raster {
     ap_anchors anchors;
     ap_rtile tile[AP_N_TILES];
     float tooth_min[AP_N_TEETH][3], tooth_max[AP_N_TEETH][3]; /* template bounding boxes */
+    int has_lip_labels, has_beard_region; /* else lips and beard come from the anchors */
 };
 
 /* Texels per side of a tile for a skin resolution. */

@@ -245,6 +245,7 @@ typedef struct ap_ctx {
     ap_lut lut;
     float age_t, wrinkle;
     ap_mole moles[16];
+    int has_lips, has_beard;
     int nmoles;
     float alar[2][3]; /* nose wing, start of the nasolabial fold */
 } ap_ctx;
@@ -280,7 +281,18 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
     if (lid) eyering = fmaxf(eyering, 0.7f);
     float fore = ap_g(p, A->forehead, 0.04f);
     float tzone = fmaxf(fmaxf(fore, nose), chin);
-    int beard = (tx->region & HM_REGION_BEARD) != 0;
+    float beard = (tx->region & HM_REGION_BEARD) ? 1.0f : 0.0f;
+    if (!C->has_lips) { /* an ellipse about the lip centre, spanning the mouth corners */
+        float hw = 0.5f * fabsf(A->mouth_corner[1][0] - A->mouth_corner[0][0]) + 0.002f;
+        float lx = (p[0] - A->lip_centre[0]) / hw, ly = (p[1] - A->lip_centre[1]) / 0.0105f;
+        if (lx * lx + ly * ly < 1.0f && p[2] > A->lip_centre[2] - 0.02f) lips = 1;
+    }
+    if (!C->has_beard && !lips) { /* below the nose, above the throat, within the jaw */
+        float top = A->nose_tip[1] - 0.012f, bot = A->chin[1] - 0.03f;
+        float xm = 0.5f * fabsf(A->cheek[1][0] - A->cheek[0][0]) + 0.02f;
+        beard = ap_smooth(top, top - 0.01f, p[1]) * ap_smooth(bot - 0.01f, bot, p[1]) * ap_smooth(xm, xm - 0.015f, fabsf(p[0] - A->nose_tip[0]));
+        if (p[2] < A->eye[0][2] - 0.06f) beard = 0;
+    }
 
     /* chromophore modulation */
     float nb = ap_fbm(p, 0.025f, 2, C->seed + 11u);
@@ -314,8 +326,8 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
     /* hair in the skin and age; the pore field doubles as the stubble density */
     float pn = ap_noise(p[0] / 0.0007f, p[1] / 0.0007f, p[2] / 0.0007f, C->seed + 53u);
     float nh = 1.0f - pn;
-    if (beard && P->stubble > 0.0f) {
-        float s = P->stubble * (0.40f + 0.2f * nh);
+    if (beard > 0.0f && P->stubble > 0.0f) {
+        float s = beard * P->stubble * (0.40f + 0.2f * nh);
         rgb[0] *= 1.0f - s * 0.95f;
         rgb[1] *= 1.0f - s * 0.93f;
         rgb[2] *= 1.0f - s * 0.88f; /* slightly blue-grey shadow */
@@ -363,7 +375,7 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
     *height = h;
     float r = P->roughness * (1.0f - 0.4f * P->oiliness * tzone) * (lips ? 0.7f : 1.0f);
     r *= 1.0f + 0.12f * P->pores * (pn - 0.5f);
-    if (beard) r *= 1.0f + 0.25f * P->stubble;
+    r *= 1.0f + 0.25f * P->stubble * beard;
     *rough = ap_clampf(r, 0.05f, 1.0f);
 }
 
@@ -470,10 +482,10 @@ static float ap_iris_brightness(uint32_t seed) { return 0.85f + 0.3f * ap_u01(ap
 static void ap_eye_band(const ap_params *P, uint32_t seed, const ap_raster *R, ap_image *alb, int j0, int j1)
 {
     const ap_rtile *rt = &R->tile[AP_TILE_EYE];
-    float ia = R->anchors.iris_angle > 0 ? R->anchors.iris_angle : 0.55f, br = ap_iris_brightness(seed);
+    float ia = R->anchors.iris_angle > 0 ? R->anchors.iris_angle : 0.44f, br = ap_iris_brightness(seed);
     for (int k = j0 * rt->w; k < j1 * rt->w; k++) {
         const ap_texel *tx = &rt->tex[k];
-        float rgb[3] = {0.7f, 0.66f, 0.6f};
+        float rgb[3] = {0.008f, 0.008f, 0.008f}; /* empty texels: the pupil's hole in ICT's UVs */
         if (tx->cov) {
             float l = sqrtf(tx->p[0] * tx->p[0] + tx->p[1] * tx->p[1] + tx->p[2] * tx->p[2]) + 1e-9f;
             float v[3] = {tx->p[0] / l, tx->p[1] / l, tx->p[2] / l};
@@ -758,6 +770,8 @@ int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *R, int threa
     C->seed = (uint32_t)(sp_hash2(seed, sp_hash_str("skin")) >> 32);
     ap_lut_build(&C->lut, p->melanin, p->eumelanin, p->oxygenation);
     C->age_t = ap_clampf((p->age - 25.0f) / 55.0f, 0, 1);
+    C->has_lips = R->has_lip_labels;
+    C->has_beard = R->has_beard_region;
     C->wrinkle = ap_clampf(0.9f * C->age_t + p->wrinkles, 0, 1.5f);
     for (int e = 0; e < 2; e++) {
         float s = e ? 1.0f : -1.0f;
@@ -834,7 +848,7 @@ int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *R, int threa
     M->sclera_color[0] = 0.70f;
     M->sclera_color[1] = 0.66f;
     M->sclera_color[2] = 0.60f;
-    M->iris_angle = R->anchors.iris_angle > 0 ? R->anchors.iris_angle : 0.55f;
+    M->iris_angle = R->anchors.iris_angle > 0 ? R->anchors.iris_angle : 0.44f;
     M->pupil_angle = AP_PUPIL_FRAC * M->iris_angle;
     ap_mouth_colors(p, M->gum_color, M->tongue_color);
     free(C);

@@ -147,6 +147,10 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
         if (!rt->tex) { ap_raster_free(r); return sp_err_set(err, "appearance: out of memory"); }
     }
     for (int f = 0; f < s->ntris; f++) {
+        if (s->tri_label[f] == SP_LABEL_LIP_UPPER || s->tri_label[f] == SP_LABEL_LIP_LOWER) r->has_lip_labels = 1;
+        if (s->tri_region && (s->tri_region[f] & HM_REGION_BEARD)) r->has_beard_region = 1;
+    }
+    for (int f = 0; f < s->ntris; f++) {
         int tile = ap_tile_of_part(s->tri_part[f]);
         if (tile < 0) continue;
         const float *uv[3], *p[3];
@@ -227,7 +231,52 @@ void ap_anchors_from_landmarks(const float lm[3 * 478], const float eye_centre[2
         ang += acos(cs > 1 ? 1 : cs < -1 ? -1 : cs);
     }
     a->iris_angle = (float)(ang / 4.0);
-    if (!(a->iris_angle > 0.2f && a->iris_angle < 1.2f)) a->iris_angle = 0.55f;
+    if (!(a->iris_angle > 0.2f && a->iris_angle < 1.2f)) a->iris_angle = 0.44f;
+}
+
+/* Face vertex nearest (x, y) in the x-y plane among the frontmost: the surface point there. */
+static void ap_surface_point(const hm_head *h, float x, float y, float out[3])
+{
+    float best = 1e30f;
+    out[0] = x;
+    out[1] = y;
+    out[2] = 0;
+    for (int f = 0; f < h->ntris; f++) {
+        if (h->tri_part[f] != HM_PART_FACE) continue;
+        const float *q = &h->tmpl[3 * h->tris[3 * f]];
+        /* front points only: nothing 3 cm or more behind the eye centres */
+        float d = (q[0] - x) * (q[0] - x) + (q[1] - y) * (q[1] - y);
+        if (q[2] < h->eye_centre[0][2] - 0.03f) d += 1.0f;
+        if (d < best) { best = d; memcpy(out, q, 3 * sizeof(float)); }
+    }
+}
+
+/* Anchors from the head's geometry alone (eye centres, the nose tip as the frontmost face point
+ * near the midline, and average facial proportions in units of the interocular distance),
+ * for models whose landmarks are not registered. */
+static void ap_anchors_from_geometry(const hm_head *h, ap_anchors *a)
+{
+    memset(a, 0, sizeof *a);
+    for (int e = 0; e < 2; e++) ap_cp3(a->eye[e], h->eye_centre[e]);
+    float ex = 0.5f * fabsf(h->eye_centre[1][0] - h->eye_centre[0][0]), ey = 0.5f * (h->eye_centre[0][1] + h->eye_centre[1][1]);
+    float iod = 2.0f * ex;
+    float zmax = -1e30f;
+    for (int f = 0; f < h->ntris; f++) {
+        if (h->tri_part[f] != HM_PART_FACE) continue;
+        const float *q = &h->tmpl[3 * h->tris[3 * f]];
+        if (fabsf(q[0]) < 0.01f && q[1] < ey && q[1] > ey - 1.2f * iod && q[2] > zmax) { zmax = q[2]; ap_cp3(a->nose_tip, q); }
+    }
+    for (int e = 0; e < 2; e++) {
+        float s = h->eye_centre[e][0] < 0 ? -1.0f : 1.0f;
+        ap_surface_point(h, h->eye_centre[e][0] + s * 0.24f * iod, ey, a->eye_outer[e]);
+        ap_surface_point(h, h->eye_centre[e][0] - s * 0.24f * iod, ey, a->eye_inner[e]);
+        ap_surface_point(h, s * 0.40f * iod, ey - 1.12f * iod, a->mouth_corner[e]);
+        ap_surface_point(h, s * 0.75f * iod, ey - 0.62f * iod, a->cheek[e]);
+    }
+    ap_surface_point(h, 0.0f, ey - 1.12f * iod, a->lip_centre);
+    ap_surface_point(h, 0.0f, ey - 1.85f * iod, a->chin);
+    ap_surface_point(h, 0.0f, ey + 0.75f * iod, a->forehead);
+    a->iris_angle = 0.44f; /* ~25 deg: ICT's limbus (0.6 cm) seen from its eye centre */
 }
 
 void ap_surface_from_head(const hm_head *h, ap_surface *s)
@@ -241,8 +290,13 @@ void ap_surface_from_head(const hm_head *h, ap_surface *s)
     s->tri_part = h->tri_part;
     s->tri_label = h->tri_label;
     s->tri_region = h->tri_region;
-    /* hm's eye index: HM_EYE_RIGHT = 0, as ap_anchors' */
-    ap_anchors_from_landmarks(h->lm3d, (const float(*)[3])h->eye_centre, &s->anchors);
+    /* hm's eye index: HM_EYE_RIGHT = 0, as ap_anchors'. Landmarks are used when they look
+     * registered (outer eye corners a plausible distance apart), else the geometry. */
+    const float *l33 = &h->lm3d[3 * 33], *l263 = &h->lm3d[3 * 263];
+    float dx = l263[0] - l33[0], dy = l263[1] - l33[1], dz = l263[2] - l33[2];
+    float d = sqrtf(dx * dx + dy * dy + dz * dz);
+    if (d > 0.06f && d < 0.14f) ap_anchors_from_landmarks(h->lm3d, (const float(*)[3])h->eye_centre, &s->anchors);
+    else ap_anchors_from_geometry(h, &s->anchors);
 }
 
 /* ---- synthetic stand-in surface -------------------------------------------------------- */
