@@ -1,0 +1,520 @@
+/* hr_scalp: scalp parameterisation, root frames and the head obstacle (see hr_scalp.h).
+ *
+ * The uv lookup is a uniform 2D grid over the scalp disc holding, per cell, the candidate
+ * triangles whose projected bounding box overlaps it (CSR arrays); a query tests the few
+ * candidates with 2D barycentrics and keeps the one nearest C, so the scalp is the surface a
+ * ray from C sees first (the skull, not the back of an ear).
+ * The obstacle map is built by rasterising every outer triangle of the posed mesh into the
+ * spherical grid (its vertices' angle bounding box) and intersecting the cell-centre rays
+ * with it: linear in triangles, no acceleration structure needed. */
+#include "hr_scalp.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sp_labels.h"
+
+#define PI_F 3.14159265358979323846f
+#define TILT_RAD (15.0f * PI_F / 180.f)
+#define THETA_MAX (130.0f * PI_F / 180.f)
+#define GRID 96
+#define OBS_NT 128
+#define OBS_NP 256
+
+static const float C_M[3] = {0.f, 0.05f, 0.f};
+
+int hr_label_is_outer(int label)
+{
+    switch (label) {
+    case SP_LABEL_SKIN: case SP_LABEL_NOSE: case SP_LABEL_LIP_UPPER: case SP_LABEL_LIP_LOWER:
+    case SP_LABEL_EYELID_LEFT: case SP_LABEL_EYELID_RIGHT: case SP_LABEL_EYEBROW_LEFT:
+    case SP_LABEL_EYEBROW_RIGHT: case SP_LABEL_EAR_LEFT: case SP_LABEL_EAR_RIGHT: case SP_LABEL_NECK:
+    case SP_LABEL_SCALP:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+void hr_scalp_centre(float c[3])
+{
+    c[0] = C_M[0];
+    c[1] = C_M[1];
+    c[2] = C_M[2];
+}
+
+static void pole_frame(float P[3], float Ex[3], float Ef[3])
+{
+    P[0] = 0.f; P[1] = cosf(TILT_RAD); P[2] = -sinf(TILT_RAD);
+    Ex[0] = 1.f; Ex[1] = 0.f; Ex[2] = 0.f;
+    Ef[0] = 0.f; Ef[1] = sinf(TILT_RAD); Ef[2] = cosf(TILT_RAD);
+}
+
+static float uv_of_dir(const float d[3], float *u, float *v)
+{
+    float P[3], Ex[3], Ef[3];
+    pole_frame(P, Ex, Ef);
+    float cp = d[0] * P[0] + d[1] * P[1] + d[2] * P[2];
+    float th = acosf(cp < -1.f ? -1.f : (cp > 1.f ? 1.f : cp));
+    float rho = sinf(0.5f * th) / sinf(0.5f * THETA_MAX);
+    float a = d[0] * Ex[0] + d[1] * Ex[1] + d[2] * Ex[2], b = d[0] * Ef[0] + d[1] * Ef[1] + d[2] * Ef[2];
+    float nrm = sqrtf(a * a + b * b);
+    if (nrm < 1e-9f) { a = 1.f; b = 0.f; nrm = 1.f; }
+    *u = 0.5f + 0.5f * rho * a / nrm;
+    *v = 0.5f - 0.5f * rho * b / nrm;
+    return rho;
+}
+
+float hr_scalp_uv_of(const float p_m[3], float *u, float *v)
+{
+    float d[3] = {p_m[0] - C_M[0], p_m[1] - C_M[1], p_m[2] - C_M[2]};
+    float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (l < 1e-9f) { *u = *v = 0.5f; return 0.f; }
+    for (int k = 0; k < 3; k++) d[k] /= l;
+    return uv_of_dir(d, u, v);
+}
+
+void hr_scalp_dir_of(float u, float v, float d[3])
+{
+    float P[3], Ex[3], Ef[3];
+    pole_frame(P, Ex, Ef);
+    float x = 2.f * (u - 0.5f), y = -2.f * (v - 0.5f);
+    float rho = sqrtf(x * x + y * y);
+    float s = rho * sinf(0.5f * THETA_MAX);
+    if (s > 1.f) s = 1.f;
+    float th = 2.f * asinf(s);
+    float ca = rho > 1e-9f ? x / rho : 1.f, sa = rho > 1e-9f ? y / rho : 0.f;
+    float st = sinf(th), ct = cosf(th);
+    for (int k = 0; k < 3; k++) d[k] = ct * P[k] + st * (ca * Ex[k] + sa * Ef[k]);
+}
+
+struct hr_scalp {
+    int nverts, ntris;
+    float *vuv;       /* nverts*2 scalp uv of every vertex (meaningful on the cap) */
+    float *vrad;      /* nverts distance from C (template, metres) */
+    int *cell_start;  /* GRID*GRID+1 */
+    int *cell_tris;
+    const int *tris;  /* = tris_copy */
+    int *tris_copy;
+    unsigned char *outer; /* ntris */
+    int flip;         /* 1 if the mesh winds clockwise seen from outside */
+};
+
+static void tri_normal(const float *p0, const float *p1, const float *p2, float n[3])
+{
+    float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
+{
+    *out = NULL;
+    if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
+        return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
+    hr_scalp *s = calloc(1, sizeof *s);
+    if (!s) return sp_err_set(err, "hair scalp: out of memory");
+    s->nverts = m->nverts;
+    s->ntris = m->ntris;
+    s->vuv = malloc(sizeof(float) * 2 * (size_t)m->nverts);
+    s->vrad = malloc(sizeof(float) * (size_t)m->nverts);
+    s->tris_copy = malloc(sizeof(int) * 3 * (size_t)m->ntris);
+    s->outer = calloc((size_t)m->ntris, 1);
+    s->cell_start = calloc(GRID * GRID + 1, sizeof(int));
+    unsigned char *cand = calloc((size_t)m->ntris, 1);
+    float *vth = malloc(sizeof(float) * (size_t)m->nverts);
+    if (!s->vuv || !s->vrad || !s->tris_copy || !s->outer || !s->cell_start || !cand || !vth) {
+        free(cand);
+        free(vth);
+        hr_scalp_free(s);
+        return sp_err_set(err, "hair scalp: out of memory");
+    }
+    memcpy(s->tris_copy, m->tris, sizeof(int) * 3 * (size_t)m->ntris);
+    s->tris = s->tris_copy;
+    for (int i = 0; i < m->nverts; i++) {
+        float p[3] = {m->tmpl[i * 3] * m->unit_m, m->tmpl[i * 3 + 1] * m->unit_m, m->tmpl[i * 3 + 2] * m->unit_m};
+        float rho = hr_scalp_uv_of(p, &s->vuv[i * 2], &s->vuv[i * 2 + 1]);
+        float dx = p[0] - C_M[0], dy = p[1] - C_M[1], dz = p[2] - C_M[2];
+        s->vrad[i] = sqrtf(dx * dx + dy * dy + dz * dz);
+        float sn = rho * sinf(0.5f * THETA_MAX);
+        vth[i] = sn >= 1.f ? PI_F : 2.f * asinf(sn);
+    }
+    /* winding: majority vote of outward-facing over the cap */
+    long pos = 0, neg = 0;
+    for (int t = 0; t < m->ntris; t++) {
+        const int *v = m->tris + t * 3;
+        if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= m->nverts || v[1] >= m->nverts || v[2] >= m->nverts) {
+            free(cand);
+            free(vth);
+            hr_scalp_free(s);
+            return sp_err_set(err, "hair scalp: triangle %d has a vertex index out of range", t);
+        }
+        s->outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+        if (!s->outer[t]) continue;
+        const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
+        float n[3], c[3];
+        tri_normal(p0, p1, p2, n);
+        for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
+        float d = n[0] * c[0] + n[1] * c[1] + n[2] * c[2];
+        float lim = 115.f * PI_F / 180.f;
+        if (vth[v[0]] < lim && vth[v[1]] < lim && vth[v[2]] < lim) { if (d > 0) pos++; else neg++; }
+    }
+    s->flip = neg > pos;
+    /* template vertex normals: the scalp excludes triangles where any of them faces inwards
+     * (ear folds), so the interpolated root normal always points away from C */
+    float *vn = calloc(3 * (size_t)m->nverts, sizeof(float));
+    if (!vn) {
+        free(cand);
+        free(vth);
+        hr_scalp_free(s);
+        return sp_err_set(err, "hair scalp: out of memory");
+    }
+    for (int t = 0; t < m->ntris; t++) {
+        if (!s->outer[t]) continue;
+        const int *v = m->tris + t * 3;
+        float n[3];
+        tri_normal(m->tmpl + v[0] * 3, m->tmpl + v[1] * 3, m->tmpl + v[2] * 3, n);
+        if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+        for (int c = 0; c < 3; c++)
+            for (int k = 0; k < 3; k++) vn[v[c] * 3 + k] += n[k];
+    }
+    float lim = THETA_MAX + 5.f * PI_F / 180.f;
+    long total = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) {
+            for (int c = 0; c < GRID * GRID; c++) s->cell_start[c + 1] += s->cell_start[c];
+            total = s->cell_start[GRID * GRID];
+            s->cell_tris = malloc(sizeof(int) * (size_t)(total > 0 ? total : 1));
+            if (!s->cell_tris) {
+                free(vn);
+                free(cand);
+                free(vth);
+                hr_scalp_free(s);
+                return sp_err_set(err, "hair scalp: out of memory");
+            }
+        }
+        int *fill = NULL;
+        if (pass == 1) {
+            fill = malloc(sizeof(int) * GRID * GRID);
+            if (!fill) {
+                free(vn);
+                free(cand);
+                free(vth);
+                hr_scalp_free(s);
+                return sp_err_set(err, "hair scalp: out of memory");
+            }
+            memcpy(fill, s->cell_start, sizeof(int) * GRID * GRID);
+        }
+        for (int t = 0; t < m->ntris; t++) {
+            const int *v = m->tris + t * 3;
+            if (!s->outer[t]) continue;
+            if (!(vth[v[0]] <= lim && vth[v[1]] <= lim && vth[v[2]] <= lim)) continue;
+            if (pass == 0) {
+                const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
+                float n[3], c[3];
+                tri_normal(p0, p1, p2, n);
+                if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+                for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
+                float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), lc = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+                if (!(ln > 0.f) || (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) < 0.1f * ln * lc) continue;
+                int inward = 0;
+                for (int k = 0; k < 3; k++) {
+                    const float *q = m->tmpl + v[k] * 3, *qn = vn + v[k] * 3;
+                    float d = (q[0] * m->unit_m - C_M[0]) * qn[0] + (q[1] * m->unit_m - C_M[1]) * qn[1] +
+                              (q[2] * m->unit_m - C_M[2]) * qn[2];
+                    inward |= !(d > 0.f);
+                }
+                if (inward) continue;
+                cand[t] = 1;
+            } else if (!cand[t]) {
+                continue;
+            }
+            float umin = FLT_MAX, umax = -FLT_MAX, wmin = FLT_MAX, wmax = -FLT_MAX;
+            for (int k = 0; k < 3; k++) {
+                float uu = s->vuv[v[k] * 2], vv = s->vuv[v[k] * 2 + 1];
+                umin = fminf(umin, uu); umax = fmaxf(umax, uu);
+                wmin = fminf(wmin, vv); wmax = fmaxf(wmax, vv);
+            }
+            int i0 = (int)floorf(umin * GRID), i1 = (int)floorf(umax * GRID);
+            int j0 = (int)floorf(wmin * GRID), j1 = (int)floorf(wmax * GRID);
+            i0 = i0 < 0 ? 0 : i0; j0 = j0 < 0 ? 0 : j0;
+            i1 = i1 >= GRID ? GRID - 1 : i1; j1 = j1 >= GRID ? GRID - 1 : j1;
+            for (int j = j0; j <= j1; j++)
+                for (int i = i0; i <= i1; i++) {
+                    if (pass == 0) s->cell_start[j * GRID + i + 1]++;
+                    else s->cell_tris[fill[j * GRID + i]++] = t;
+                }
+        }
+        free(fill);
+    }
+    free(vn);
+    free(cand);
+    free(vth);
+    *out = s;
+    return 0;
+}
+
+void hr_scalp_free(hr_scalp *s)
+{
+    if (!s) return;
+    free(s->vuv);
+    free(s->vrad);
+    free(s->cell_start);
+    free(s->cell_tris);
+    free(s->tris_copy);
+    free(s->outer);
+    free(s);
+}
+
+int hr_scalp_locate(const hr_scalp *s, float u, float v, int *tri, float bary[3])
+{
+    float x = 2.f * (u - 0.5f), y = 2.f * (v - 0.5f);
+    if (x * x + y * y > 1.f) return -1;
+    int i = (int)floorf(u * GRID), j = (int)floorf(v * GRID);
+    if (i < 0 || j < 0 || i >= GRID || j >= GRID) return -1;
+    float best = FLT_MAX;
+    int found = -1;
+    for (int c = s->cell_start[j * GRID + i]; c < s->cell_start[j * GRID + i + 1]; c++) {
+        int t = s->cell_tris[c];
+        const int *vi = s->tris + t * 3;
+        const float *a = s->vuv + vi[0] * 2, *b = s->vuv + vi[1] * 2, *cc = s->vuv + vi[2] * 2;
+        float d = (b[1] - cc[1]) * (a[0] - cc[0]) + (cc[0] - b[0]) * (a[1] - cc[1]);
+        if (fabsf(d) < 1e-14f) continue;
+        float l0 = ((b[1] - cc[1]) * (u - cc[0]) + (cc[0] - b[0]) * (v - cc[1])) / d;
+        float l1 = ((cc[1] - a[1]) * (u - cc[0]) + (a[0] - cc[0]) * (v - cc[1])) / d;
+        float l2 = 1.f - l0 - l1;
+        const float eps = -1e-5f;
+        if (l0 < eps || l1 < eps || l2 < eps) continue;
+        float r = l0 * s->vrad[vi[0]] + l1 * s->vrad[vi[1]] + l2 * s->vrad[vi[2]];
+        if (r < best) {
+            best = r;
+            found = t;
+            bary[0] = l0; bary[1] = l1; bary[2] = l2;
+        }
+    }
+    if (found < 0) return -1;
+    for (int k = 0; k < 3; k++) bary[k] = bary[k] < 0.f ? 0.f : bary[k];
+    float sum = bary[0] + bary[1] + bary[2];
+    for (int k = 0; k < 3; k++) bary[k] /= sum;
+    *tri = found;
+    return 0;
+}
+
+struct hr_posed {
+    int nverts;
+    const int *tris;
+    float *pos;   /* metres */
+    float *nrm;   /* per vertex, unit */
+    float *tan;   /* per vertex, d pos / d v direction (unnormalised sum) */
+    float c[3];   /* posed centre */
+    float *rad;   /* OBS_NT*OBS_NP first-hit radius, 0 = none */
+};
+
+static void dir_angles(const float d[3], float *al, float *be)
+{
+    float y = d[1] < -1.f ? -1.f : (d[1] > 1.f ? 1.f : d[1]);
+    *al = acosf(y);
+    *be = atan2f(d[0], d[2]);
+}
+
+static void cell_dir(int it, int ip, float d[3])
+{
+    float al = (it + 0.5f) * PI_F / OBS_NT, be = -PI_F + (ip + 0.5f) * 2.f * PI_F / OBS_NP;
+    d[0] = sinf(al) * sinf(be);
+    d[1] = cosf(al);
+    d[2] = sinf(al) * cosf(be);
+}
+
+/* Ray from o along unit d against triangle (Moeller-Trumbore); t or -1. */
+static float ray_tri(const float o[3], const float d[3], const float *a, const float *b, const float *c)
+{
+    float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    float p[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
+    float det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+    if (fabsf(det) < 1e-20f) return -1.f;
+    float inv = 1.f / det;
+    float tv[3] = {o[0] - a[0], o[1] - a[1], o[2] - a[2]};
+    float uu = (tv[0] * p[0] + tv[1] * p[1] + tv[2] * p[2]) * inv;
+    if (uu < -1e-4f || uu > 1.0001f) return -1.f;
+    float q[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
+    float vv = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) * inv;
+    if (vv < -1e-4f || uu + vv > 1.0001f) return -1.f;
+    float t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv;
+    return t > 0.f ? t : -1.f;
+}
+
+int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *err)
+{
+    *out = NULL;
+    if (!m || !m->pos || m->nverts != s->nverts || m->ntris != s->ntris)
+        return sp_err_set(err, "hair: posed head has %d vertices / %d triangles, the scalp was built for %d / %d",
+                          m ? m->nverts : 0, m ? m->ntris : 0, s->nverts, s->ntris);
+    hr_posed *p = calloc(1, sizeof *p);
+    if (!p) return sp_err_set(err, "hair: out of memory");
+    size_t nv = (size_t)m->nverts;
+    p->nverts = m->nverts;
+    p->tris = s->tris;
+    p->pos = malloc(sizeof(float) * 3 * nv);
+    p->nrm = calloc(3 * nv, sizeof(float));
+    p->tan = calloc(3 * nv, sizeof(float));
+    p->rad = calloc(OBS_NT * OBS_NP, sizeof(float));
+    if (!p->pos || !p->nrm || !p->tan || !p->rad) {
+        hr_posed_free(p);
+        return sp_err_set(err, "hair: out of memory");
+    }
+    for (size_t i = 0; i < 3 * nv; i++) p->pos[i] = m->pos[i] * m->unit_m;
+    /* centre follows the mean displacement of the cap vertices */
+    double disp[3] = {0, 0, 0};
+    long ncap = 0;
+    for (size_t i = 0; i < nv; i++) {
+        float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
+        if (x * x + y * y > 0.6f) continue;
+        if (s->vrad[i] > 0.15f) continue;
+        for (int k = 0; k < 3; k++) disp[k] += p->pos[i * 3 + k] - m->tmpl[i * 3 + k] * m->unit_m;
+        ncap++;
+    }
+    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / ncap) : 0.f);
+    for (int t = 0; t < m->ntris; t++) {
+        if (!s->outer[t]) continue;
+        const int *v = s->tris + t * 3;
+        const float *p0 = p->pos + v[0] * 3, *p1 = p->pos + v[1] * 3, *p2 = p->pos + v[2] * 3;
+        float n[3];
+        tri_normal(p0, p1, p2, n);
+        if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+        /* gradient of v on the triangle: T_v = (e2 du1 - e1 du2) / (du1 dv2 - du2 dv1) */
+        float du1 = s->vuv[v[1] * 2] - s->vuv[v[0] * 2], dv1 = s->vuv[v[1] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+        float du2 = s->vuv[v[2] * 2] - s->vuv[v[0] * 2], dv2 = s->vuv[v[2] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+        float det = du1 * dv2 - du2 * dv1;
+        float tv[3] = {0, 0, 0};
+        if (fabsf(det) > 1e-12f) {
+            for (int k = 0; k < 3; k++) tv[k] = ((p2[k] - p0[k]) * du1 - (p1[k] - p0[k]) * du2) / det;
+            float l = sqrtf(tv[0] * tv[0] + tv[1] * tv[1] + tv[2] * tv[2]);
+            if (l > 0.f) for (int k = 0; k < 3; k++) tv[k] /= l;
+        }
+        for (int c = 0; c < 3; c++)
+            for (int k = 0; k < 3; k++) {
+                p->nrm[v[c] * 3 + k] += n[k];
+                p->tan[v[c] * 3 + k] += tv[k];
+            }
+        /* rasterise into the obstacle map */
+        float al[3], be[3];
+        for (int c = 0; c < 3; c++) {
+            const float *q = p->pos + v[c] * 3;
+            float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
+            float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            if (l <= 0.f) l = 1.f;
+            for (int k = 0; k < 3; k++) d[k] /= l;
+            dir_angles(d, &al[c], &be[c]);
+        }
+        float amin = fminf(al[0], fminf(al[1], al[2])), amax = fmaxf(al[0], fmaxf(al[1], al[2]));
+        float bmin = fminf(be[0], fminf(be[1], be[2])), bmax = fmaxf(be[0], fmaxf(be[1], be[2]));
+        int wrap = bmax - bmin > PI_F;
+        if (wrap) {
+            bmin = FLT_MAX; bmax = -FLT_MAX;
+            for (int c = 0; c < 3; c++) {
+                float b = be[c] < 0.f ? be[c] + 2.f * PI_F : be[c];
+                bmin = fminf(bmin, b); bmax = fmaxf(bmax, b);
+            }
+        }
+        int it0 = (int)floorf(amin / PI_F * OBS_NT) - 1, it1 = (int)floorf(amax / PI_F * OBS_NT) + 1;
+        int ip0 = (int)floorf((bmin + PI_F) / (2.f * PI_F) * OBS_NP) - 1, ip1 = (int)floorf((bmax + PI_F) / (2.f * PI_F) * OBS_NP) + 1;
+        if (it0 < 0) it0 = 0;
+        if (it1 >= OBS_NT) it1 = OBS_NT - 1;
+        if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
+        for (int it = it0; it <= it1; it++)
+            for (int ipw = ip0; ipw <= ip1; ipw++) {
+                int ip = ((ipw % OBS_NP) + OBS_NP) % OBS_NP;
+                float d[3];
+                cell_dir(it, ip, d);
+                float t = ray_tri(p->c, d, p0, p1, p2);
+                if (t > 0.f) {
+                    float *r = &p->rad[it * OBS_NP + ip];
+                    if (*r == 0.f || t < *r) *r = t;
+                }
+            }
+    }
+    for (size_t i = 0; i < nv; i++) {
+        float *n = p->nrm + i * 3;
+        float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
+    }
+    *out = p;
+    return 0;
+}
+
+void hr_posed_free(hr_posed *p)
+{
+    if (!p) return;
+    free(p->pos);
+    free(p->nrm);
+    free(p->tan);
+    free(p->rad);
+    free(p);
+}
+
+void hr_posed_frame(const hr_posed *p, int tri, const float bary[3], float root[3], float t[3], float b[3], float n[3])
+{
+    const int *v = p->tris + tri * 3;
+    float tt[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        root[k] = n[k] = 0.f;
+        for (int c = 0; c < 3; c++) {
+            root[k] += bary[c] * p->pos[v[c] * 3 + k];
+            n[k] += bary[c] * p->nrm[v[c] * 3 + k];
+            tt[k] += bary[c] * p->tan[v[c] * 3 + k];
+        }
+    }
+    float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
+    else { n[0] = 0.f; n[1] = 1.f; n[2] = 0.f; }
+    float dn = tt[0] * n[0] + tt[1] * n[1] + tt[2] * n[2];
+    for (int k = 0; k < 3; k++) tt[k] -= dn * n[k];
+    l = sqrtf(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
+    if (l < 1e-6f) { /* no scalp gradient here: any tangent */
+        float a[3] = {fabsf(n[0]) < 0.9f ? 1.f : 0.f, fabsf(n[0]) < 0.9f ? 0.f : 1.f, 0.f};
+        float d = a[0] * n[0] + a[1] * n[1];
+        for (int k = 0; k < 3; k++) tt[k] = a[k] - d * n[k];
+        l = sqrtf(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
+    }
+    for (int k = 0; k < 3; k++) t[k] = tt[k] / l;
+    b[0] = n[1] * t[2] - n[2] * t[1];
+    b[1] = n[2] * t[0] - n[0] * t[2];
+    b[2] = n[0] * t[1] - n[1] * t[0];
+}
+
+float hr_posed_surface_radius(const hr_posed *p, const float pt[3])
+{
+    float d[3] = {pt[0] - p->c[0], pt[1] - p->c[1], pt[2] - p->c[2]};
+    float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (l < 1e-9f) return 0.f;
+    for (int k = 0; k < 3; k++) d[k] /= l;
+    float al, be;
+    dir_angles(d, &al, &be);
+    float x = al / PI_F * OBS_NT - 0.5f, y = (be + PI_F) / (2.f * PI_F) * OBS_NP - 0.5f;
+    int i0 = (int)floorf(x), j0 = (int)floorf(y);
+    float r = 0.f;
+    for (int di = 0; di <= 1; di++)
+        for (int dj = 0; dj <= 1; dj++) {
+            int i = i0 + di, j = ((j0 + dj) % OBS_NP + OBS_NP) % OBS_NP;
+            if (i < 0) i = 0;
+            if (i >= OBS_NT) i = OBS_NT - 1;
+            r = fmaxf(r, p->rad[i * OBS_NP + j]);
+        }
+    return r;
+}
+
+int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m)
+{
+    float r = hr_posed_surface_radius(p, pt);
+    if (r <= 0.f) return 0;
+    float d[3] = {pt[0] - p->c[0], pt[1] - p->c[1], pt[2] - p->c[2]};
+    float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (l >= r + margin_m) return 0;
+    float s = (r + margin_m) / l;
+    for (int k = 0; k < 3; k++) pt[k] = p->c[k] + d[k] * s;
+    return 1;
+}

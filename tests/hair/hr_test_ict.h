@@ -1,0 +1,110 @@
+/* hr_test_ict: the real ICT-FaceKit head for the hair tests, read from the gzipped OBJ
+ * sources (positions of the neutral mesh or an identity shape; the outer-skin faces of parts
+ * #0 Face and #1 Head and Neck, polygons [0, 11143], quads split into triangles).
+ * Until the model helper's head evaluation is used here, this keeps the tests on real data. */
+#ifndef HR_TEST_ICT_H
+#define HR_TEST_ICT_H
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "hm_paths.h"
+#include "hr_scalp.h"
+#include "sp_file.h"
+
+#define HR_TEST_ICT_NPOLY_OUTER 11144
+
+typedef struct hr_test_head {
+    int nverts, ntris;
+    float *tmpl, *pos;
+    int *tris;
+} hr_test_head;
+
+/* Reads positions (and, if tris != NULL, the outer faces) of one OBJ. */
+static int hr_test_read_obj(const char *path, float **pos, int *nv, int **tris, int *nt, sp_err *err)
+{
+    char *buf;
+    size_t len;
+    if (sp_file_read_all(path, &buf, &len, err)) return -1;
+    int cap = 32768, n = 0, tcap = 32768, ntri = 0, npoly = 0;
+    float *p = malloc(sizeof(float) * 3 * cap);
+    int *t = tris ? malloc(sizeof(int) * 3 * tcap) : NULL;
+    char *line = buf;
+    while (line && *line) {
+        char *next = strchr(line, '\n');
+        if (next) *next++ = 0;
+        if (line[0] == 'v' && line[1] == ' ') {
+            if (n == cap) { cap *= 2; p = realloc(p, sizeof(float) * 3 * cap); }
+            char *e = line + 2;
+            for (int k = 0; k < 3; k++) p[n * 3 + k] = strtof(e, &e);
+            n++;
+        } else if (tris && line[0] == 'f' && line[1] == ' ') {
+            int idx[8], c = 0;
+            char *e = line + 2;
+            while (c < 8) {
+                while (*e == ' ') e++;
+                if (!*e || *e == '\r') break;
+                idx[c++] = (int)strtol(e, &e, 10) - 1;
+                while (*e && *e != ' ') e++;
+            }
+            if (npoly < HR_TEST_ICT_NPOLY_OUTER)
+                for (int k = 1; k + 1 < c; k++) {
+                    if (ntri == tcap) { tcap *= 2; t = realloc(t, sizeof(int) * 3 * tcap); }
+                    t[ntri * 3] = idx[0]; t[ntri * 3 + 1] = idx[k]; t[ntri * 3 + 2] = idx[k + 1];
+                    ntri++;
+                }
+            npoly++;
+        }
+        line = next;
+    }
+    free(buf);
+    *pos = p;
+    *nv = n;
+    if (tris) { *tris = t; *nt = ntri; }
+    return 0;
+}
+
+/* Neutral template; pos = template + sum_k w[k] * (identity{ids[k]} - template). */
+static int hr_test_head_load(hr_test_head *h, int nid, const int *ids, const float *w, sp_err *err)
+{
+    memset(h, 0, sizeof *h);
+    char dir[1024], path[1200];
+    if (hm_find_ict_dir(NULL, dir, sizeof dir, err)) return -1;
+    snprintf(path, sizeof path, "%s/FaceXModel/generic_neutral_mesh.obj.gz", dir);
+    if (hr_test_read_obj(path, &h->tmpl, &h->nverts, &h->tris, &h->ntris, err)) return -1;
+    h->pos = malloc(sizeof(float) * 3 * h->nverts);
+    memcpy(h->pos, h->tmpl, sizeof(float) * 3 * h->nverts);
+    for (int k = 0; k < nid; k++) {
+        float *q;
+        int nq;
+        snprintf(path, sizeof path, "%s/FaceXModel/identity%03d.obj.gz", dir, ids[k]);
+        if (hr_test_read_obj(path, &q, &nq, NULL, NULL, err)) return -1;
+        if (nq != h->nverts) { free(q); return sp_err_set(err, "%s: vertex count %d != %d", path, nq, h->nverts); }
+        for (int i = 0; i < 3 * h->nverts; i++) h->pos[i] += w[k] * (q[i] - h->tmpl[i]);
+        free(q);
+    }
+    return 0;
+}
+
+static hr_mesh hr_test_head_view(const hr_test_head *h, int posed)
+{
+    hr_mesh m;
+    m.nverts = h->nverts;
+    m.ntris = h->ntris;
+    m.pos = posed ? h->pos : h->tmpl;
+    m.tmpl = h->tmpl;
+    m.tris = h->tris;
+    m.tri_label = NULL;
+    m.unit_m = 0.01f;
+    return m;
+}
+
+static void hr_test_head_free(hr_test_head *h)
+{
+    free(h->tmpl);
+    free(h->pos);
+    free(h->tris);
+    memset(h, 0, sizeof *h);
+}
+
+#endif
