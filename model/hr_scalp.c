@@ -22,6 +22,14 @@
 #define GRID 96
 #define OBS_NT 128
 #define OBS_NP 256
+/* cylindrical map: rows of height from CYL_Y0 to CYL_Y0 + CYL_NY * CYL_DY (relative to the
+ * posed centre), used below CYL_YMAX where the head's horizontal slices are star-shaped */
+#define CYL_NY 200
+#define CYL_DY 0.0025f
+#define CYL_Y0 (-0.35f)
+#define CYL_NP 256
+#define CYL_YMAX 0.045f
+#define SPH_DYMIN (-0.25f)
 
 static const float C_M[3] = {0.f, 0.05f, 0.f};
 
@@ -98,7 +106,7 @@ struct hr_scalp {
     int *cell_tris;
     const int *tris;  /* = tris_copy */
     int *tris_copy;
-    unsigned char *outer; /* ntris */
+    unsigned char *outer; /* ntris: 1 outer skin, 2 outer skin of an ear */
     int flip;         /* 1 if the mesh winds clockwise seen from outside */
 };
 
@@ -154,6 +162,21 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
             return sp_err_set(err, "hair scalp: triangle %d has a vertex index out of range", t);
         }
         s->outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+        if (s->outer[t]) { /* ears: by label, or by the ICT template's ear box */
+            int ear;
+            if (m->tri_label) {
+                ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
+            } else {
+                float cx = 0, cy = 0, cz = 0;
+                for (int k = 0; k < 3; k++) {
+                    cx += m->tmpl[v[k] * 3] * m->unit_m / 3.f;
+                    cy += m->tmpl[v[k] * 3 + 1] * m->unit_m / 3.f;
+                    cz += m->tmpl[v[k] * 3 + 2] * m->unit_m / 3.f;
+                }
+                ear = fabsf(cx) > 0.066f && cy > -0.025f && cy < 0.075f && cz > -0.035f && cz < 0.03f;
+            }
+            if (ear) s->outer[t] = 2;
+        }
         if (!s->outer[t]) continue;
         const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
         float n[3], c[3];
@@ -312,6 +335,8 @@ struct hr_posed {
     float *tan;   /* per vertex, d pos / d v direction (unnormalised sum) */
     float c[3];   /* posed centre */
     float *rad;   /* OBS_NT*OBS_NP first-hit radius, 0 = none */
+    float *cyl;   /* CYL_NY*CYL_NP: horizontal first-hit distance from the vertical axis (ears: last hit) */
+    float *cyl_ear; /* same, farthest hit on ear triangles (merged into cyl after the build) */
 };
 
 static void dir_angles(const float d[3], float *al, float *be)
@@ -347,6 +372,82 @@ static float ray_tri(const float o[3], const float d[3], const float *a, const f
     return t > 0.f ? t : -1.f;
 }
 
+static void cyl_angles(const hr_posed *p, const float *q, float *rho, float *phi)
+{
+    float dx = q[0] - p->c[0], dz = q[2] - p->c[2];
+    *rho = sqrtf(dx * dx + dz * dz);
+    *phi = atan2f(dx, dz);
+}
+
+/* Horizontal rays from the vertical axis through the posed centre, one per (row, angle) cell
+ * the triangle's bounding box touches; keeps the nearest hit, or for ears the farthest, so
+ * hair rests on the outside of an ear instead of slipping between ear and skull. */
+static void rasterise_cyl(hr_posed *p, const float *p0, const float *p1, const float *p2, int ear)
+{
+    float ymin = fminf(p0[1], fminf(p1[1], p2[1])) - p->c[1], ymax = fmaxf(p0[1], fmaxf(p1[1], p2[1])) - p->c[1];
+    if (ymin > CYL_YMAX + 2.f * CYL_DY) return;
+    int r0 = (int)floorf((ymin - CYL_Y0) / CYL_DY) - 1, r1 = (int)floorf((ymax - CYL_Y0) / CYL_DY) + 1;
+    if (r1 < 0 || r0 >= CYL_NY) return;
+    if (r0 < 0) r0 = 0;
+    if (r1 >= CYL_NY) r1 = CYL_NY - 1;
+    float rho[3], ph[3];
+    cyl_angles(p, p0, &rho[0], &ph[0]);
+    cyl_angles(p, p1, &rho[1], &ph[1]);
+    cyl_angles(p, p2, &rho[2], &ph[2]);
+    float pmin = fminf(ph[0], fminf(ph[1], ph[2])), pmax = fmaxf(ph[0], fmaxf(ph[1], ph[2]));
+    if (pmax - pmin > PI_F) {
+        pmin = FLT_MAX; pmax = -FLT_MAX;
+        for (int c = 0; c < 3; c++) {
+            float b = ph[c] < 0.f ? ph[c] + 2.f * PI_F : ph[c];
+            pmin = fminf(pmin, b); pmax = fmaxf(pmax, b);
+        }
+    }
+    int c0 = (int)floorf((pmin + PI_F) / (2.f * PI_F) * CYL_NP) - 1, c1 = (int)floorf((pmax + PI_F) / (2.f * PI_F) * CYL_NP) + 1;
+    if (fminf(rho[0], fminf(rho[1], rho[2])) < 0.01f) { c0 = 0; c1 = CYL_NP - 1; }
+    for (int row = r0; row <= r1; row++)
+        for (int cw = c0; cw <= c1; cw++) {
+            int cc = ((cw % CYL_NP) + CYL_NP) % CYL_NP;
+            float a = -PI_F + (cc + 0.5f) * 2.f * PI_F / CYL_NP;
+            float o[3] = {p->c[0], p->c[1] + CYL_Y0 + (row + 0.5f) * CYL_DY, p->c[2]};
+            float d[3] = {sinf(a), 0.f, cosf(a)};
+            float t = ray_tri(o, d, p0, p1, p2);
+            if (t <= 0.f) continue;
+            if (ear) {
+                float *r = &p->cyl_ear[row * CYL_NP + cc];
+                if (t > *r) *r = t;
+            } else {
+                float *r = &p->cyl[row * CYL_NP + cc];
+                if (*r == 0.f || t < *r) *r = t;
+            }
+        }
+}
+
+/* Closes small openings of the skin (eyes, mouth: their geometry is not outer skin) in a map:
+ * a cell that sees no surface but has hits within HOLE_K cells on both sides of its row gets
+ * the linear interpolation of the nearest ones. Rows that see nothing stay empty. */
+#define HOLE_K 28
+static void fill_holes(float *map, int rows, int cols)
+{
+    float *row = malloc(sizeof(float) * (size_t)cols);
+    if (!row) return;
+    for (int r = 0; r < rows; r++) {
+        float *m = map + (size_t)r * cols;
+        memcpy(row, m, sizeof(float) * (size_t)cols);
+        for (int c = 0; c < cols; c++) {
+            if (row[c] > 0.f) continue;
+            int l = -1, rr = -1;
+            for (int k = 1; k <= HOLE_K; k++)
+                if (row[((c - k) % cols + cols) % cols] > 0.f) { l = k; break; }
+            for (int k = 1; k <= HOLE_K; k++)
+                if (row[(c + k) % cols] > 0.f) { rr = k; break; }
+            if (l < 0 || rr < 0) continue;
+            float a = row[((c - l) % cols + cols) % cols], b = row[(c + rr) % cols];
+            m[c] = a + (b - a) * (float)l / (float)(l + rr);
+        }
+    }
+    free(row);
+}
+
 int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *err)
 {
     *out = NULL;
@@ -362,7 +463,9 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     p->nrm = calloc(3 * nv, sizeof(float));
     p->tan = calloc(3 * nv, sizeof(float));
     p->rad = calloc(OBS_NT * OBS_NP, sizeof(float));
-    if (!p->pos || !p->nrm || !p->tan || !p->rad) {
+    p->cyl = calloc(CYL_NY * CYL_NP, sizeof(float));
+    p->cyl_ear = calloc(CYL_NY * CYL_NP, sizeof(float));
+    if (!p->pos || !p->nrm || !p->tan || !p->rad || !p->cyl || !p->cyl_ear) {
         hr_posed_free(p);
         return sp_err_set(err, "hair: out of memory");
     }
@@ -436,7 +539,11 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
                     if (*r == 0.f || t < *r) *r = t;
                 }
             }
+        rasterise_cyl(p, p0, p1, p2, s->outer[t] == 2);
     }
+    for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
+    fill_holes(p->rad, OBS_NT, OBS_NP);
+    fill_holes(p->cyl, CYL_NY, CYL_NP);
     for (size_t i = 0; i < nv; i++) {
         float *n = p->nrm + i * 3;
         float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -453,6 +560,8 @@ void hr_posed_free(hr_posed *p)
     free(p->nrm);
     free(p->tan);
     free(p->rad);
+    free(p->cyl);
+    free(p->cyl_ear);
     free(p);
 }
 
@@ -507,14 +616,57 @@ float hr_posed_surface_radius(const hr_posed *p, const float pt[3])
     return r;
 }
 
-int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m)
+static int push_sph(const hr_posed *p, float pt[3], float margin_m)
 {
-    float r = hr_posed_surface_radius(p, pt);
-    if (r <= 0.f) return 0;
     float d[3] = {pt[0] - p->c[0], pt[1] - p->c[1], pt[2] - p->c[2]};
     float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (l >= r + margin_m) return 0;
+    if (l < 1e-9f || d[1] < SPH_DYMIN * l) return 0;
+    float r = hr_posed_surface_radius(p, pt);
+    if (r <= 0.f || l >= r + margin_m) return 0;
     float s = (r + margin_m) / l;
     for (int k = 0; k < 3; k++) pt[k] = p->c[k] + d[k] * s;
     return 1;
+}
+
+static int push_cyl(const hr_posed *p, float pt[3], float margin_m)
+{
+    float y = pt[1] - p->c[1];
+    if (y > CYL_YMAX) return 0;
+    float fr = (y - CYL_Y0) / CYL_DY - 0.5f;
+    int r0 = (int)floorf(fr);
+    if (r0 + 1 < 0 || r0 >= CYL_NY) return 0;
+    float rho, ph;
+    cyl_angles(p, pt, &rho, &ph);
+    int c0 = (int)floorf((ph + PI_F) / (2.f * PI_F) * CYL_NP - 0.5f);
+    float r = 0.f;
+    for (int dr = -1; dr <= 2; dr++)
+        for (int dc = -1; dc <= 2; dc++) {
+            int row = r0 + dr, col = ((c0 + dc) % CYL_NP + CYL_NP) % CYL_NP;
+            if (row < 0 || row >= CYL_NY) continue;
+            r = fmaxf(r, p->cyl[row * CYL_NP + col]);
+        }
+    if (r <= 0.f || rho >= r + margin_m) return 0;
+    if (rho < 1e-6f) { pt[2] = p->c[2] - (r + margin_m); return 1; }
+    float s = (r + margin_m) / rho;
+    pt[0] = p->c[0] + (pt[0] - p->c[0]) * s;
+    pt[2] = p->c[2] + (pt[2] - p->c[2]) * s;
+    return 1;
+}
+
+int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m)
+{
+    int moved = push_cyl(p, pt, margin_m);
+    moved |= push_sph(p, pt, margin_m);
+    moved |= push_cyl(p, pt, margin_m);
+    return moved;
+}
+
+void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2[3])
+{
+    const int *v = p->tris + tri * 3;
+    for (int k = 0; k < 3; k++) {
+        p0[k] = p->pos[v[0] * 3 + k];
+        p1[k] = p->pos[v[1] * 3 + k];
+        p2[k] = p->pos[v[2] * 3 + k];
+    }
 }

@@ -73,6 +73,9 @@ void hr_posed_free(hr_posed *p);
 void hr_posed_frame(const hr_posed *p, int tri, const float bary[3], float root[3], float t[3], float b[3],
                     float n[3]);
 
+/* The posed corners of a triangle (metres). */
+void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2[3]);
+
 /* Pushes p (metres, in place) out of the head to at least margin_m beyond its surface.
  * Returns 1 if it moved. */
 int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m);
