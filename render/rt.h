@@ -243,6 +243,8 @@ typedef struct rt_frame {
     int width, height;
     float *rgb, *alpha, *depth, *normal, *tmpl, *albedo;
     uint16_t *label;
+    /* statistics of the last rt_render into this frame: rays traced (closest-hit + shadow) */
+    uint64_t rays, shadow_rays;
 } rt_frame;
 
 /* Caller frees with rt_frame_free. NULL on allocation failure. */

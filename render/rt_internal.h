@@ -66,21 +66,35 @@ struct rt_scene {
 };
 
 /* ---- environment ---- */
+typedef struct rt_env_texel {
+    float rgb[3];
+    float prob;            /* probability of choosing this texel (sums to 1) */
+} rt_env_texel;
+
+typedef struct rt_env_alias {
+    float q;               /* keep this texel if u < q, else take alias */
+    uint32_t alias;
+} rt_env_alias;
+
 struct rt_env {
     int w, h;              /* 1x1 for constant */
-    float *rgb;            /* 3*w*h */
-    float *marg_cdf;       /* h+1 */
-    float *cond_cdf;       /* h*(w+1) */
-    float *texel_pdf;      /* w*h: probability of a texel (sums to 1) */
-    float total;           /* sum of weights */
+    rt_env_texel *tex;     /* w*h: radiance and probability together (one cache line per lookup) */
+    rt_env_alias *row_alias;  /* h: alias table over rows (marginal) */
+    rt_env_alias *alias;      /* w*h: per-row alias tables over the texels of the row */
     int constant;
 };
 
 /* Lookup of radiance along a local (unrotated) map direction. */
 sp_v3 rt_env_lookup(const rt_env *env, sp_v3 d);
-/* Samples a local direction with solid-angle pdf; returns radiance. */
-sp_v3 rt_env_sample(const rt_env *env, float u1, float u2, sp_v3 *dir, float *pdf);
+/* Samples a local direction from u[0..3] (row + position, coin, column + position, coin);
+ * returns radiance and the solid-angle pdf. */
+sp_v3 rt_env_sample(const rt_env *env, const float u[4], sp_v3 *dir, float *pdf);
 float rt_env_pdf(const rt_env *env, sp_v3 d);
+/* Bilinear radiance, for what the camera sees directly (not consistent with the sampling pdf,
+ * so only for camera rays and their specular continuations, where no MIS is involved). */
+sp_v3 rt_env_lookup_smooth(const rt_env *env, sp_v3 d);
+/* Radiance and pdf together (one texel fetch). */
+sp_v3 rt_env_lookup_pdf(const rt_env *env, sp_v3 d, float *pdf);
 /* Direction <-> map coordinates (s, t) in [0,1)^2 (t = 0 at the zenith). */
 sp_v3 rt_env_dir(float s, float t);
 void rt_env_st(sp_v3 d, float *s, float *t);

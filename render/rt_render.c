@@ -387,14 +387,13 @@ typedef struct render_ctx {
     int key_on;
     sp_v3 key_dir, key_E;
     int tiles_x;
+    struct { uint64_t rays, shadow; char pad[48]; } *count; /* per thread, padded */
 } render_ctx;
 
-static sp_v3 env_radiance(const render_ctx *c, sp_v3 d)
+static sp_v3 env_radiance_pdf(const render_ctx *c, sp_v3 d, float *pdf)
 {
-    return sp_v3_scale(rt_env_lookup(c->env, sp_m3_apply(c->env_rot_inv, d)), c->env_scale);
+    return sp_v3_scale(rt_env_lookup_pdf(c->env, sp_m3_apply(c->env_rot_inv, d), pdf), c->env_scale);
 }
-
-static float env_pdf(const render_ctx *c, sp_v3 d) { return rt_env_pdf(c->env, sp_m3_apply(c->env_rot_inv, d)); }
 
 static inline float power_heuristic(float a, float b)
 {
@@ -417,8 +416,9 @@ static void spawn(const surf *sf, sp_v3 d, sp_v3 *o, float *tnear)
     *tnear = 0.0f;
 }
 
-static void shade_pixel(const render_ctx *c, int px, int py)
+static void shade_pixel(const render_ctx *c, int px, int py, int thread)
 {
+    uint64_t nrays = 0, nshadow = 0;
     const rt_scene *s = c->s;
     const rt_settings *st = c->st;
     const rt_camera *cam = c->cam;
@@ -436,15 +436,19 @@ static void shade_pixel(const render_ctx *c, int px, int py)
         float prev_pdf = 0;
         for (;;) {
             hit h = trace(s, o, d, tnear, INFINITY);
+            nrays++;
             if (!h.valid) {
                 sp_v3 Le;
+                float epdf = 0;
                 if (depth == 0 && passes == 0 && st->background != RT_BG_ENV)
                     Le = st->background == RT_BG_COLOR ? v3(st->bg_color[0], st->bg_color[1], st->bg_color[2]) : v3(0, 0, 0);
+                else if (!nonspec) /* seen by the camera, directly or in a mirror: smooth */
+                    Le = sp_v3_scale(rt_env_lookup_smooth(c->env, sp_m3_apply(c->env_rot_inv, d)), c->env_scale);
                 else
-                    Le = env_radiance(c, d);
+                    Le = env_radiance_pdf(c, d, &epdf);
                 float w = 1.0f;
                 if (!prev_delta) {
-                    if (st->strategy == RT_STRATEGY_MIS) w = power_heuristic(prev_pdf, env_pdf(c, d));
+                    if (st->strategy == RT_STRATEGY_MIS) w = power_heuristic(prev_pdf, epdf);
                     else if (st->strategy == RT_STRATEGY_LIGHT_ONLY) w = 0.0f;
                 }
                 sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(Le, w));
@@ -475,10 +479,10 @@ static void shade_pixel(const render_ctx *c, int px, int py)
             if (depth >= st->max_depth) break;
             if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY) {
                 /* NEE: environment */
-                float u1 = sp_rng_f01(&rng), u2 = sp_rng_f01(&rng);
+                float ul[4] = {sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng)};
                 sp_v3 ld;
                 float lpdf;
-                sp_v3 Le = rt_env_sample(c->env, u1, u2, &ld, &lpdf);
+                sp_v3 Le = rt_env_sample(c->env, ul, &ld, &lpdf);
                 ld = sp_m3_apply(c->env_rot, ld);
                 if (lpdf > 0) {
                     float bpdf;
@@ -487,6 +491,7 @@ static void shade_pixel(const render_ctx *c, int px, int py)
                         sp_v3 so;
                         float sn;
                         spawn(&sf, ld, &so, &sn);
+                        nshadow++;
                         if (!occluded(s, so, ld, sn, INFINITY)) {
                             float w = st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
                             sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(sp_v3_mul(f, Le), c->env_scale * w / lpdf));
@@ -505,6 +510,7 @@ static void shade_pixel(const render_ctx *c, int px, int py)
                         sp_v3 so;
                         float sn;
                         spawn(&sf, c->key_dir, &so, &sn);
+                        nshadow++;
                         if (!occluded(s, so, c->key_dir, sn, INFINITY))
                             L = sp_v3_add(L, sp_v3_mul(beta, sp_v3_mul(f, c->key_E)));
                     }
@@ -534,6 +540,8 @@ static void shade_pixel(const render_ctx *c, int px, int py)
         }
         if (finite3(L)) sum = sp_v3_add(sum, L);
     }
+    c->count[thread].rays += nrays;
+    c->count[thread].shadow += nshadow;
     float inv = 1.0f / (float)st->spp;
     c->out->rgb[3 * pix + 0] = sum.x * inv;
     c->out->rgb[3 * pix + 1] = sum.y * inv;
@@ -599,7 +607,6 @@ static void center_aovs(const render_ctx *c, int px, int py)
 
 static void render_tile(void *ctx, int item, int thread)
 {
-    (void)thread;
     const render_ctx *c = ctx;
     int tx = item % c->tiles_x, ty = item / c->tiles_x;
     int x0 = tx * TILE, y0 = ty * TILE;
@@ -607,8 +614,9 @@ static void render_tile(void *ctx, int item, int thread)
     int y1 = y0 + TILE < c->cam->height ? y0 + TILE : c->cam->height;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            shade_pixel(c, x, y);
+            shade_pixel(c, x, y, thread);
             center_aovs(c, x, y);
+            c->count[thread].rays++;
         }
 }
 
@@ -640,7 +648,15 @@ int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt
     c.key_E = E;
     c.tiles_x = (cam->width + TILE - 1) / TILE;
     int tiles_y = (cam->height + TILE - 1) / TILE;
+    c.count = calloc((size_t)scene->dev->pool.nthreads, sizeof *c.count);
+    if (!c.count) return sp_err_set(err, "rt_render: out of memory");
     rt_pool_run(&scene->dev->pool, c.tiles_x * tiles_y, render_tile, &c);
+    out->rays = out->shadow_rays = 0;
+    for (int i = 0; i < scene->dev->pool.nthreads; i++) {
+        out->rays += c.count[i].rays + c.count[i].shadow;
+        out->shadow_rays += c.count[i].shadow;
+    }
+    free(c.count);
     return 0;
 }
 

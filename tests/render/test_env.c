@@ -70,7 +70,8 @@ static void test_sampling(void)
     for (int n = 0; n < N; n++) {
         sp_v3 d;
         float pdf;
-        sp_v3 L = rt_env_sample(e, sp_rng_f01(&r), sp_rng_f01(&r), &d, &pdf);
+        float u[4] = {sp_rng_f01(&r), sp_rng_f01(&r), sp_rng_f01(&r), sp_rng_f01(&r)};
+        sp_v3 L = rt_env_sample(e, u, &d, &pdf);
         float s, t;
         rt_env_st(d, &s, &t);
         int x = (int)(s * W), y = (int)(t * H);
@@ -93,7 +94,7 @@ static void test_sampling(void)
             lum_total += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) * sin(TU_PI * (y + 0.5) / H);
         }
     for (int k = 0; k < W * H; k++) {
-        double ex = (double)e->texel_pdf[k] * N;
+        double ex = (double)e->tex[k].prob * N;
         if (ex < 5) continue;
         chi2 += (cnt[k] - ex) * (cnt[k] - ex) / ex;
         dof++;
@@ -103,10 +104,10 @@ static void test_sampling(void)
     double want = (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) * sin(TU_PI * 5.5 / H) / lum_total;
     double p = chi2_pvalue(chi2, dof);
     printf("env sampling chi2 %.1f dof %d p %.3g; pdf mismatches %.1e of samples; bright texel p %.5f (want %.5f)\n", chi2, dof,
-           p, maxrel, e->texel_pdf[5 * W + 20], want);
+           p, maxrel, e->tex[5 * W + 20].prob, want);
     CHECK(p > 1e-5, "env samples do not follow the table (p %.3g)", p);
     CHECK(maxrel < 1e-3, "rt_env_pdf disagrees with rt_env_sample for %.2e of samples", maxrel);
-    CHECK(fabs(e->texel_pdf[5 * W + 20] - want) < 1e-4 * want + 1e-7, "table is not luminance * sin(theta)");
+    CHECK(fabs(e->tex[5 * W + 20].prob - want) < 1e-4 * want + 1e-7, "table is not luminance * sin(theta)");
     rt_env_free(e);
 }
 
