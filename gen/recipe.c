@@ -1090,6 +1090,28 @@ void rcp_dist_support(const rcp_dist *d, double *lo, double *hi)
     }
 }
 
+int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err)
+{
+    if (strchr(item, '/')) {
+        if (snprintf(buf, bufsize, "%s", item) >= (int)bufsize) return sp_err_set(err, "lighting.hdri: path too long");
+        return 0;
+    }
+    const rvalue *sp = get(r, "lighting.search_path", RCP_STRINGS);
+    for (int i = 0; i < sp->nlist; i++) {
+        if (snprintf(buf, bufsize, "%s/%s.exr", sp->list[i], item) >= (int)bufsize) continue;
+        if (sp_path_exists(buf)) return 0;
+    }
+    char dirs[600] = "";
+    size_t o = 0;
+    for (int i = 0; i < sp->nlist && o + 8 < sizeof dirs; i++) {
+        int w = snprintf(dirs + o, sizeof dirs - o, "%s%s", i ? ", " : "", sp->list[i]);
+        if (w < 0 || (size_t)w >= sizeof dirs - o) break;
+        o += (size_t)w;
+    }
+    return sp_err_set(err, "lighting.hdri: no %s.exr in lighting.search_path (%s)%s", item, dirs,
+                      sp->nlist ? "; is the blender-data package installed?" : "");
+}
+
 /* ------------------------------------------------------------------------------------ */
 /* Writing and comparing                                                                 */
 

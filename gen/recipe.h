@@ -19,6 +19,7 @@
 #ifndef RCP_RECIPE_H
 #define RCP_RECIPE_H
 
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -101,6 +102,11 @@ const char *rcp_dist_choice_name(const rcp_dist *d, int i);
 double rcp_dist_mean(const rcp_dist *d);
 /* Smallest and largest value a sample can take (the key's range clips normals). */
 void rcp_dist_support(const rcp_dist *d, double *lo, double *hi);
+
+/* The file of an HDRI choice item (a name or path from rcp_dist_choice_name of lighting.hdri):
+ * a path is returned as is; a bare name NAME is NAME.exr in the first folder of
+ * lighting.search_path that has it. Writes into buf; errors name the key and the folders. */
+int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err);
 
 /* Writes the fully resolved recipe (every key of the schema, defaults filled) as TOML that
  * rcp_load reads back to an equal recipe. Returns 0, or -1 on a write error. */

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "recipe.h"
+#include "sp_file.h"
 #include "sp_test.h"
 
 static char src[1024];
@@ -173,6 +174,17 @@ int main(void)
             round_trip(r, "hdri path");
             rcp_free(r);
         }
+        /* bare names resolve in the search path (the Blender studio worlds by default) */
+        rcp_recipe *dr;
+        REQUIRE(rcp_defaults(&dr, &err) == 0, "%s", err.msg);
+        const rcp_dist *h = rcp_dist_get(dr, "lighting.hdri");
+        char file[4096];
+        for (int i = 0; i < rcp_dist_choice_count(h); i++)
+            CHECK(rcp_hdri_resolve(dr, rcp_dist_choice_name(h, i), file, sizeof file, &err) == 0 && sp_path_exists(file),
+                  "HDRI %s: %s", rcp_dist_choice_name(h, i), err.msg);
+        CHECK(rcp_hdri_resolve(dr, "nosuchworld", file, sizeof file, &err) == -1 && strstr(err.msg, "nosuchworld.exr"),
+              "missing HDRI name");
+        rcp_free(dr);
         bad("[lighting]\nhdri = \"nope/missing.exr\"\n", "t.toml:2:8: lighting.hdri:", "file not found");
         bad("[lighting]\nhdri = \"tests/recipe/data/tiny.png\"\n", "t.toml:2:8: lighting.hdri:", ".exr or .hdr");
     }

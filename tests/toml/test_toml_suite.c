@@ -4,6 +4,9 @@
  * on stdin. Valid cases must exit 0 with tagged JSON equal to the case's .json, compared as
  * toml-test does (objects as unordered maps, integers and floats by value, nan equal to nan,
  * date-times normalised); invalid cases must exit 1 (a crash or any other code fails).
+ * Under the sanitizers (where starting the big binary costs about a CPU second each) the cases
+ * are decoded in-process with the same functions toml-decode calls, and every 100th case also
+ * through the binary; the normal build runs every case through the binary.
  * Suite location: $TOML_TEST_DIR, else $SPHEAR_SOURCE_DIR/../shared/toml-test, else
  * /work/shared/toml-test. A missing suite is a failure, never a silent pass. */
 #include <cjson/cJSON.h>
@@ -17,6 +20,13 @@
 #include <unistd.h>
 
 #include "sp_test.h"
+#include "toml.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define IN_PROCESS 1
+#else
+#define IN_PROCESS 0
+#endif
 
 static char *slurp(const char *path, size_t *len)
 {
@@ -71,6 +81,28 @@ static int run_decode(const char *bin, const char *path, char **out)
     waitpid(pid, &st, 0);
     *out = b;
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* The same as run_decode, in-process (toml-decode's own calls). */
+static int decode_here(const char *path, char **out)
+{
+    size_t len;
+    char *text = slurp(path, &len);
+    REQUIRE(text, "cannot read %s", path);
+    tml_doc *doc;
+    sp_err err;
+    size_t n = 0;
+    *out = NULL;
+    FILE *m = open_memstream(out, &n);
+    REQUIRE(m, "open_memstream");
+    int rc = tml_parse(text, len, "stdin", &doc, &err);
+    if (rc == 0) {
+        tml_write_tagged_json(doc, m);
+        tml_free(doc);
+    }
+    fclose(m);
+    free(text);
+    return rc == 0 ? 0 : 1;
 }
 
 /* RFC 3339 text in a canonical form: upper case, 'T' separator, fraction without trailing
@@ -178,7 +210,7 @@ int main(void)
     REQUIRE(snprintf(list, sizeof list, "%s/tests/files-toml-1.0.0", dir) < (int)sizeof list, "path too long");
     char *names = slurp(list, NULL);
     REQUIRE(names, "cannot read %s", list);
-    int vpass = 0, vn = 0, ipass = 0, in = 0, shown = 0;
+    int vpass = 0, vn = 0, ipass = 0, in = 0, shown = 0, spot = 0;
     for (char *line = strtok(names, "\n"); line; line = strtok(NULL, "\n")) {
         size_t L = strlen(line);
         if (L < 6 || strcmp(line + L - 5, ".toml")) continue;
@@ -186,7 +218,19 @@ int main(void)
         char path[4400], jpath[4400];
         snprintf(path, sizeof path, "%s/tests/%s", dir, line);
         char *out = NULL;
-        int rc = run_decode(bin, path, &out);
+        int rc;
+        if (IN_PROCESS) {
+            rc = decode_here(path, &out);
+            if ((vn + in) % 100 == 0) {
+                char *o2 = NULL;
+                int rc2 = run_decode(bin, path, &o2);
+                CHECK(rc2 == rc && !strcmp(o2, out), "%s: binary and in-process decoding differ", line);
+                free(o2);
+                spot++;
+            }
+        } else {
+            rc = run_decode(bin, path, &out);
+        }
         char why[512] = "";
         int ok;
         if (valid) {
@@ -213,6 +257,8 @@ int main(void)
         free(out);
     }
     free(names);
+    if (IN_PROCESS) printf("(sanitizer build: decoded in-process, %d cases also through %s toml-decode)\n", spot, bin);
+    else printf("(every case through %s toml-decode)\n", bin);
     printf("toml-test 1.0.0: valid %d/%d, invalid %d/%d\n", vpass, vn, ipass, in);
     CHECK(vn > 0 && in > 0, "empty list");
     CHECK(vpass == vn, "valid cases failed");
