@@ -125,7 +125,10 @@ int main(void)
             checks_region++;
             if (!near_label(f, res->lm2d[2 * c], res->lm2d[2 * c + 1], e == 0 ? iris_r : iris_l, 2)) {
                 fails_region++;
-                fprintf(stderr, "sample %llu: iris centre %d not on its iris\n", (unsigned long long)idx, c);
+                int px = (int)res->lm2d[2 * c], py = (int)res->lm2d[2 * c + 1];
+                fprintf(stderr, "sample %llu: iris centre %d at (%.1f, %.1f) not on its iris: label %s\n",
+                        (unsigned long long)idx, c, res->lm2d[2 * c], res->lm2d[2 * c + 1],
+                        sp_label_name(f->label[py * f->width + px]));
             }
         }
     }
