@@ -14,8 +14,8 @@
  *  - file paths (lighting.hdri) are resolved to absolute paths at load time, relative to the
  *    recipe's directory (to the current directory for --set), and must exist.
  *
- * Sampling draws only from the caller's sp_rng, a fixed number of draws per call for every
- * kind (one or two), so adding a key never shifts another key's values. */
+ * Sampling draws only from the caller's sp_rng, and the same amount (two uniforms) per call
+ * for every kind, so changing one key's distribution never shifts another key's values. */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "recipe.h"
 
@@ -969,9 +969,24 @@ const char *rcp_path(const rcp_recipe *r) { return r->path; }
 rcp_dist_kind rcp_dist_kind_of(const rcp_dist *d) { return d->kind; }
 const char *rcp_dist_key(const rcp_dist *d) { return d->key->path; }
 
-static int choice_index(const rcp_dist *d, sp_rng *rng)
+/* Every sampling call draws exactly two 53-bit uniforms, whatever the distribution (a
+ * constant too), so changing one key's distribution never shifts the values of keys drawn
+ * after it from the same stream. */
+typedef struct draw {
+    double u1, u2;
+} draw;
+
+static draw take(sp_rng *rng)
 {
-    double u = sp_rng_d01(rng) * d->cdf[d->n - 1];
+    draw w;
+    w.u1 = sp_rng_d01(rng);
+    w.u2 = sp_rng_d01(rng);
+    return w;
+}
+
+static int choice_index(const rcp_dist *d, double u01)
+{
+    double u = u01 * d->cdf[d->n - 1];
     int lo = 0, hi = d->n - 1;
     while (lo < hi) { /* first i with cdf[i] > u */
         int mid = (lo + hi) / 2;
@@ -1001,21 +1016,23 @@ static double sample_trunc(double mu, double s, double lo, double hi, double u)
 
 double rcp_dist_sample(const rcp_dist *d, sp_rng *rng)
 {
+    draw w = take(rng);
     switch (d->kind) {
     case RCP_D_CONST: return d->p[0];
     case RCP_D_UNIFORM: {
-        double x = d->p[0] + (d->p[1] - d->p[0]) * sp_rng_d01(rng);
+        double x = d->p[0] + (d->p[1] - d->p[0]) * w.u1;
         return x > d->p[1] ? d->p[1] : x;
     }
-    case RCP_D_NORMAL: {
-        double x = d->p[0] + d->p[1] * sp_rng_normal(rng);
+    case RCP_D_NORMAL: { /* Box-Muller */
+        double z = sqrt(-2.0 * log(1.0 - w.u1)) * cos(6.283185307179586 * w.u2);
+        double x = d->p[0] + d->p[1] * z;
         return x < d->clo ? d->clo : x > d->chi ? d->chi : x;
     }
-    case RCP_D_TRUNCNORMAL: return sample_trunc(d->p[0], d->p[1], d->p[2], d->p[3], sp_rng_d01(rng));
+    case RCP_D_TRUNCNORMAL: return sample_trunc(d->p[0], d->p[1], d->p[2], d->p[3], w.u1);
     case RCP_D_CHOICE:
         assert(d->values && "rcp_dist_sample on a choice of names: use rcp_dist_sample_choice");
-        return d->values[choice_index(d, rng)];
-    case RCP_D_BERNOULLI: return sp_rng_d01(rng) < d->p[0] ? 1.0 : 0.0;
+        return d->values[choice_index(d, w.u1)];
+    case RCP_D_BERNOULLI: return w.u1 < d->p[0] ? 1.0 : 0.0;
     }
     return 0;
 }
@@ -1025,7 +1042,8 @@ int rcp_dist_sample_flag(const rcp_dist *d, sp_rng *rng) { return rcp_dist_sampl
 int rcp_dist_sample_choice(const rcp_dist *d, sp_rng *rng)
 {
     assert(d->kind == RCP_D_CHOICE);
-    return choice_index(d, rng);
+    draw w = take(rng);
+    return choice_index(d, w.u1);
 }
 
 int rcp_dist_choice_count(const rcp_dist *d) { return d->kind == RCP_D_CHOICE ? d->n : 0; }

@@ -88,7 +88,9 @@ const char *rcp_path(const rcp_recipe *r);
 rcp_dist_kind rcp_dist_kind_of(const rcp_dist *d);
 /* The key path this distribution belongs to (for messages and labels). */
 const char *rcp_dist_key(const rcp_dist *d);
-/* A number from d (RCP_DIST rows; for RCP_FLAG rows 1.0 or 0.0). Draws only from rng. */
+/* A number from d (RCP_DIST rows; for RCP_FLAG rows 1.0 or 0.0). Draws only from rng, and
+ * every sampling call below draws exactly the same amount from it (two 53-bit uniforms),
+ * whatever the distribution, constants included. */
 double rcp_dist_sample(const rcp_dist *d, sp_rng *rng);
 /* RCP_FLAG rows (and RCP_DIST rows: nonzero sample): 1 with probability p. */
 int rcp_dist_sample_flag(const rcp_dist *d, sp_rng *rng);

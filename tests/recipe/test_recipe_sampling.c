@@ -4,8 +4,9 @@
  * uniform, normal and truncnormal by mean and variance against the closed forms (tolerance
  * 5 standard errors) and by a Kolmogorov-Smirnov statistic against the exact CDF (critical
  * value for p = 0.001); weighted choices by chi-square (p = 0.001); bernoulli by the
- * proportion. Also: samples stay in the support, zero weights are never chosen, and equal
- * streams give equal samples (sampling uses only the rng it is given). */
+ * proportion. Also: samples stay in the support, zero weights are never chosen, equal
+ * streams give equal samples (sampling uses only the rng it is given), and every kind draws
+ * the same amount of randomness. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -205,6 +206,33 @@ int main(void)
         }
         CHECK(same, "equal streams gave different samples");
         CHECK(diff > 990, "different streams gave equal samples");
+        rcp_free(r);
+    }
+    /* every kind consumes the same randomness: the stream after one draw is the same */
+    {
+        const char *forms[] = {"camera.yaw_deg=3", "camera.yaw_deg={ uniform = [0, 1] }",
+                               "camera.yaw_deg={ normal = [0, 1] }", "camera.yaw_deg={ truncnormal = [0, 1, -1, 2] }",
+                               "camera.yaw_deg={ choice = [1, 2] }"};
+        sp_rng ref = sp_rng_make(3, 4);
+        rcp_recipe *r0 = with(forms[0]);
+        rcp_dist_sample(rcp_dist_get(r0, "camera.yaw_deg"), &ref);
+        rcp_free(r0);
+        for (int i = 1; i < 5; i++) {
+            rcp_recipe *r = with(forms[i]);
+            sp_rng g = sp_rng_make(3, 4);
+            rcp_dist_sample(rcp_dist_get(r, "camera.yaw_deg"), &g);
+            CHECK(g.state == ref.state, "%s draws a different amount than a constant", forms[i]);
+            rcp_free(r);
+        }
+        rcp_recipe *r = with("hair.style=bob");
+        sp_rng g = sp_rng_make(3, 4);
+        rcp_dist_sample_choice(rcp_dist_get(r, "hair.style"), &g);
+        CHECK(g.state == ref.state, "a named choice draws a different amount");
+        rcp_free(r);
+        r = with("appearance.makeup={ bernoulli = 0.5 }");
+        g = sp_rng_make(3, 4);
+        rcp_dist_sample_flag(rcp_dist_get(r, "appearance.makeup"), &g);
+        CHECK(g.state == ref.state, "a flag draws a different amount");
         rcp_free(r);
     }
     return sp_test_result();
