@@ -1,12 +1,12 @@
 /* test_toml_suite: the official toml-test suite (TOML 1.0.0 list) through the real binary.
  *
- * For every case in tests/files-toml-1.0.0 this runs `$SPHEAR_BIN toml-decode` with the case
- * on stdin. Valid cases must exit 0 with tagged JSON equal to the case's .json, compared as
- * toml-test does (objects as unordered maps, integers and floats by value, nan equal to nan,
- * date-times normalised); invalid cases must exit 1 (a crash or any other code fails).
- * Under the sanitizers (where starting the big binary costs about a CPU second each) the cases
- * are decoded in-process with the same functions toml-decode calls, and every 100th case also
- * through the binary; the normal build runs every case through the binary.
+ * Every case in tests/files-toml-1.0.0 is decoded by `$SPHEAR_BIN toml-decode --batch` (one
+ * process for the whole list: starting the binary costs ~0.5 s of dynamic linking, far more
+ * than the parse), and every 100th case also through the one-document toml-test protocol
+ * (`toml-decode` with the case on stdin), which must agree. Valid cases must exit 0 with tagged
+ * JSON equal to the case's .json, compared as toml-test does (objects as unordered maps,
+ * integers and floats by value, nan equal to nan, date-times normalised); invalid cases must
+ * exit 1 (a crash or any other code fails).
  * Suite location: $TOML_TEST_DIR, else $SPHEAR_SOURCE_DIR/../shared/toml-test, else
  * /work/shared/toml-test. A missing suite is a failure, never a silent pass. */
 #include <cjson/cJSON.h>
@@ -20,13 +20,6 @@
 #include <unistd.h>
 
 #include "sp_test.h"
-#include "toml.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define IN_PROCESS 1
-#else
-#define IN_PROCESS 0
-#endif
 
 static char *slurp(const char *path, size_t *len)
 {
@@ -48,7 +41,7 @@ static char *slurp(const char *path, size_t *len)
 
 /* Runs bin toml-decode with stdin from path; returns the exit code (-1 for a signal) and the
  * captured stdout in *out (malloc'd). */
-static int run_decode(const char *bin, const char *path, char **out)
+static int run_decode(const char *bin, const char *path, const char *arg, char **out)
 {
     int fd[2];
     REQUIRE(pipe(fd) == 0, "pipe");
@@ -63,7 +56,7 @@ static int run_decode(const char *bin, const char *path, char **out)
         dup2(dn, 2);
         close(fd[0]);
         close(fd[1]);
-        execl(bin, bin, "toml-decode", (char *)NULL);
+        execl(bin, bin, "toml-decode", arg, (char *)NULL);
         _exit(127);
     }
     close(fd[1]);
@@ -81,28 +74,6 @@ static int run_decode(const char *bin, const char *path, char **out)
     waitpid(pid, &st, 0);
     *out = b;
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-/* The same as run_decode, in-process (toml-decode's own calls). */
-static int decode_here(const char *path, char **out)
-{
-    size_t len;
-    char *text = slurp(path, &len);
-    REQUIRE(text, "cannot read %s", path);
-    tml_doc *doc;
-    sp_err err;
-    size_t n = 0;
-    *out = NULL;
-    FILE *m = open_memstream(out, &n);
-    REQUIRE(m, "open_memstream");
-    int rc = tml_parse(text, len, "stdin", &doc, &err);
-    if (rc == 0) {
-        tml_write_tagged_json(doc, m);
-        tml_free(doc);
-    }
-    fclose(m);
-    free(text);
-    return rc == 0 ? 0 : 1;
 }
 
 /* RFC 3339 text in a canonical form: upper case, 'T' separator, fraction without trailing
@@ -210,37 +181,61 @@ int main(void)
     REQUIRE(snprintf(list, sizeof list, "%s/tests/files-toml-1.0.0", dir) < (int)sizeof list, "path too long");
     char *names = slurp(list, NULL);
     REQUIRE(names, "cannot read %s", list);
-    int vpass = 0, vn = 0, ipass = 0, in = 0, shown = 0, spot = 0;
+    /* the case list, as absolute paths, for --batch */
+    char listf[] = "/tmp/toml_suite_XXXXXX";
+    int lfd = mkstemp(listf);
+    REQUIRE(lfd >= 0, "mkstemp");
+    FILE *lf = fdopen(lfd, "w");
+    int ncase = 0;
     for (char *line = strtok(names, "\n"); line; line = strtok(NULL, "\n")) {
         size_t L = strlen(line);
         if (L < 6 || strcmp(line + L - 5, ".toml")) continue;
-        int valid = !strncmp(line, "valid/", 6);
-        char path[4400], jpath[4400];
-        snprintf(path, sizeof path, "%s/tests/%s", dir, line);
-        char *out = NULL;
+        fprintf(lf, "%s/tests/%s\n", dir, line);
+        ncase++;
+    }
+    fclose(lf);
+    free(names);
+    char *batch = NULL;
+    int brc = run_decode(bin, listf, "--batch", &batch);
+    remove(listf);
+    REQUIRE(brc == 0, "%s toml-decode --batch failed (exit %d)", bin, brc);
+    int vpass = 0, vn = 0, ipass = 0, in = 0, shown = 0, spot = 0, k = 0;
+    char *p = batch;
+    size_t prefix = strlen(dir) + strlen("/tests/");
+    while (*p) {
         int rc;
-        if (IN_PROCESS) {
-            rc = decode_here(path, &out);
-            if ((vn + in) % 100 == 0) {
-                char *o2 = NULL;
-                int rc2 = run_decode(bin, path, &o2);
-                CHECK(rc2 == rc && !strcmp(o2, out), "%s: binary and in-process decoding differ", line);
-                free(o2);
-                spot++;
-            }
-        } else {
-            rc = run_decode(bin, path, &out);
-        }
+        size_t plen;
+        int used = 0;
+        REQUIRE(sscanf(p, "@@ %d %zu %n", &rc, &plen, &used) == 2 && used > 0, "bad --batch output at '%.40s'", p);
+        char *path = p + used;
+        char *nl = strchr(path, '\n');
+        REQUIRE(nl, "bad --batch record");
+        *nl = 0;
+        char *out = nl + 1;
+        REQUIRE(strlen(out) >= plen, "short --batch record");
+        char save = out[plen];
+        out[plen] = 0;
+        const char *line = strlen(path) > prefix ? path + prefix : path;
+        int valid = !strncmp(line, "valid/", 6);
         char why[512] = "";
         int ok;
+        if (k++ % 100 == 0) { /* the one-document protocol must agree */
+            char *o2 = NULL;
+            int rc2 = run_decode(bin, path, NULL, &o2);
+            CHECK(rc2 == rc && (rc != 0 || !strcmp(o2, out)), "%s: toml-decode on stdin disagrees with --batch (exit %d vs %d)",
+                  line, rc2, rc);
+            free(o2);
+            spot++;
+        }
         if (valid) {
+            char jpath[4400];
             vn++;
             snprintf(jpath, sizeof jpath, "%.*s.json", (int)strlen(path) - 5, path);
             char *exp = slurp(jpath, NULL);
             REQUIRE(exp, "cannot read %s", jpath);
             cJSON *je = cJSON_Parse(exp), *ja = rc == 0 ? cJSON_Parse(out) : NULL;
             REQUIRE(je, "bad JSON in %s", jpath);
-            if (rc != 0) { ok = 0; snprintf(why, sizeof why, "rejected (exit %d)", rc); }
+            if (rc != 0) { ok = 0; snprintf(why, sizeof why, "rejected (exit %d): %.300s", rc, out); }
             else if (!ja) { ok = 0; snprintf(why, sizeof why, "output is not JSON"); }
             else ok = same(je, ja, why, sizeof why);
             cJSON_Delete(je);
@@ -254,11 +249,13 @@ int main(void)
             ipass += ok;
         }
         if (!ok && shown++ < 60) fprintf(stderr, "FAIL %s: %s\n", line, why);
-        free(out);
+        out[plen] = save;
+        p = out + plen;
+        if (*p == '\n') p++;
     }
-    free(names);
-    if (IN_PROCESS) printf("(sanitizer build: decoded in-process, %d cases also through %s toml-decode)\n", spot, bin);
-    else printf("(every case through %s toml-decode)\n", bin);
+    free(batch);
+    CHECK(vn + in == ncase, "--batch answered %d of %d cases", vn + in, ncase);
+    printf("(every case through %s toml-decode --batch; %d also through the stdin protocol)\n", bin, spot);
     printf("toml-test 1.0.0: valid %d/%d, invalid %d/%d\n", vpass, vn, ipass, in);
     CHECK(vn > 0 && in > 0, "empty list");
     CHECK(vpass == vn, "valid cases failed");
