@@ -216,7 +216,7 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
                        const float *b, const float *n, uint64_t seed, float *pts)
 {
     float C[3];
-    hr_scalp_centre(C);
+    hr_posed_centre(tp, C);
     (void)b;
     /* region lengths: front (v small), back (v large), sides (|u - 0.5| large) */
     float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
@@ -924,7 +924,7 @@ static int sample_lash(const hr_mesh *m, const unsigned char *outer, const float
         total += sqrtf(dot3(d, d));
     }
     for (int q = 0; q < want && nc > 0; q++) {
-        float frac = 0.04f + 0.92f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want;
+        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want; /* few lashes at the inner corner */
         /* point at arc fraction frac */
         double target = frac * total, acc = 0;
         float p[3] = {pl_m[0], pl_m[1], pl_m[2]}, tan[3] = {1, 0, 0};
@@ -995,7 +995,10 @@ int hr_face_build(const hr_mesh *m, const hr_face_marks *marks, hr_face **out, s
         free(f); free(outer);
         return sp_err_set(err, "hair face: out of memory");
     }
-    for (int t = 0; t < m->ntris; t++) outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+    for (int t = 0; t < m->ntris; t++) {
+        outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+        if (m->tri_outer) outer[t] = m->tri_outer[t] != 0;
+    }
     uint64_t seed = sp_hash_str("face-hair");
     int rc = 0;
     for (int side = 0; side < 2 && !rc; side++) {
@@ -1069,7 +1072,6 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             bend = 0.25f;
             label = SP_LABEL_EYELASHES;
             k = 6;
-            push = 0;
             eu = fmaxf(eu * 1.3f, 2.0f); /* lashes stay dark */
         } else {
             int fa = p->facial;

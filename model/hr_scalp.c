@@ -30,6 +30,7 @@
 #define CYL_NP 256
 #define CYL_YMAX 0.045f
 #define SPH_DYMIN (-0.25f)
+#define SPH_DZMIN 0.35f
 
 static const float C_M[3] = {0.f, 0.05f, 0.f};
 
@@ -162,7 +163,8 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
             return sp_err_set(err, "hair scalp: triangle %d has a vertex index out of range", t);
         }
         s->outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
-        if (s->outer[t]) { /* ears: by label, or by the ICT template's ear box */
+        if (m->tri_outer) s->outer[t] = m->tri_outer[t] > 2 ? 1 : m->tri_outer[t];
+        if (s->outer[t] && !m->tri_outer) { /* ears: by label, or by the ICT template's ear box */
             int ear;
             if (m->tri_label) {
                 ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
@@ -333,7 +335,9 @@ struct hr_posed {
     float *pos;   /* metres */
     float *nrm;   /* per vertex, unit */
     float *tan;   /* per vertex, d pos / d v direction (unnormalised sum) */
-    float c[3];   /* posed centre */
+    float c[3];   /* centre, in the head's unposed frame (the frame of the obstacle maps) */
+    float R[9], t[3]; /* pose: world = R local + t (identity when none) */
+    float *loc;   /* nverts*3 positions in the unposed frame (for the maps) */
     float *rad;   /* OBS_NT*OBS_NP first-hit radius, 0 = none */
     float *cyl;   /* CYL_NY*CYL_NP: horizontal first-hit distance from the vertical axis (ears: last hit) */
     float *cyl_ear; /* same, farthest hit on ear triangles (merged into cyl after the build) */
@@ -470,6 +474,17 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
         return sp_err_set(err, "hair: out of memory");
     }
     for (size_t i = 0; i < 3 * nv; i++) p->pos[i] = m->pos[i] * m->unit_m;
+    p->loc = malloc(sizeof(float) * 3 * nv);
+    if (!p->loc) {
+        hr_posed_free(p);
+        return sp_err_set(err, "hair: out of memory");
+    }
+    for (int k = 0; k < 9; k++) p->R[k] = m->pose_R ? m->pose_R[k] : (k % 4 == 0 ? 1.f : 0.f);
+    for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
+    for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
+        float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
+        for (int k = 0; k < 3; k++) p->loc[i * 3 + k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
+    }
     /* centre follows the mean displacement of the cap vertices */
     double disp[3] = {0, 0, 0};
     long ncap = 0;
@@ -477,7 +492,7 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
         float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
         if (x * x + y * y > 0.6f) continue;
         if (s->vrad[i] > 0.15f) continue;
-        for (int k = 0; k < 3; k++) disp[k] += p->pos[i * 3 + k] - m->tmpl[i * 3 + k] * m->unit_m;
+        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + k] - m->tmpl[i * 3 + k] * m->unit_m;
         ncap++;
     }
     for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / ncap) : 0.f);
@@ -503,10 +518,11 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
                 p->nrm[v[c] * 3 + k] += n[k];
                 p->tan[v[c] * 3 + k] += tv[k];
             }
-        /* rasterise into the obstacle map */
+        /* rasterise into the obstacle maps (unposed frame) */
+        const float *l0 = p->loc + v[0] * 3, *l1 = p->loc + v[1] * 3, *l2 = p->loc + v[2] * 3;
         float al[3], be[3];
         for (int c = 0; c < 3; c++) {
-            const float *q = p->pos + v[c] * 3;
+            const float *q = p->loc + v[c] * 3;
             float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
             float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             if (l <= 0.f) l = 1.f;
@@ -533,13 +549,13 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
                 int ip = ((ipw % OBS_NP) + OBS_NP) % OBS_NP;
                 float d[3];
                 cell_dir(it, ip, d);
-                float t = ray_tri(p->c, d, p0, p1, p2);
-                if (t > 0.f) {
+                float tt = ray_tri(p->c, d, l0, l1, l2);
+                if (tt > 0.f) {
                     float *r = &p->rad[it * OBS_NP + ip];
-                    if (*r == 0.f || t < *r) *r = t;
+                    if (*r == 0.f || tt < *r) *r = tt;
                 }
             }
-        rasterise_cyl(p, p0, p1, p2, s->outer[t] == 2);
+        rasterise_cyl(p, l0, l1, l2, s->outer[t] == 2);
     }
     for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
     fill_holes(p->rad, OBS_NT, OBS_NP);
@@ -560,6 +576,7 @@ void hr_posed_free(hr_posed *p)
     free(p->nrm);
     free(p->tan);
     free(p->rad);
+    free(p->loc);
     free(p->cyl);
     free(p->cyl_ear);
     free(p);
@@ -595,7 +612,18 @@ void hr_posed_frame(const hr_posed *p, int tri, const float bary[3], float root[
     b[2] = n[0] * t[1] - n[1] * t[0];
 }
 
-float hr_posed_surface_radius(const hr_posed *p, const float pt[3])
+static void to_local(const hr_posed *p, const float w[3], float l[3])
+{
+    float d[3] = {w[0] - p->t[0], w[1] - p->t[1], w[2] - p->t[2]};
+    for (int k = 0; k < 3; k++) l[k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
+}
+
+static void to_world(const hr_posed *p, const float l[3], float w[3])
+{
+    for (int k = 0; k < 3; k++) w[k] = p->R[k * 3] * l[0] + p->R[k * 3 + 1] * l[1] + p->R[k * 3 + 2] * l[2] + p->t[k];
+}
+
+static float surface_radius_local(const hr_posed *p, const float pt[3])
 {
     float d[3] = {pt[0] - p->c[0], pt[1] - p->c[1], pt[2] - p->c[2]};
     float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -620,8 +648,10 @@ static int push_sph(const hr_posed *p, float pt[3], float margin_m)
 {
     float d[3] = {pt[0] - p->c[0], pt[1] - p->c[1], pt[2] - p->c[2]};
     float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (l < 1e-9f || d[1] < SPH_DYMIN * l) return 0;
-    float r = hr_posed_surface_radius(p, pt);
+    /* the spherical map holds where C sees the skin from inside: the upper head, and the face
+     * down to the chin (whose underside the horizontal slices cannot see past the neck) */
+    if (l < 1e-9f || (d[1] < SPH_DYMIN * l && d[2] < SPH_DZMIN * l)) return 0;
+    float r = surface_radius_local(p, pt);
     if (r <= 0.f || l >= r + margin_m) return 0;
     float s = (r + margin_m) / l;
     for (int k = 0; k < 3; k++) pt[k] = p->c[k] + d[k] * s;
@@ -655,10 +685,25 @@ static int push_cyl(const hr_posed *p, float pt[3], float margin_m)
 
 int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m)
 {
-    int moved = push_cyl(p, pt, margin_m);
-    moved |= push_sph(p, pt, margin_m);
-    moved |= push_cyl(p, pt, margin_m);
+    float l[3];
+    to_local(p, pt, l);
+    int moved = push_cyl(p, l, margin_m);
+    moved |= push_sph(p, l, margin_m);
+    moved |= push_cyl(p, l, margin_m);
+    if (moved) to_world(p, l, pt);
     return moved;
+}
+
+float hr_posed_surface_radius(const hr_posed *p, const float pt[3])
+{
+    float l[3];
+    to_local(p, pt, l);
+    return surface_radius_local(p, l);
+}
+
+void hr_posed_centre(const hr_posed *p, float c[3])
+{
+    to_world(p, p->c, c);
 }
 
 void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2[3])

@@ -27,7 +27,13 @@
  * moves a point that lies closer to C than the surface (plus a margin) out along the ray
  * from C. The head and neck seen from C are close to star-shaped, which is what makes this
  * exact enough for scalp hair, beards and brows; directions that see no surface (the eye
- * holes when eyeballs are not part of the view, the neck opening) impose nothing. */
+ * holes when eyeballs are not part of the view, the neck opening) impose nothing.
+ * Below the forehead a second, cylindrical map about the vertical axis through C (horizontal
+ * first-hit distance per height and azimuth; for ear triangles the last hit, so hair goes over
+ * an ear, not between ear and skull) takes over, since the neck, jaw and lips are star-shaped in
+ * horizontal slices but not from C. Small openings (eyes, mouth) are closed by interpolating
+ * across them in both maps. With a pose (hr_mesh.pose_R/t), both maps live in the head's own
+ * unposed frame, so they stay valid when the head turns. */
 #ifndef HR_SCALP_H
 #define HR_SCALP_H
 
@@ -39,7 +45,10 @@ typedef struct hr_mesh {
     const float *tmpl;               /* nverts*3, neutral template positions (same units) */
     const int *tris;                 /* ntris*3 vertex indices */
     const unsigned char *tri_label;  /* ntris sp_label values, or NULL: every triangle is outer skin */
+    const unsigned char *tri_outer;  /* optional, overrides tri_label: 0 not skin, 1 outer skin, 2 ear */
     float unit_m;                    /* metres per unit (0.01 for ICT's centimetres) */
+    const float *pose_R;             /* optional rigid head pose, row-major 3x3 (NULL = none): */
+    const float *pose_t;             /*   pos = R * unposed + t (t in units of unit_m)          */
 } hr_mesh;
 
 /* 1 if triangles with this label are outer skin (roots and obstacle); eyes, mouth interior,
@@ -79,6 +88,9 @@ void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2
 /* Pushes p (metres, in place) out of the head to at least margin_m beyond its surface.
  * Returns 1 if it moved. */
 int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m);
+
+/* The centre C of the posed head (world). */
+void hr_posed_centre(const hr_posed *p, float c[3]);
 
 /* Surface radius from C in direction of p (metres; 0 where no surface is seen) - the
  * conservative (max over neighbouring cells) value push_out uses. */
