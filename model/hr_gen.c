@@ -538,12 +538,6 @@ static int eval_at(const evalctx *e, float u, float v, float *pts, float *n_out)
     return 0;
 }
 
-static float gauss(uint64_t a, uint64_t b, uint64_t c)
-{
-    float u1 = hash01(a, b, c) + 1e-7f, u2 = hash01(a, b + 7777, c);
-    return sqrtf(-2.f * logf(u1)) * cosf(6.2832f * u2);
-}
-
 #define CLUMP_RES 40
 
 int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s, const hr_posed *posed,
@@ -634,8 +628,10 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
             }
             if (frizz > 0.f)
                 for (int q = 1; q < k; q++) {
-                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f;
-                    for (int c = 0; c < 3; c++) pts[q * 3 + c] += a * gauss(seed, 8 + (uint64_t)c, cell * 131u + (uint64_t)q);
+                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
+                    uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
+                    for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
+                        pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
                 }
             for (int q = 1; q < k; q++) hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
             if (reserve(out, 1, k, err)) { rc = -1; break; }

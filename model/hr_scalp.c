@@ -11,6 +11,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -341,13 +342,42 @@ struct hr_posed {
     float *rad;   /* OBS_NT*OBS_NP first-hit radius, 0 = none */
     float *cyl;   /* CYL_NY*CYL_NP: horizontal first-hit distance from the vertical axis (ears: last hit) */
     float *cyl_ear; /* same, farthest hit on ear triangles (merged into cyl after the build) */
+    float sph_max;  /* max of rad */
+    float cyl_rowmax[CYL_NY]; /* max of each cyl row */
 };
+
+/* atan2 to ~1e-4 rad (a cell of the maps is 0.012-0.025 rad): the obstacle lookups run for
+ * every control point, and libm's atan2/acos were most of their cost. */
+static float fast_atan2(float y, float x)
+{
+    float ax = fabsf(x), ay = fabsf(y), mx = fmaxf(ax, ay), mn = fminf(ax, ay);
+    if (mx <= 0.f) return 0.f;
+    float a = mn / mx, s = a * a;
+    float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+    if (ay > ax) r = 1.57079637f - r;
+    if (x < 0.f) r = 3.14159274f - r;
+    return y < 0.f ? -r : r;
+}
 
 static void dir_angles(const float d[3], float *al, float *be)
 {
     float y = d[1] < -1.f ? -1.f : (d[1] > 1.f ? 1.f : d[1]);
-    *al = acosf(y);
-    *be = atan2f(d[0], d[2]);
+    *al = fast_atan2(sqrtf(fmaxf(0.f, 1.f - y * y)), y);
+    *be = fast_atan2(d[0], d[2]);
+}
+
+static float g_sph_dir[OBS_NT * OBS_NP][3], g_cyl_sc[CYL_NP][2];
+static pthread_once_t g_dir_once = PTHREAD_ONCE_INIT;
+static void cell_dir(int it, int ip, float d[3]);
+static void build_dirs(void)
+{
+    for (int it = 0; it < OBS_NT; it++)
+        for (int ip = 0; ip < OBS_NP; ip++) cell_dir(it, ip, g_sph_dir[it * OBS_NP + ip]);
+    for (int c = 0; c < CYL_NP; c++) {
+        float a = -PI_F + (c + 0.5f) * 2.f * PI_F / CYL_NP;
+        g_cyl_sc[c][0] = sinf(a);
+        g_cyl_sc[c][1] = cosf(a);
+    }
 }
 
 static void cell_dir(int it, int ip, float d[3])
@@ -380,7 +410,7 @@ static void cyl_angles(const hr_posed *p, const float *q, float *rho, float *phi
 {
     float dx = q[0] - p->c[0], dz = q[2] - p->c[2];
     *rho = sqrtf(dx * dx + dz * dz);
-    *phi = atan2f(dx, dz);
+    *phi = fast_atan2(dx, dz);
 }
 
 /* Horizontal rays from the vertical axis through the posed centre, one per (row, angle) cell
@@ -410,10 +440,9 @@ static void rasterise_cyl(hr_posed *p, const float *p0, const float *p1, const f
     if (fminf(rho[0], fminf(rho[1], rho[2])) < 0.01f) { c0 = 0; c1 = CYL_NP - 1; }
     for (int row = r0; row <= r1; row++)
         for (int cw = c0; cw <= c1; cw++) {
-            int cc = ((cw % CYL_NP) + CYL_NP) % CYL_NP;
-            float a = -PI_F + (cc + 0.5f) * 2.f * PI_F / CYL_NP;
+            int cc = cw & (CYL_NP - 1); /* CYL_NP is a power of two */
             float o[3] = {p->c[0], p->c[1] + CYL_Y0 + (row + 0.5f) * CYL_DY, p->c[2]};
-            float d[3] = {sinf(a), 0.f, cosf(a)};
+            float d[3] = {g_cyl_sc[cc][0], 0.f, g_cyl_sc[cc][1]};
             float t = ray_tri(o, d, p0, p1, p2);
             if (t <= 0.f) continue;
             if (ear) {
@@ -458,6 +487,7 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     if (!m || !m->pos || m->nverts != s->nverts || m->ntris != s->ntris)
         return sp_err_set(err, "hair: posed head has %d vertices / %d triangles, the scalp was built for %d / %d",
                           m ? m->nverts : 0, m ? m->ntris : 0, s->nverts, s->ntris);
+    pthread_once(&g_dir_once, build_dirs);
     hr_posed *p = calloc(1, sizeof *p);
     if (!p) return sp_err_set(err, "hair: out of memory");
     size_t nv = (size_t)m->nverts;
@@ -546,9 +576,8 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
         if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
         for (int it = it0; it <= it1; it++)
             for (int ipw = ip0; ipw <= ip1; ipw++) {
-                int ip = ((ipw % OBS_NP) + OBS_NP) % OBS_NP;
-                float d[3];
-                cell_dir(it, ip, d);
+                int ip = ipw & (OBS_NP - 1);
+                const float *d = g_sph_dir[it * OBS_NP + ip];
                 float tt = ray_tri(p->c, d, l0, l1, l2);
                 if (tt > 0.f) {
                     float *r = &p->rad[it * OBS_NP + ip];
@@ -560,6 +589,12 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
     fill_holes(p->rad, OBS_NT, OBS_NP);
     fill_holes(p->cyl, CYL_NY, CYL_NP);
+    p->sph_max = 0.f;
+    for (int c = 0; c < OBS_NT * OBS_NP; c++) p->sph_max = fmaxf(p->sph_max, p->rad[c]);
+    for (int r = 0; r < CYL_NY; r++) {
+        p->cyl_rowmax[r] = 0.f;
+        for (int c = 0; c < CYL_NP; c++) p->cyl_rowmax[r] = fmaxf(p->cyl_rowmax[r], p->cyl[r * CYL_NP + c]);
+    }
     for (size_t i = 0; i < nv; i++) {
         float *n = p->nrm + i * 3;
         float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -636,7 +671,7 @@ static float surface_radius_local(const hr_posed *p, const float pt[3])
     float r = 0.f;
     for (int di = 0; di <= 1; di++)
         for (int dj = 0; dj <= 1; dj++) {
-            int i = i0 + di, j = ((j0 + dj) % OBS_NP + OBS_NP) % OBS_NP;
+            int i = i0 + di, j = (j0 + dj) & (OBS_NP - 1);
             if (i < 0) i = 0;
             if (i >= OBS_NT) i = OBS_NT - 1;
             r = fmaxf(r, p->rad[i * OBS_NP + j]);
@@ -650,7 +685,7 @@ static int push_sph(const hr_posed *p, float pt[3], float margin_m)
     float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     /* the spherical map holds where C sees the skin from inside: the upper head, and the face
      * down to the chin (whose underside the horizontal slices cannot see past the neck) */
-    if (l < 1e-9f || (d[1] < SPH_DYMIN * l && d[2] < SPH_DZMIN * l)) return 0;
+    if (l < 1e-9f || l >= p->sph_max + margin_m || (d[1] < SPH_DYMIN * l && d[2] < SPH_DZMIN * l)) return 0;
     float r = surface_radius_local(p, pt);
     if (r <= 0.f || l >= r + margin_m) return 0;
     float s = (r + margin_m) / l;
@@ -666,12 +701,18 @@ static int push_cyl(const hr_posed *p, float pt[3], float margin_m)
     int r0 = (int)floorf(fr);
     if (r0 + 1 < 0 || r0 >= CYL_NY) return 0;
     float rho, ph;
+    {
+        float dx = pt[0] - p->c[0], dz = pt[2] - p->c[2], rm = 0.f;
+        for (int dr = -1; dr <= 2; dr++)
+            if (r0 + dr >= 0 && r0 + dr < CYL_NY) rm = fmaxf(rm, p->cyl_rowmax[r0 + dr]);
+        if (dx * dx + dz * dz >= (rm + margin_m) * (rm + margin_m)) return 0; /* beyond every cell of these rows */
+    }
     cyl_angles(p, pt, &rho, &ph);
     int c0 = (int)floorf((ph + PI_F) / (2.f * PI_F) * CYL_NP - 0.5f);
     float r = 0.f;
     for (int dr = -1; dr <= 2; dr++)
         for (int dc = -1; dc <= 2; dc++) {
-            int row = r0 + dr, col = ((c0 + dc) % CYL_NP + CYL_NP) % CYL_NP;
+            int row = r0 + dr, col = (c0 + dc) & (CYL_NP - 1);
             if (row < 0 || row >= CYL_NY) continue;
             r = fmaxf(r, p->cyl[row * CYL_NP + col]);
         }
