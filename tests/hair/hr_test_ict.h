@@ -110,6 +110,7 @@ static inline int hr_test_head_add_shape(hr_test_head *h, const char *name, floa
 static inline hr_mesh hr_test_head_view(const hr_test_head *h, int posed)
 {
     hr_mesh m;
+    memset(&m, 0, sizeof m);
     m.nverts = h->nverts;
     m.ntris = h->ntris;
     m.pos = posed ? h->pos : h->tmpl;
