@@ -253,6 +253,17 @@ static int render_one(const hair_opts *o, sp_err *err)
     } else if (hr_generate(&p, scalp, face, &v.mesh, &s, err)) {
         goto done;
     }
+    {
+        /* fewer, wider strands with the coverage of a full head (~100k strands at the root
+         * radius): the LOD rule, so a 30k-strand style does not look thin */
+        long nh = 0;
+        for (int i = 0; i < s.nstrands; i++) nh += s.label[i] == SP_LABEL_HAIR;
+        float widen = nh > 0 && nh < 100000 ? 100000.f / (float)nh : 1.f;
+        if (widen > 4.f) widen = 4.f;
+        for (int i = 0; i < s.nstrands; i++)
+            if (s.label[i] == SP_LABEL_HAIR)
+                for (int q = 0; q < s.count[i]; q++) s.radius[s.first[i] + q] *= widen;
+    }
     if (!(dev = rt_device_new(0, err))) goto done;
     rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
     if (!(sc = rt_scene_new(dev, &so, err))) goto done;
@@ -289,6 +300,7 @@ static int render_one(const hair_opts *o, sp_err *err)
     for (int i = 0; i < s.nstrands; i++) nh += s.label[i] == SP_LABEL_HAIR;
     printf("%s: %s + %s, identity %llu (%.1f sd): %ld scalp strands, %d strands in all, %ld control points\n", o->out,
            hr_style_name(style), hr_facial_name(facial), (unsigned long long)o->identity, o->sd, nh, s.nstrands, s.npoints);
+    fflush(stdout);
     rc = 0;
 done:
     free(px);
