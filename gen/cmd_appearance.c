@@ -11,15 +11,25 @@
  * assets/sphear-head.safetensors), else ap_surface_synthetic (the same tile layout on a
  * parametric face), and the command says which it used. The sheet shows the maps themselves
  * (in UV layout), not renders of the head. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "ap.h"
 #include "cmd.h"
 #include "hm.h"
 #include "img.h"
+#include "rt.h"
 #include "sp_file.h"
+
+static double progress_now_ap(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 typedef struct ap_src {
     hm_model *model;
@@ -108,11 +118,315 @@ static int gen_one(const ap_params *p, uint64_t seed, const ap_raster *r, ap_map
     return 0;
 }
 
-static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model)
+/* ---- rendering the maps on the head ----------------------------------------------------- */
+
+enum { RM_FACE, RM_HEAD, RM_SOCKET, RM_MOUTH, RM_GUMS, RM_TEETH, RM_CORNEA, RM_EYE_R, RM_EYE_L, RM_TEAR, RM_COUNT };
+
+static rt_texture *tex_of(const ap_image *im)
+{
+    return im->data ? rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0) : NULL;
+}
+
+/* Materials of one sample from its maps (how a renderer consumes ap_maps). */
+static int add_ap_materials(rt_scene *sc, const hm_head *h, const ap_maps *m, int ids[RM_COUNT], sp_err *err)
+{
+    rt_material mt[RM_COUNT];
+    rt_texture *tx[16];
+    int nt = 0;
+    for (int t = 0; t < 2; t++) {
+        rt_material *k = &mt[t == 0 ? RM_FACE : RM_HEAD];
+        *k = rt_material_default(RT_MAT_SKIN);
+        k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
+        k->roughness = 1.0f; /* the map holds absolute roughness */
+        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t]);
+        k->normal_tex = tx[nt++] = tex_of(&m->normal[t]);
+        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t]);
+    }
+    mt[RM_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    for (int c = 0; c < 3; c++) mt[RM_SOCKET].albedo[c] = 0.35f * m->skin_mean_albedo[c];
+    mt[RM_MOUTH] = rt_material_default(RT_MAT_WET);
+    mt[RM_MOUTH].albedo[0] = 0.10f;
+    mt[RM_MOUTH].albedo[1] = 0.012f;
+    mt[RM_MOUTH].albedo[2] = 0.014f;
+    mt[RM_GUMS] = rt_material_default(RT_MAT_WET);
+    mt[RM_GUMS].albedo[0] = mt[RM_GUMS].albedo[1] = mt[RM_GUMS].albedo[2] = 1.0f;
+    mt[RM_GUMS].roughness = 1.0f;
+    mt[RM_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH]);
+    mt[RM_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH]);
+    mt[RM_TEETH] = rt_material_default(RT_MAT_TEETH);
+    mt[RM_TEETH].albedo[0] = mt[RM_TEETH].albedo[1] = mt[RM_TEETH].albedo[2] = 1.0f;
+    mt[RM_TEETH].roughness = 1.0f;
+    mt[RM_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH]);
+    mt[RM_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH]);
+    memcpy(mt[RM_TEETH].tint, m->teeth[8].edge_tint, sizeof mt[RM_TEETH].tint);
+    mt[RM_TEETH].tint_strength = m->teeth[8].translucency;
+    mt[RM_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
+    mt[RM_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
+    mt[RM_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
+    mt[RM_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
+    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE]);
+    for (int e = 0; e < 2; e++) {
+        rt_material *em = &mt[e == HM_EYE_RIGHT ? RM_EYE_R : RM_EYE_L];
+        *em = rt_material_default(RT_MAT_EYE);
+        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
+        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
+        em->iris_angle = m->iris_angle;
+        em->pupil_angle = m->pupil_angle;
+        memcpy(em->iris_color, m->iris_color, sizeof em->iris_color);
+        memcpy(em->sclera_color, m->sclera_color, sizeof em->sclera_color);
+        em->albedo_tex = eye;
+    }
+    int rc = 0;
+    for (int i = 0; i < RM_COUNT && rc == 0; i++) {
+        ids[i] = rt_scene_add_material(sc, &mt[i], err);
+        if (ids[i] < 0) rc = -1;
+    }
+    for (int i = 0; i < nt; i++) rt_texture_free(tx[i]);
+    return rc;
+}
+
+static int part_mat(int part, const int ids[RM_COUNT])
+{
+    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return ids[RM_TEETH];
+    switch (part) {
+    case HM_PART_FACE: return ids[RM_FACE];
+    case HM_PART_HEAD_NECK: return ids[RM_HEAD];
+    case HM_PART_EYE_SOCKET_LEFT: case HM_PART_EYE_SOCKET_RIGHT: return ids[RM_SOCKET];
+    case HM_PART_MOUTH_SOCKET: return ids[RM_MOUTH];
+    case HM_PART_GUMS_TONGUE: return ids[RM_GUMS];
+    case HM_PART_CORNEA_LEFT: case HM_PART_CORNEA_RIGHT: return ids[RM_CORNEA];
+    case HM_PART_EYEBALL_RIGHT: return ids[RM_EYE_R];
+    case HM_PART_EYEBALL_LEFT: return ids[RM_EYE_L];
+    case HM_PART_LACRIMAL_LEFT: case HM_PART_LACRIMAL_RIGHT: return ids[RM_TEAR];
+    default: return -1;
+    }
+}
+
+typedef struct ap_view {
+    float target[3]; /* looked-at point (world) */
+    float dist;      /* metres */
+    float fov_deg;
+} ap_view;
+
+/* Renders the head (already evaluated) with the maps into a size x size linear RGB image. */
+static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const rt_env *env, const ap_view *v,
+                       int size, int spp, float *rgb_out, sp_err *err)
+{
+    rt_scene *sc = rt_scene_new(dev, NULL, err);
+    if (!sc) return -1;
+    int ids[RM_COUNT], rc = -1;
+    uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
+    int32_t *mat = malloc(sizeof(int32_t) * (size_t)h->ntris);
+    uint16_t *lab = malloc(sizeof(uint16_t) * (size_t)h->ntris);
+    rt_frame *fr = rt_frame_new(size, size);
+    if (!tris || !mat || !lab || !fr) { sp_err_set(err, "out of memory"); goto done; }
+    if (add_ap_materials(sc, h, m, ids, err)) goto done;
+    int nk = 0;
+    for (int t = 0; t < h->ntris; t++) {
+        int part = h->tri_part[t];
+        if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH && m->teeth[part - HM_PART_TOOTH0].missing) continue;
+        int mm = part_mat(part, ids);
+        if (mm < 0) continue;
+        memcpy(tris + 3 * nk, h->tris + 3 * t, 3 * sizeof(uint32_t));
+        mat[nk] = mm;
+        lab[nk] = h->tri_label[t];
+        nk++;
+    }
+    rt_mesh_desc md;
+    memset(&md, 0, sizeof md);
+    md.num_vertices = h->nverts;
+    md.num_triangles = nk;
+    md.positions = h->pos;
+    md.normals = h->nrm;
+    md.uvs = h->uv;
+    md.attrib = h->tmpl;
+    md.triangles = tris;
+    md.tri_material = mat;
+    md.tri_label = lab;
+    if (rt_scene_add_mesh(sc, &md, err) < 0 || rt_scene_commit(sc, err)) goto done;
+    rt_camera cam;
+    memset(&cam, 0, sizeof cam);
+    cam.width = cam.height = size;
+    cam.fx = cam.fy = 0.5f * (float)size / tanf(0.5f * v->fov_deg * 3.14159265f / 180.0f);
+    cam.cx = cam.cy = 0.5f * (float)size;
+    /* on +z looking at -z: x_c = +x_w (the subject's left on the image's right), y_c = -y_w */
+    cam.R[0][0] = 1.0f;
+    cam.R[1][1] = -1.0f;
+    cam.R[2][2] = -1.0f;
+    float pos[3] = {v->target[0], v->target[1], v->target[2] + v->dist};
+    for (int i = 0; i < 3; i++) cam.t[i] = -(cam.R[i][0] * pos[0] + cam.R[i][1] * pos[1] + cam.R[i][2] * pos[2]);
+    rt_settings st = rt_settings_default();
+    st.spp = spp;
+    st.seed = 1;
+    st.background = RT_BG_COLOR;
+    st.bg_color[0] = st.bg_color[1] = st.bg_color[2] = 0.05f;
+    st.clamp_indirect = 8.0f;
+    if (rt_render(sc, &cam, env, &st, fr, err)) goto done;
+    memcpy(rgb_out, fr->rgb, sizeof(float) * 3 * (size_t)size * size);
+    rc = 0;
+done:
+    free(tris);
+    free(mat);
+    free(lab);
+    rt_frame_free(fr);
+    rt_scene_free(sc);
+    return rc;
+}
+
+static rt_env *load_env(sp_err *err)
+{
+    const char *p = "/usr/share/blender/datafiles/studiolights/world/studio.exr";
+    int w, h, c;
+    float *d = NULL;
+    if (sp_path_exists(p) && img_read_float(p, &w, &h, &c, &d, err) == 0 && c >= 3) {
+        float *rgb = malloc(sizeof(float) * 3 * (size_t)w * h);
+        rt_env *env = NULL;
+        if (rgb) {
+            /* normalise to a mean (solid-angle weighted) luminance of 1, so albedo reads true */
+            double lum = 0, wsum = 0;
+            for (int y = 0; y < h; y++) {
+                double sw = sin(3.14159265 * (y + 0.5) / h);
+                for (int x = 0; x < w; x++) {
+                    const float *q = &d[((size_t)y * w + x) * c];
+                    lum += sw * (0.2126 * q[0] + 0.7152 * q[1] + 0.0722 * q[2]);
+                    wsum += sw;
+                }
+            }
+            float sc = lum > 0 ? (float)(wsum / lum) : 1.0f;
+            for (size_t k = 0; k < (size_t)w * h; k++)
+                for (int ch = 0; ch < 3; ch++) rgb[3 * k + ch] = sc * d[k * c + ch];
+            env = rt_env_new_image(rgb, w, h, err);
+        }
+        free(rgb);
+        free(d);
+        if (env) return env;
+    }
+    free(d);
+    return rt_env_new_constant(0.8f, 0.8f, 0.8f);
+}
+
+static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const float *rgb)
+{
+    for (int j = 0; j < size; j++)
+        memcpy(&canvas[3 * ((size_t)(y0 + j) * cw + x0)], &rgb[3 * (size_t)j * size], sizeof(float) * 3 * (size_t)size);
+}
+
+/* The rendered contact sheet: needs the real model. */
+static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src, int spp)
+{
+    sp_err err = {{0}};
+    const int S = 192, W = S * 7, H = S * 8;
+    ap_raster *r = NULL;
+    rt_device *dev = NULL;
+    rt_env *env = NULL;
+    float *canvas = calloc((size_t)W * H * 3, sizeof(float)), *cell = malloc(sizeof(float) * 3 * S * S);
+    int rc = CMD_EXIT_FAIL;
+    double t_gen = 0, t_ren = 0;
+    int ngen = 0;
+    if (!canvas || !cell) goto done;
+    for (size_t k = 0; k < (size_t)W * H * 3; k++) canvas[k] = 0.05f;
+    if (ap_surface_raster(&src->surf, res, &r, &err)) goto done;
+    if (!(dev = rt_device_new(0, &err))) goto done;
+    if (!(env = load_env(&err))) goto done;
+    hm_params hp;
+    hm_params_neutral(&hp);
+    hm_head *h = src->head;
+    float ec[3], face[3];
+    for (int c = 0; c < 3; c++) ec[c] = 0.5f * (h->eye_centre[0][c] + h->eye_centre[1][c]);
+    ap_view vface = {{ec[0], ec[1] - 0.03f, ec[2]}, 0.62f, 20.0f};
+    ap_view veye = {{h->eye_centre[HM_EYE_RIGHT][0], h->eye_centre[HM_EYE_RIGHT][1], h->eye_centre[HM_EYE_RIGHT][2]}, 0.25f, 9.0f};
+    memcpy(face, vface.target, sizeof face);
+    static const float ages[4] = {20, 40, 60, 80};
+    ap_maps m;
+    memset(&m, 0, sizeof m);
+    for (int type = 1; type <= 6; type++)
+        for (int a = 0; a < 5; a++) {
+            ap_params p;
+            p.resolution = res;
+            sp_rng rng = sp_rng_make(seed, (uint64_t)(type * 16 + (a < 4 ? a : 0)));
+            if (ap_params_sample(type, &rng, &p, &err)) goto done;
+            p.age = ages[a < 4 ? a : 0];
+            p.freckles = type <= 2 && a < 2 ? 0.8f : 0.0f;
+            p.stubble = a == 2 ? 0.8f : 0.0f;
+            double t0 = progress_now_ap();
+            if (ap_generate(&p, seed + (uint64_t)(type * 16 + a), r, 2, &m, &err)) goto done;
+            t_gen += progress_now_ap() - t0;
+            ngen++;
+            t0 = progress_now_ap();
+            if (render_head(dev, h, &m, env, a < 4 ? &vface : &veye, S, spp, cell, &err)) goto done;
+            t_ren += progress_now_ap() - t0;
+            blit_rgb(canvas, W, a * S, (type - 1) * S, S, cell);
+            if (a == 4) {
+                blit(canvas, W, H, 5 * S, (type - 1) * S, S, &m.albedo[AP_TILE_FACE]);
+                blit(canvas, W, H, 6 * S, (type - 1) * S, S, &m.albedo[AP_TILE_EYE]);
+            }
+        }
+    /* iris colours: close-ups of the right eye */
+    for (int c = 0; c < AP_IRIS_COUNT; c++) {
+        ap_params p;
+        ap_params_default(&p);
+        p.resolution = res;
+        p.iris = c;
+        if (ap_generate(&p, seed + 200u + (uint64_t)c, r, 2, &m, &err)) goto done;
+        if (render_head(dev, h, &m, env, &veye, S, spp, cell, &err)) goto done;
+        blit_rgb(canvas, W, c * S, 6 * S, S, cell);
+    }
+    /* teeth conditions: open mouth */
+    {
+        float wts[HM_N_EXPRESSION];
+        hm_params hq = hp;
+        if (hm_expression_preset("laugh", 1.0f, wts, &err) == 0) memcpy(hq.expression, wts, sizeof wts);
+        hm_head *hh = hm_head_new(src->model);
+        if (!hh || hm_eval(src->model, &hq, hh, &err)) { if (hh) hm_head_free(hh); goto done; }
+        float mouth[3] = {0, 0, 0};
+        for (int t = 0; t < HM_N_TEETH; t++) {
+            const float *q = &hh->pos[3 * hh->tris[3 * hh->tooth_first[t]]];
+            for (int c = 0; c < 3; c++) mouth[c] += q[c] / HM_N_TEETH;
+        }
+        ap_view vm = {{mouth[0], mouth[1], mouth[2]}, 0.30f, 14.0f};
+        for (int t = 0; t < 6; t++) {
+            ap_params p;
+            ap_params_default(&p);
+            p.resolution = res;
+            if (t == 1) { p.teeth_yellowing = 0.9f; p.teeth_shade = 0.7f; }
+            if (t == 2) p.teeth_staining = 0.9f;
+            if (t == 3) p.teeth_erosion = 1.0f;
+            if (t == 4) p.teeth_cavities = 0.6f;
+            if (t == 5) p.teeth_missing = 0.25f;
+            if (ap_generate(&p, seed + 100u + (uint64_t)t, r, 2, &m, &err) ||
+                render_head(dev, hh, &m, env, &vm, S, spp, cell, &err)) { hm_head_free(hh); goto done; }
+            blit_rgb(canvas, W, t * S, 7 * S, S, cell);
+        }
+        hm_head_free(hh);
+    }
+    if (write_srgb_png(out, W, H, canvas, &err)) goto done;
+    printf("wrote %s (%dx%d, rendered at %d spp; maps %.0f ms, renders %.0f ms per cell on average)\n"
+           "rows 1-6: Fitzpatrick I-VI; columns: age 20, 40, 60 (stubble), 80, right eye, face albedo map, eye map\n"
+           "row 7: iris brown, dark_brown, hazel, amber, green, blue, grey\n"
+           "row 8: teeth healthy, yellowed, stained, eroded, cavities, missing\n",
+           out, W, H, spp, 1e3 * t_gen / (ngen ? ngen : 1), 1e3 * t_ren / (ngen ? ngen : 1));
+    rc = CMD_EXIT_OK;
+done:
+    if (rc != CMD_EXIT_OK) fprintf(stderr, "sphear-gen appearance: %s\n", err.msg);
+    ap_maps_free(&m);
+    free(canvas);
+    free(cell);
+    rt_env_free(env);
+    rt_device_free(dev);
+    ap_raster_free(r);
+    return rc;
+}
+
+static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model, int maps_only, int spp)
 {
     sp_err err = {{0}};
     ap_src src;
     if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }
+    if (src.real && !maps_only) {
+        int rc = cmd_render_sheet(out, res, seed, &src, spp);
+        ap_src_close(&src);
+        return rc;
+    }
     ap_raster *r = NULL;
     if (ap_surface_raster(&src.surf, res, &r, &err)) {
         fprintf(stderr, "sphear-gen appearance: %s\n", err.msg);
@@ -244,7 +558,7 @@ static int cmd_maps(const char *dir, int res, uint64_t seed, int type, const cha
 }
 
 static const char usage_ap[] =
-    "usage: sphear-gen appearance sheet -o SHEET.png [--res N] [--seed S] [--model FILE]\n"
+    "usage: sphear-gen appearance sheet -o SHEET.png [--res N] [--seed S] [--model FILE] [--maps-only] [--spp N]\n"
     "       sphear-gen appearance maps -o DIR [--type 1..6] [--res N] [--seed S] [--model FILE]\n";
 
 int cmd_appearance(int argc, char **argv)
@@ -254,12 +568,19 @@ int cmd_appearance(int argc, char **argv)
         return argc < 2 ? CMD_EXIT_USAGE : CMD_EXIT_OK;
     }
     const char *sub = argv[1], *out = NULL, *model = NULL;
-    int res = 512, type = 3;
+    int res = 512, type = 3, maps_only = 0, spp = 32;
     unsigned long long seed = 1;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         char *end = NULL;
         if (!strcmp(a, "-o") && v) { out = v; i++; }
+        else if (!strcmp(a, "--maps-only")) maps_only = 1;
+        else if (!strcmp(a, "--spp") && v) {
+            long x = strtol(v, &end, 10);
+            if (*end || x < 1 || x > 4096) { fprintf(stderr, "sphear-gen appearance: --spp %s: expected 1..4096\n", v); return CMD_EXIT_USAGE; }
+            spp = (int)x;
+            i++;
+        }
         else if (!strcmp(a, "--model") && v) { model = v; i++; }
         else if (!strcmp(a, "--res") && v) {
             long x = strtol(v, &end, 10);
@@ -281,7 +602,7 @@ int cmd_appearance(int argc, char **argv)
         }
     }
     if (!out) { fprintf(stderr, "sphear-gen appearance %s: -o is required\n%s", sub, usage_ap); return CMD_EXIT_USAGE; }
-    if (!strcmp(sub, "sheet")) return cmd_sheet(out, res, seed, model);
+    if (!strcmp(sub, "sheet")) return cmd_sheet(out, res, seed, model, maps_only, spp);
     if (!strcmp(sub, "maps")) return cmd_maps(out, res, seed, type, model);
     fprintf(stderr, "sphear-gen appearance: unknown subcommand '%s'\n%s", sub, usage_ap);
     return CMD_EXIT_USAGE;

@@ -11,7 +11,7 @@
  * the colours the same chromophore change gives them. Only stubble (hair in the skin) and the
  * sallow shift of age are applied as filters after the table.
  *
- * Detail is a height field in metres (pores ~50 um deep, fine wrinkles, forehead lines,
+ * Detail is a height field in metres (pores ~20 um deep, fine wrinkles, forehead lines,
  * crow's feet, nasolabial folds) turned into a tangent-space normal map by central differences
  * over the texel footprint in template metres, so the slopes are physical whatever the
  * resolution. Noise is 3D value noise over template space with a 32-bit integer hash. */
@@ -337,9 +337,9 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
 
     /* height field */
     float pore_w = P->pores * (0.4f + 0.8f * ap_clampf(nose + cheek, 0, 1)) * (lips ? 0.1f : 1.0f);
-    float h = -5e-5f * pore_w * ap_smooth(0.55f, 0.85f, pn);
+    float h = -2e-5f * pore_w * ap_smooth(0.55f, 0.85f, pn);
     float fw = ap_noise(p[0] / 0.004f, p[1] / 0.0009f, p[2] / 0.004f, C->seed + 59u);
-    h += 2e-5f * (0.3f + C->wrinkle) * (fw - 0.5f);
+    h += 1e-5f * (0.3f + C->wrinkle) * (fw - 0.5f);
     float wr = C->wrinkle;
     if (wr > 0.0f) {
         /* forehead lines: horizontal, wavy */
