@@ -287,11 +287,18 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
         float lx = (p[0] - A->lip_centre[0]) / hw, ly = (p[1] - A->lip_centre[1]) / 0.0105f;
         if (lx * lx + ly * ly < 1.0f && p[2] > A->lip_centre[2] - 0.02f) lips = 1;
     }
-    if (!C->has_beard && !lips) { /* below the nose, above the throat, within the jaw */
-        float top = A->nose_tip[1] - 0.012f, bot = A->chin[1] - 0.03f;
-        float xm = 0.5f * fabsf(A->cheek[1][0] - A->cheek[0][0]) + 0.02f;
-        beard = ap_smooth(top, top - 0.01f, p[1]) * ap_smooth(bot - 0.01f, bot, p[1]) * ap_smooth(xm, xm - 0.015f, fabsf(p[0] - A->nose_tip[0]));
-        if (p[2] < A->eye[0][2] - 0.06f) beard = 0;
+    if (!C->has_beard && !lips) {
+        /* upper lip below the nose; elsewhere below a line rising from the mouth corners to
+         * the sideburns; above the throat */
+        float ax = fabsf(p[0] - A->nose_tip[0]);
+        float mx = 0.5f * fabsf(A->mouth_corner[1][0] - A->mouth_corner[0][0]);
+        float y_mouth = A->mouth_corner[0][1] + 0.008f, y_side = A->eye[0][1] - 0.035f;
+        float side_x = fabsf(A->eye[0][0] - A->nose_tip[0]) + 0.035f;
+        float t = ap_clampf((ax - mx) / (side_x - mx), 0, 1);
+        float top = ax < mx ? A->nose_tip[1] - 0.012f : y_mouth + (y_side - y_mouth) * t;
+        float bot = A->chin[1] - 0.035f;
+        beard = ap_smooth(top + 0.004f, top - 0.006f, p[1]) * ap_smooth(bot - 0.012f, bot, p[1]);
+        if (p[2] < A->eye[0][2] - 0.07f) beard = 0;
     }
 
     /* chromophore modulation */
@@ -327,7 +334,7 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
     float pn = ap_noise(p[0] / 0.0007f, p[1] / 0.0007f, p[2] / 0.0007f, C->seed + 53u);
     float nh = 1.0f - pn;
     if (beard > 0.0f && P->stubble > 0.0f) {
-        float s = beard * P->stubble * (0.40f + 0.2f * nh);
+        float s = beard * P->stubble * (0.22f + 0.16f * nh);
         rgb[0] *= 1.0f - s * 0.95f;
         rgb[1] *= 1.0f - s * 0.93f;
         rgb[2] *= 1.0f - s * 0.88f; /* slightly blue-grey shadow */
