@@ -633,7 +633,17 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
                     for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
                         pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
                 }
-            for (int q = 1; q < k; q++) hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
+            for (int q = 1; q < k; q++) {
+                /* scalp hair stays out of the face below the brows (bangs end above them): the
+                 * series smooths the guides' own face avoidance, so enforce it on the result */
+                float l[3];
+                hr_posed_to_local(posed, pts + q * 3, l);
+                if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
+                    l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
+                    hr_posed_to_world(posed, l, pts + q * 3);
+                }
+                hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
+            }
             if (reserve(out, 1, k, err)) { rc = -1; break; }
             float eu, ph;
             strand_colour(p, cell, &eu, &ph);

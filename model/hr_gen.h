@@ -15,6 +15,10 @@
  * gives, so a recipe can sample either. Curl is added after evaluation (a degree-5 series
  * holds about one wave), as in the paper.
  *
+ * Threads: hr_scalp and hr_face are read-only after their build and may be shared; hr_posed,
+ * hr_style and hr_strands belong to one thread at a time. Everything is deterministic in
+ * (params, seed): no global state beyond constant tables built once.
+ *
  * Guarantees (tested with the real head): after evaluation no control point lies inside the
  * head surface (every point is pushed out of the posed head's obstacle, hr_scalp.h), and every
  * strand starts on the posed surface. */

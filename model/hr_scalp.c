@@ -756,3 +756,6 @@ void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2
         p2[k] = p->pos[v[2] * 3 + k];
     }
 }
+
+void hr_posed_to_local(const hr_posed *p, const float w[3], float l[3]) { to_local(p, w, l); }
+void hr_posed_to_world(const hr_posed *p, const float l[3], float w[3]) { to_world(p, l, w); }

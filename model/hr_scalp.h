@@ -89,6 +89,10 @@ void hr_posed_tri(const hr_posed *p, int tri, float p0[3], float p1[3], float p2
  * Returns 1 if it moved. */
 int hr_posed_push_out(const hr_posed *p, float pt[3], float margin_m);
 
+/* World <-> the head's own unposed frame (identity when the mesh has no pose). */
+void hr_posed_to_local(const hr_posed *p, const float w[3], float l[3]);
+void hr_posed_to_world(const hr_posed *p, const float l[3], float w[3]);
+
 /* The centre C of the posed head (world). */
 void hr_posed_centre(const hr_posed *p, float c[3]);
 
