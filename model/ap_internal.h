@@ -11,10 +11,18 @@ typedef struct ap_texel {
     uint8_t part, label, region, cov;
 } ap_texel;
 
+/* Sample-independent anatomy of a skin texel (see ap_geom_texel). */
+typedef struct ap_geom {
+    float cheek, nose, chin, eyering, fore, beard; /* masks */
+    float wfore, wcrow, wnaso;                     /* wrinkle depth patterns */
+    uint8_t lips, ear;
+} ap_geom;
+
 typedef struct ap_rtile {
     int w, h, tile_u, present;
     float texel_m; /* mean texel footprint in template metres */
     ap_texel *tex;
+    ap_geom *geom; /* skin tiles only */
 } ap_rtile;
 
 struct ap_raster {
@@ -24,6 +32,8 @@ struct ap_raster {
     float tooth_min[AP_N_TEETH][3], tooth_max[AP_N_TEETH][3]; /* template bounding boxes */
     int has_lip_labels, has_beard_region; /* else lips and beard come from the anchors */
 };
+
+void ap_geom_texel(const ap_anchors *A, const ap_texel *tx, int has_lips, int has_beard, ap_geom *g);
 
 /* Texels per side of a tile for a skin resolution. */
 int ap_tile_res(int tile, int resolution);

@@ -245,9 +245,7 @@ typedef struct ap_ctx {
     ap_lut lut;
     float age_t, wrinkle;
     ap_mole moles[16];
-    int has_lips, has_beard;
     int nmoles;
-    float alar[2][3]; /* nose wing, start of the nasolabial fold */
 } ap_ctx;
 
 static float ap_seg_dist(const float p[3], const float a[3], const float b[3])
@@ -259,35 +257,35 @@ static float ap_seg_dist(const float p[3], const float a[3], const float b[3])
     return sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
-/* One skin texel: albedo, height (m), roughness. */
-static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], float *height, float *rough)
+/* The sample-independent part of a skin texel: where it is relative to the anatomy (masks
+ * in [0,1]) and the shapes of the wrinkles (depth patterns in [0,1], scaled per sample by age
+ * and `wrinkles`). Computed once per model in ap_surface_raster. */
+void ap_geom_texel(const ap_anchors *A, const ap_texel *tx, int has_lips, int has_beard, ap_geom *g)
 {
-    const ap_params *P = C->P;
-    const ap_anchors *A = C->A;
+    ap_noise_init();
     const float *p = tx->p;
     int lab = tx->label;
+    memset(g, 0, sizeof *g);
     int lips = lab == SP_LABEL_LIP_UPPER || lab == SP_LABEL_LIP_LOWER;
-    int ear = lab == SP_LABEL_EAR_LEFT || lab == SP_LABEL_EAR_RIGHT;
+    g->ear = lab == SP_LABEL_EAR_LEFT || lab == SP_LABEL_EAR_RIGHT;
     int lid = lab == SP_LABEL_EYELID_LEFT || lab == SP_LABEL_EYELID_RIGHT;
-    float cheek = fmaxf(ap_g(p, A->cheek[0], 0.028f), ap_g(p, A->cheek[1], 0.028f));
-    float nose = ap_g(p, A->nose_tip, 0.02f);
-    if (lab == SP_LABEL_NOSE) nose = fmaxf(nose, 0.6f);
-    float chin = ap_g(p, A->chin, 0.022f);
-    float eyering = 0;
+    g->cheek = fmaxf(ap_g(p, A->cheek[0], 0.028f), ap_g(p, A->cheek[1], 0.028f));
+    g->nose = ap_g(p, A->nose_tip, 0.02f);
+    if (lab == SP_LABEL_NOSE) g->nose = fmaxf(g->nose, 0.6f);
+    g->chin = ap_g(p, A->chin, 0.022f);
     for (int e = 0; e < 2; e++) {
         float c[3] = {A->eye[e][0], A->eye[e][1] - 0.012f, A->eye[e][2] + 0.010f};
-        eyering = fmaxf(eyering, ap_g(p, c, 0.014f));
+        g->eyering = fmaxf(g->eyering, ap_g(p, c, 0.014f));
     }
-    if (lid) eyering = fmaxf(eyering, 0.7f);
-    float fore = ap_g(p, A->forehead, 0.04f);
-    float tzone = fmaxf(fmaxf(fore, nose), chin);
-    float beard = (tx->region & HM_REGION_BEARD) ? 1.0f : 0.0f;
-    if (!C->has_lips) { /* an ellipse about the lip centre, spanning the mouth corners */
+    if (lid) g->eyering = fmaxf(g->eyering, 0.7f);
+    g->fore = ap_g(p, A->forehead, 0.04f);
+    g->beard = (tx->region & HM_REGION_BEARD) ? 1.0f : 0.0f;
+    if (!has_lips) { /* an ellipse about the lip centre, spanning the mouth corners */
         float hw = 0.5f * fabsf(A->mouth_corner[1][0] - A->mouth_corner[0][0]) + 0.002f;
         float lx = (p[0] - A->lip_centre[0]) / hw, ly = (p[1] - A->lip_centre[1]) / 0.0105f;
         if (lx * lx + ly * ly < 1.0f && p[2] > A->lip_centre[2] - 0.02f) lips = 1;
     }
-    if (!C->has_beard && !lips) {
+    if (!has_beard && !lips) {
         /* upper lip below the nose; elsewhere below a line rising from the mouth corners to
          * the sideburns; above the throat */
         float ax = fabsf(p[0] - A->nose_tip[0]);
@@ -297,15 +295,57 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
         float t = ap_clampf((ax - mx) / (side_x - mx), 0, 1);
         float top = ax < mx ? A->nose_tip[1] - 0.012f : y_mouth + (y_side - y_mouth) * t;
         float bot = A->chin[1] - 0.035f;
-        beard = ap_smooth(top + 0.004f, top - 0.006f, p[1]) * ap_smooth(bot - 0.012f, bot, p[1]);
-        if (p[2] < A->eye[0][2] - 0.07f) beard = 0;
+        g->beard = ap_smooth(top + 0.004f, top - 0.006f, p[1]) * ap_smooth(bot - 0.012f, bot, p[1]);
+        if (p[2] < A->eye[0][2] - 0.07f) g->beard = 0;
     }
+    g->lips = (uint8_t)lips;
+    /* forehead lines: horizontal, wavy */
+    float fl = ap_expn(-((p[0] - A->forehead[0]) * (p[0] - A->forehead[0])) / (0.045f * 0.045f) -
+                       ((p[1] - A->forehead[1]) * (p[1] - A->forehead[1])) / (0.022f * 0.022f));
+    if (fl > 0.01f) {
+        float wave = ap_noise(p[0] / 0.02f, 0.0f, p[2] / 0.02f, 61u);
+        float l = cosf(6.2831853f * (p[1] - A->forehead[1]) / 0.009f + 3.0f * wave);
+        float l2 = fmaxf(0.0f, l) * fmaxf(0.0f, l);
+        g->wfore = fl * l2 * l2 * l2;
+    }
+    /* crow's feet: radial lines fanning from the outer eye corners */
+    for (int e = 0; e < 2; e++) {
+        float dx = p[0] - A->eye_outer[e][0], dy = p[1] - A->eye_outer[e][1];
+        float side = A->eye_outer[e][0] > A->nose_tip[0] ? 1.0f : -1.0f;
+        if (dx * side < -0.002f) continue;
+        float r = sqrtf(dx * dx + dy * dy);
+        if (r > 0.024f) continue;
+        float ang = atan2f(dy, fabsf(dx));
+        float l = cosf(ang * 16.0f + 2.0f * ap_noise(r / 0.004f, (float)e, 0.0f, 67u));
+        float fall = ap_smooth(0.002f, 0.006f, r) * (1.0f - ap_smooth(0.012f, 0.024f, r));
+        float l2 = fmaxf(0.0f, l) * fmaxf(0.0f, l);
+        l2 *= l2;
+        g->wcrow = fmaxf(g->wcrow, fall * l2 * l2);
+    }
+    /* nasolabial folds, from the nose wings to beside the mouth corners */
+    for (int e = 0; e < 2; e++) {
+        float s = A->mouth_corner[e][0] > A->nose_tip[0] ? 1.0f : -1.0f;
+        float alar[3] = {A->nose_tip[0] + s * 0.017f, A->nose_tip[1] + 0.004f, A->nose_tip[2] - 0.016f};
+        float mc[3] = {A->mouth_corner[e][0] + s * 0.008f, A->mouth_corner[e][1] - 0.004f, A->mouth_corner[e][2]};
+        float d = ap_seg_dist(p, alar, mc);
+        g->wnaso = fmaxf(g->wnaso, ap_expn(-(d * d) / (0.0035f * 0.0035f)));
+    }
+}
+
+/* One skin texel: albedo, height (m), roughness. */
+static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, const ap_geom *g, float rgb[3], float *height, float *rough)
+{
+    const ap_params *P = C->P;
+    const float *p = tx->p;
+    int lips = g->lips;
+    float cheek = g->cheek, nose = g->nose, chin = g->chin, eyering = g->eyering, fore = g->fore, beard = g->beard;
+    float tzone = fmaxf(fmaxf(fore, nose), chin);
 
     /* chromophore modulation */
     float nb = ap_fbm(p, 0.025f, 2, C->seed + 11u);
     float nr = ap_fbm(p, 0.018f, 2, C->seed + 23u);
     float mmul = 1.0f + P->blotches * 0.35f * nb + P->eye_darkening * 0.55f * eyering;
-    float blood = P->blood * (1.0f + P->redness * (1.8f * cheek + 1.5f * nose + 1.2f * (float)ear + 0.5f * chin));
+    float blood = P->blood * (1.0f + P->redness * (1.8f * cheek + 1.5f * nose + 1.2f * (float)g->ear + 0.5f * chin));
     blood *= 1.0f + P->blotches * 0.6f * nr;
     blood *= 1.0f + 0.4f * P->eye_darkening * eyering;
     if (lips) {
@@ -348,37 +388,7 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, float rgb[3], flo
     float fw = ap_noise(p[0] / 0.004f, p[1] / 0.0009f, p[2] / 0.004f, C->seed + 59u);
     h += 1e-5f * (0.3f + C->wrinkle) * (fw - 0.5f);
     float wr = C->wrinkle;
-    if (wr > 0.0f) {
-        /* forehead lines: horizontal, wavy */
-        float fl = ap_expn(-((p[0] - A->forehead[0]) * (p[0] - A->forehead[0])) / (0.045f * 0.045f) -
-                        ((p[1] - A->forehead[1]) * (p[1] - A->forehead[1])) / (0.022f * 0.022f));
-        if (fl > 0.01f) {
-            float wave = ap_noise(p[0] / 0.02f, 0.0f, p[2] / 0.02f, C->seed + 61u);
-            float l = cosf(6.2831853f * (p[1] - A->forehead[1]) / 0.009f + 3.0f * wave);
-            float l2 = fmaxf(0.0f, l) * fmaxf(0.0f, l);
-            h -= 1.2e-4f * wr * fl * l2 * l2 * l2;
-        }
-        /* crow's feet: radial lines fanning from the outer eye corners */
-        for (int e = 0; e < 2; e++) {
-            float dx = p[0] - A->eye_outer[e][0], dy = p[1] - A->eye_outer[e][1];
-            float side = e ? 1.0f : -1.0f;
-            if (dx * side < -0.002f) continue;
-            float r = sqrtf(dx * dx + dy * dy);
-            if (r > 0.024f) continue;
-            float ang = atan2f(dy, fabsf(dx));
-            float l = cosf(ang * 16.0f + 2.0f * ap_noise(r / 0.004f, (float)e, 0.0f, C->seed + 67u));
-            float fall = ap_smooth(0.002f, 0.006f, r) * (1.0f - ap_smooth(0.012f, 0.024f, r));
-            float l2 = fmaxf(0.0f, l) * fmaxf(0.0f, l);
-            l2 *= l2;
-            h -= 1.0e-4f * wr * fall * l2 * l2;
-        }
-        /* nasolabial folds */
-        for (int e = 0; e < 2; e++) {
-            float mc[3] = {A->mouth_corner[e][0] + (e ? 0.008f : -0.008f), A->mouth_corner[e][1] - 0.004f, A->mouth_corner[e][2]};
-            float d = ap_seg_dist(p, C->alar[e], mc);
-            h -= 4e-4f * ap_clampf(wr, 0, 1) * C->age_t * ap_expn(-(d * d) / (0.0035f * 0.0035f));
-        }
-    }
+    h -= wr * (1.2e-4f * g->wfore + 1.0e-4f * g->wcrow) + 4e-4f * ap_clampf(wr, 0, 1) * C->age_t * g->wnaso;
     *height = h;
     float r = P->roughness * (1.0f - 0.4f * P->oiliness * tzone) * (lips ? 0.7f : 1.0f);
     r *= 1.0f + 0.12f * P->pores * (pn - 0.5f);
@@ -397,7 +407,7 @@ static void ap_skin_band(const ap_ctx *C, const ap_rtile *rt, ap_image *alb, ap_
             size_t k = (size_t)j * W + i;
             const ap_texel *tx = &rt->tex[k];
             float rgb[3] = {mean[0], mean[1], mean[2]}, h = 0, r = C->P->roughness;
-            if (tx->cov) ap_skin_texel(C, tx, rgb, &h, &r);
+            if (tx->cov) ap_skin_texel(C, tx, &rt->geom[k], rgb, &h, &r);
             memcpy(&alb->data[3 * k], rgb, sizeof rgb);
             hf[k] = h;
             rgh->data[k] = r;
@@ -446,13 +456,16 @@ static void ap_eye_color(const ap_params *P, uint32_t seed, float r, float cx, f
     const ap_iris_pal *pal = &k_iris[P->iris];
     float age_t = ap_clampf((P->age - 25.0f) / 55.0f, 0, 1);
     float scl[3] = {0.70f, 0.66f * (1.0f - 0.04f * age_t), 0.60f * (1.0f - 0.12f * age_t)};
-    /* scleral vessels: thin ridges of noise, denser away from the iris and towards the corners */
-    float ridge = 1.0f - fabsf(2.0f * ap_noise(v3[0] * 9.0f, v3[1] * 9.0f, v3[2] * 9.0f, seed + 71u) - 1.0f);
-    float ridge2 = 1.0f - fabsf(2.0f * ap_noise(v3[0] * 23.0f, v3[1] * 23.0f, v3[2] * 23.0f, seed + 73u) - 1.0f);
+    /* scleral vessels: thin ridges of noise, denser away from the iris and towards the corners
+     * (none within 1.15 iris radii, so the noise is only evaluated outside) */
     float periph = ap_smooth(1.15f, 2.2f, r) * (0.4f + 0.6f * cx * cx);
-    float ves = ap_clampf((0.35f + P->sclera_redness) * periph * (ap_smooth(0.90f, 0.98f, ridge) + 0.6f * ap_smooth(0.93f, 0.99f, ridge2)), 0, 0.9f);
-    float vcol[3] = {0.50f, 0.10f, 0.08f};
-    for (int c = 0; c < 3; c++) scl[c] = scl[c] * (1.0f - ves) + vcol[c] * ves;
+    if (periph > 0.0f) {
+        float ridge = 1.0f - fabsf(2.0f * ap_noise(v3[0] * 9.0f, v3[1] * 9.0f, v3[2] * 9.0f, seed + 71u) - 1.0f);
+        float ridge2 = 1.0f - fabsf(2.0f * ap_noise(v3[0] * 23.0f, v3[1] * 23.0f, v3[2] * 23.0f, seed + 73u) - 1.0f);
+        float ves = ap_clampf((0.35f + P->sclera_redness) * periph * (ap_smooth(0.90f, 0.98f, ridge) + 0.6f * ap_smooth(0.93f, 0.99f, ridge2)), 0, 0.9f);
+        float vcol[3] = {0.50f, 0.10f, 0.08f};
+        for (int c = 0; c < 3; c++) scl[c] = scl[c] * (1.0f - ves) + vcol[c] * ves;
+    }
     if (r >= 1.06f) { memcpy(rgb, scl, sizeof scl); return; }
     if (r < AP_PUPIL_FRAC) { rgb[0] = rgb[1] = rgb[2] = 0.008f; return; }
     float t = (r - AP_PUPIL_FRAC) / (1.0f - AP_PUPIL_FRAC);
@@ -777,15 +790,7 @@ int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *R, int threa
     C->seed = (uint32_t)(sp_hash2(seed, sp_hash_str("skin")) >> 32);
     ap_lut_build(&C->lut, p->melanin, p->eumelanin, p->oxygenation);
     C->age_t = ap_clampf((p->age - 25.0f) / 55.0f, 0, 1);
-    C->has_lips = R->has_lip_labels;
-    C->has_beard = R->has_beard_region;
     C->wrinkle = ap_clampf(0.9f * C->age_t + p->wrinkles, 0, 1.5f);
-    for (int e = 0; e < 2; e++) {
-        float s = e ? 1.0f : -1.0f;
-        C->alar[e][0] = C->A->nose_tip[0] + s * 0.017f;
-        C->alar[e][1] = C->A->nose_tip[1] + 0.004f;
-        C->alar[e][2] = C->A->nose_tip[2] - 0.016f;
-    }
     /* moles: template positions of random face-skin texels */
     C->nmoles = 0;
     int want = (int)lrintf(p->moles * 12.0f);

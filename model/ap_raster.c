@@ -181,6 +181,12 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
                 if (d < 0.01) { sum += d; n++; }
             }
         rt->texel_m = n ? (float)(sum / n) : 0.0005f;
+        if (t == AP_TILE_FACE || t == AP_TILE_HEAD) {
+            rt->geom = malloc(sizeof *rt->geom * (size_t)rt->w * rt->h);
+            if (!rt->geom) { ap_raster_free(r); return sp_err_set(err, "appearance: out of memory"); }
+            for (size_t k = 0; k < (size_t)rt->w * rt->h; k++)
+                ap_geom_texel(&r->anchors, &rt->tex[k], r->has_lip_labels, r->has_beard_region, &rt->geom[k]);
+        }
     }
     *out = r;
     return 0;
@@ -189,7 +195,10 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
 void ap_raster_free(ap_raster *r)
 {
     if (!r) return;
-    for (int t = 0; t < AP_N_TILES; t++) free(r->tile[t].tex);
+    for (int t = 0; t < AP_N_TILES; t++) {
+        free(r->tile[t].tex);
+        free(r->tile[t].geom);
+    }
     free(r);
 }
 
