@@ -165,13 +165,15 @@ typedef struct hm_head {
     int nverts;
     float *pos;          /* [3*nverts] posed positions, m */
     float *nrm;          /* [3*nverts] unit vertex normals */
-    const float *uv;     /* [2*nverts] ICT UVs (constant) */
+    const float *uv;     /* [2*nverts] ICT UVs (constant), UDIM tiles: tile = floor(u):
+                            face 0, head/mouth socket/eye sockets 1, gums+tongue 2, teeth 3,
+                            lacrimal 4-5, lashes 6; the eye shells use [0,1] of their own */
     const float *tmpl;   /* [3*nverts] neutral mean-identity unposed position (constant):
                             the dense correspondence coordinate */
     int ntris;
     const uint32_t *tris;     /* [3*ntris] counter-clockwise seen from outside */
     const uint8_t *tri_part;  /* [ntris] enum hm_part */
-    const uint8_t *tri_label; /* [ntris] enum sp_label (base/sp_labels.h) */
+    const uint8_t *tri_label; /* [ntris] enum sp_label (base/sp_labels.h); rules: docs/model.md */
     const uint8_t *tri_region;/* [ntris] enum hm_region bits */
     int part_first[HM_PART_COUNT], part_count[HM_PART_COUNT]; /* triangle range of each part */
     int tooth_first[HM_N_TEETH], tooth_count[HM_N_TEETH];     /* = part range of each tooth */
@@ -195,7 +197,10 @@ hm_head *hm_head_new(const hm_model *m);
 void hm_head_free(hm_head *h);
 
 /* Evaluates the model into head, reusing its buffers (no allocation after the first call).
- * The identity part is cached: consecutive calls with the same identity skip it. */
+ * The identity part is cached: consecutive calls with the same identity skip it.
+ * Gaze turns both eye shells (cornea and eyeball) about the eye centre and drives the eyeLook*
+ * shapes at 30 degrees per unit weight so the lids follow; the tear line follows the lids.
+ * Fails (without touching the head's constant arrays) on non-finite parameters. */
 int hm_eval(const hm_model *m, const hm_params *p, hm_head *head, sp_err *err);
 
 #endif

@@ -206,8 +206,10 @@ int main(void)
         CHECK(fabs(got - expect) < 0.02 * expect, "iris moved %.3f mm, expected %.3f", 1e3 * got, 1e3 * expect);
         CHECK(c1[0] > c0[e][0] + 0.002, "iris did not move towards +x");
         CHECK(fabs(dist3(c1, h->eye_centre[e]) - r) < 1e-5, "iris left its sphere");
-        double dot = h->gaze_dir[e][0] * 0 + h->gaze_dir[e][2];
-        (void)dot;
+        /* the gaze ray turned by 20 degrees too */
+        double gd = 0;
+        for (int k = 0; k < 3; k++) gd += h->gaze_dir[e][k] * (c1[k] - h->eye_centre[e][k]);
+        CHECK(gd / dist3(c1, h->eye_centre[e]) > cos(1.0 * SP_TEST_DEG2RAD), "gaze ray does not pass through the iris centre");
     }
 
     /* landmarks on the posed surface under random identities, expressions, gaze and pose */

@@ -85,6 +85,36 @@ int main(void)
                 CHECK(fabs(d - (a == b)) < 1e-5, "head_R not orthonormal");
             }
     }
+    /* pose: the face turns rigidly about the neck pivot: lm' = R lm + t */
+    {
+        hm_params p;
+        hm_params_neutral(&p);
+        REQUIRE(hm_eval(m, &p, h, &err) == 0, "%s", err.msg);
+        float lm0[3 * HM_N_LANDMARKS];
+        memcpy(lm0, h->lm3d, sizeof lm0);
+        p.head_yaw_deg = 30;
+        p.head_pitch_deg = -15;
+        p.head_roll_deg = 5;
+        REQUIRE(hm_eval(m, &p, h, &err) == 0, "%s", err.msg);
+        double worst = 0;
+        for (int i = 0; i < HM_N_LANDMARKS; i++)
+            for (int k = 0; k < 3; k++) {
+                const float *R = h->head_R;
+                double q = R[3 * k] * lm0[3 * i] + R[3 * k + 1] * lm0[3 * i + 1] + R[3 * k + 2] * lm0[3 * i + 2] + h->head_t[k];
+                worst = fmax(worst, fabs(q - h->lm3d[3 * i + k]));
+            }
+        CHECK(worst < 1e-5, "posed landmarks differ from R lm + t by %g m", worst);
+        /* yaw 30: the nose tip moves towards +x */
+        CHECK(h->lm3d[3] > lm0[3] + 0.02f, "yaw did not turn the face towards +x");
+        /* the bottom of the neck stays put */
+        double ymin = 1e9, moved = 0;
+        for (int i = 0; i < h->nverts; i++) ymin = fmin(ymin, h->tmpl[3 * i + 1]);
+        for (int i = 0; i < h->nverts; i++)
+            if (h->tmpl[3 * i + 1] < ymin + 0.01)
+                for (int k = 0; k < 3; k++) moved = fmax(moved, fabs(h->pos[3 * i + k] - h->tmpl[3 * i + k]));
+        CHECK(moved < 1e-5, "the bottom of the neck moved by %g m", moved);
+        printf("pose: landmarks follow R, t to %.2g m; neck bottom still\n", worst);
+    }
     hm_params bad;
     hm_params_neutral(&bad);
     bad.expression[3] = NAN;
