@@ -184,7 +184,10 @@ typedef struct hm_head {
 
     float lm3d[3 * HM_N_LANDMARKS]; /* posed landmarks, MediaPipe order */
     float eye_centre[2][3];         /* posed eyeball rotation centres */
-    float gaze_dir[2][3];           /* posed unit gaze directions (ray origin = eye_centre) */
+    float gaze_dir[2][3];           /* posed unit gaze directions (ray origin = eye_centre): the
+                                       visual axis, +z at rest turned by gaze yaw/pitch; the
+                                       optical axis through the iris sits ~3.6 deg outward
+                                       (ICT's eyes, like the human angle kappa) */
     float head_R[9];                /* row-major: p_posed = head_R * p_unposed + head_t */
     float head_t[3];
     float neck_pivot[3];            /* unposed pivot of the head rotation */

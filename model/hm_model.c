@@ -463,7 +463,10 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         sp_v3 cc = sp_v3_make((float)(s[0] * inv) + E->centre_off[0], (float)(s[1] * inv) + E->centre_off[1],
                               (float)(s[2] * inv) + E->centre_off[2]);
         centre[e] = cc;
-        dir[e] = sp_m3_apply(G, sp_v3_make(E->axis[0], E->axis[1], E->axis[2]));
+        /* gaze ray = visual axis: straight ahead at rest, turned by the gaze. ICT's optical
+         * axes (E->axis, through cornea and iris) sit ~3.6 deg outward, like the human angle
+         * kappa, so they are not the line of sight. */
+        dir[e] = sp_m3_apply(G, sp_v3_make(0.0f, 0.0f, 1.0f));
         if (p->gaze_yaw_deg == 0.0f && p->gaze_pitch_deg == 0.0f) continue;
         for (int i = E->rot_lo; i < E->rot_hi; i++) {
             sp_v3 q = sp_v3_sub(sp_v3_make(x[3 * i], x[3 * i + 1], x[3 * i + 2]), cc);

@@ -186,7 +186,9 @@ int main(void)
         double ax = 0;
         for (int k = 0; k < 3; k++) ax += (cc[k] - h->eye_centre[e][k]) * h->gaze_dir[e][k];
         double off = sqrt(pow(dist3(cc, h->eye_centre[e]), 2) - ax * ax);
-        CHECK(ax > 0.008 && ax < 0.016 && off < 0.0005, "iris centre %d: %.2f mm along the axis, %.2f mm off it", c, 1e3 * ax, 1e3 * off);
+        printf("iris centre %d: %.2f mm in front of the eye centre, %.2f mm off the gaze ray\n", c, 1e3 * ax, 1e3 * off);
+        CHECK(ax > 0.008 && ax < 0.016 && off < 0.0015, "iris centre %d: %.2f mm along the axis, %.2f mm off it", c, 1e3 * ax, 1e3 * off);
+        CHECK((e == HM_EYE_RIGHT) == (cc[0] < h->eye_centre[e][0]), "iris %d: optical axis not outward (angle kappa)", c);
     }
 
     /* gaze 20 degrees: the iris centres move on an arc about the eye centres */
@@ -206,10 +208,12 @@ int main(void)
         CHECK(fabs(got - expect) < 0.02 * expect, "iris moved %.3f mm, expected %.3f", 1e3 * got, 1e3 * expect);
         CHECK(c1[0] > c0[e][0] + 0.002, "iris did not move towards +x");
         CHECK(fabs(dist3(c1, h->eye_centre[e]) - r) < 1e-5, "iris left its sphere");
-        /* the gaze ray turned by 20 degrees too */
+        /* the gaze ray turned by 20 degrees too, and passes within angle kappa (< 6 deg) of
+         * the iris centre */
         double gd = 0;
         for (int k = 0; k < 3; k++) gd += h->gaze_dir[e][k] * (c1[k] - h->eye_centre[e][k]);
-        CHECK(gd / dist3(c1, h->eye_centre[e]) > cos(1.0 * SP_TEST_DEG2RAD), "gaze ray does not pass through the iris centre");
+        CHECK(gd / dist3(c1, h->eye_centre[e]) > cos(6.0 * SP_TEST_DEG2RAD), "gaze ray far from the iris centre");
+        CHECK(fabs(h->gaze_dir[e][0] - sin(20 * SP_TEST_DEG2RAD)) < 1e-5 && fabs(h->gaze_dir[e][1]) < 1e-5, "gaze ray not turned by 20 deg");
     }
 
     /* landmarks on the posed surface under random identities, expressions, gaze and pose */
