@@ -79,7 +79,7 @@ static const preset k_presets[HR_STYLE_COUNT] = {
     /*            top    front  side   back   cut    comb         lift wamp   wfreq rec  crown vol  grav curl   turns clump frizz part */
     [HR_STYLE_BALD] = {0.001f, 0.001f, 0.001f, 0.001f, -1.f, COMB_BACK, 5, 0, 0, 0, 0, 0.0f, 0.0f, 0, 0, 0, 0, 0},
     [HR_STYLE_BUZZ] = {0.005f, 0.005f, 0.004f, 0.004f, -1.f, COMB_BACK, 25, 0, 0, 0, 0, 0.05f, 0.2f, 0, 0, 0.0f, 0.05f, 0},
-    [HR_STYLE_SHORT] = {0.06f, 0.05f, 0.03f, 0.03f, -1.f, COMB_BACK, 25, 0, 0, 0, 0, 0.35f, 0.6f, 0, 0, 0.25f, 0.1f, 0},
+    [HR_STYLE_SHORT] = {0.06f, 0.05f, 0.03f, 0.03f, -1.f, COMB_BACK, 10, 0, 0, 0, 0, 0.2f, 1.0f, 0, 0, 0.25f, 0.08f, 0},
     [HR_STYLE_CREW] = {0.03f, 0.035f, 0.012f, 0.012f, -1.f, COMB_BACK, 35, 0, 0, 0, 0, 0.3f, 0.4f, 0, 0, 0.15f, 0.1f, 0},
     [HR_STYLE_SIDE_PART] = {0.09f, 0.09f, 0.04f, 0.05f, -1.f, COMB_PART, 20, 0, 0, 0, 0, 0.3f, 0.8f, 0, 0, 0.3f, 0.08f, -0.4f},
     [HR_STYLE_BOB] = {0.22f, 0.05f, 0.2f, 0.2f, -0.035f, COMB_FRINGE, 15, 0, 0, 0, 0, 0.25f, 1.0f, 0, 0, 0.3f, 0.06f, 0},
