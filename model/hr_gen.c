@@ -79,7 +79,7 @@ static const preset k_presets[HR_STYLE_COUNT] = {
     /*            top    front  side   back   cut    comb         lift wamp   wfreq rec  crown vol  grav curl   turns clump frizz part */
     [HR_STYLE_BALD] = {0.001f, 0.001f, 0.001f, 0.001f, -1.f, COMB_BACK, 5, 0, 0, 0, 0, 0.0f, 0.0f, 0, 0, 0, 0, 0},
     [HR_STYLE_BUZZ] = {0.005f, 0.005f, 0.004f, 0.004f, -1.f, COMB_BACK, 25, 0, 0, 0, 0, 0.05f, 0.2f, 0, 0, 0.0f, 0.05f, 0},
-    [HR_STYLE_SHORT] = {0.06f, 0.05f, 0.03f, 0.03f, -1.f, COMB_BACK, 25, 0, 0, 0, 0, 0.35f, 0.6f, 0, 0, 0.25f, 0.1f, 0},
+    [HR_STYLE_SHORT] = {0.06f, 0.05f, 0.03f, 0.03f, -1.f, COMB_BACK, 10, 0, 0, 0, 0, 0.2f, 1.0f, 0, 0, 0.25f, 0.08f, 0},
     [HR_STYLE_CREW] = {0.03f, 0.035f, 0.012f, 0.012f, -1.f, COMB_BACK, 35, 0, 0, 0, 0, 0.3f, 0.4f, 0, 0, 0.15f, 0.1f, 0},
     [HR_STYLE_SIDE_PART] = {0.09f, 0.09f, 0.04f, 0.05f, -1.f, COMB_PART, 20, 0, 0, 0, 0, 0.3f, 0.8f, 0, 0, 0.3f, 0.08f, -0.4f},
     [HR_STYLE_BOB] = {0.22f, 0.05f, 0.2f, 0.2f, -0.035f, COMB_FRINGE, 15, 0, 0, 0, 0, 0.25f, 1.0f, 0, 0, 0.3f, 0.06f, 0},
@@ -216,7 +216,7 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
                        const float *b, const float *n, uint64_t seed, float *pts)
 {
     float C[3];
-    hr_scalp_centre(C);
+    hr_posed_centre(tp, C);
     (void)b;
     /* region lengths: front (v small), back (v large), sides (|u - 0.5| large) */
     float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
@@ -538,12 +538,6 @@ static int eval_at(const evalctx *e, float u, float v, float *pts, float *n_out)
     return 0;
 }
 
-static float gauss(uint64_t a, uint64_t b, uint64_t c)
-{
-    float u1 = hash01(a, b, c) + 1e-7f, u2 = hash01(a, b + 7777, c);
-    return sqrtf(-2.f * logf(u1)) * cosf(6.2832f * u2);
-}
-
 #define CLUMP_RES 40
 
 int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s, const hr_posed *posed,
@@ -634,10 +628,22 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
             }
             if (frizz > 0.f)
                 for (int q = 1; q < k; q++) {
-                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f;
-                    for (int c = 0; c < 3; c++) pts[q * 3 + c] += a * gauss(seed, 8 + (uint64_t)c, cell * 131u + (uint64_t)q);
+                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
+                    uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
+                    for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
+                        pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
                 }
-            for (int q = 1; q < k; q++) hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
+            for (int q = 1; q < k; q++) {
+                /* scalp hair stays out of the face below the brows (bangs end above them): the
+                 * series smooths the guides' own face avoidance, so enforce it on the result */
+                float l[3];
+                hr_posed_to_local(posed, pts + q * 3, l);
+                if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
+                    l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
+                    hr_posed_to_world(posed, l, pts + q * 3);
+                }
+                hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
+            }
             if (reserve(out, 1, k, err)) { rc = -1; break; }
             float eu, ph;
             strand_colour(p, cell, &eu, &ph);
@@ -924,7 +930,7 @@ static int sample_lash(const hr_mesh *m, const unsigned char *outer, const float
         total += sqrtf(dot3(d, d));
     }
     for (int q = 0; q < want && nc > 0; q++) {
-        float frac = 0.04f + 0.92f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want;
+        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want; /* few lashes at the inner corner */
         /* point at arc fraction frac */
         double target = frac * total, acc = 0;
         float p[3] = {pl_m[0], pl_m[1], pl_m[2]}, tan[3] = {1, 0, 0};
@@ -995,7 +1001,10 @@ int hr_face_build(const hr_mesh *m, const hr_face_marks *marks, hr_face **out, s
         free(f); free(outer);
         return sp_err_set(err, "hair face: out of memory");
     }
-    for (int t = 0; t < m->ntris; t++) outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+    for (int t = 0; t < m->ntris; t++) {
+        outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+        if (m->tri_outer) outer[t] = m->tri_outer[t] != 0;
+    }
     uint64_t seed = sp_hash_str("face-hair");
     int rc = 0;
     for (int side = 0; side < 2 && !rc; side++) {
@@ -1069,7 +1078,6 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             bend = 0.25f;
             label = SP_LABEL_EYELASHES;
             k = 6;
-            push = 0;
             eu = fmaxf(eu * 1.3f, 2.0f); /* lashes stay dark */
         } else {
             int fa = p->facial;
