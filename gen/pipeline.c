@@ -17,6 +17,9 @@
 #include <string.h>
 #include <strings.h>
 
+#include "hr_gen.h"
+#include "hr_hm.h"
+#include "hr_scalp.h"
 #include "img.h"
 #include "progress.h"
 #include "sp_file.h"
@@ -49,6 +52,16 @@ struct pl_pipeline {
     int32_t *tri_mat;        /* [ntris] per-sample material per triangle */
     uint32_t *tris_kept;     /* [3*ntris] triangles after dropping teeth */
     uint16_t *label_kept;
+    /* hair: the head view, scalp and face roots are built once per model (on the first
+     * evaluated head; the view follows later evaluations of the same head) */
+    hr_head_view hview;
+    hr_scalp *scalp;
+    hr_face *face;
+    int hair_ready;
+    hr_strands strands, strands_lod;
+    /* mask_behind_hair: the same head without strands, labels only */
+    rt_scene *scene_bare;
+    rt_frame *frame_bare;
     pl_result res;
 };
 
@@ -69,6 +82,13 @@ void pl_free(pl_pipeline *p)
     free(p->tri_mat);
     free(p->tris_kept);
     free(p->label_kept);
+    hr_strands_free(&p->strands);
+    hr_strands_free(&p->strands_lod);
+    hr_face_free(p->face);
+    hr_scalp_free(p->scalp);
+    if (p->hair_ready) hr_head_view_free(&p->hview);
+    rt_frame_free(p->frame_bare);
+    rt_scene_free(p->scene_bare);
     free(p);
 }
 
@@ -90,6 +110,13 @@ pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err 
     if (!p->frame) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
     p->display = col_display_new(rcp_string(r, "image.view"), err);
     if (!p->display) goto fail;
+    if (rcp_bool(r, "outputs.mask_behind_hair")) {
+        rt_scene_opts bo = {RT_BUILD_FAST, 1, 0};
+        p->scene_bare = rt_scene_new(p->dev, &bo, err);
+        if (!p->scene_bare) goto fail;
+        p->frame_bare = rt_frame_new(w, h);
+        if (!p->frame_bare) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+    }
     int nt = p->head->ntris;
     p->tri_label16 = malloc(sizeof *p->tri_label16 * (size_t)nt);
     p->tri_mat = malloc(sizeof *p->tri_mat * (size_t)nt);
@@ -403,6 +430,123 @@ static void frame_camera(pl_pipeline *p, const smp_sample *s, rt_camera *cam, fl
     cam_pos[2] = pos.z;
 }
 
+/* ---- hair ---------------------------------------------------------------------------- */
+
+/* Chiang concentrations from the recipe's 0..1 pigment scales: eumelanin 0.2 is blonde
+ * (~0.3), 0.5 brown (~2), 0.9 near black (~6.5); pheomelanin 1 is strongly red (~3). */
+static float eumelanin_conc(double x) { return (float)(8.0 * x * x); }
+static float pheomelanin_conc(double x) { return (float)(3.0 * x); }
+
+static float clamp01(double v) { return (float)(v < 0 ? 0 : v > 1 ? 1 : v); }
+
+static int sample_hair(pl_pipeline *p, const smp_sample *s, float face_px, sp_err *err)
+{
+    if (!p->hair_ready) {
+        if (hr_head_view_make(p->m, p->head, &p->hview, err)) return -1;
+        p->hair_ready = 1;
+        if (hr_scalp_build(&p->hview.mesh, &p->scalp, err) ||
+            hr_face_build(&p->hview.mesh, &p->hview.marks, &p->face, err))
+            return -1;
+    }
+    int style = hr_style_find(smp_choice(s, "hair.style"));
+    const char *fname = smp_choice(s, "hair.facial_hair");
+    int facial = hr_facial_find(!strcmp(fname, "full_beard") ? "beard" : fname);
+    if (style < 0 || facial < 0)
+        return sp_err_set(err, "hair: style '%s' or facial hair '%s' unknown to the hair generator",
+                          smp_choice(s, "hair.style"), fname);
+    hr_params hp;
+    hr_params_default(&hp, style);
+    hp.facial = facial;
+    hp.seed = sp_hash2(s->seed, sp_hash_str("hair"));
+    sp_rng code = smp_stream(s, "hair.code");
+    for (int k = 0; k < HR_CODE_DIM; k++) hp.code[k] = (float)sp_rng_normal(&code);
+    hp.length *= (float)smp_f(s, "hair.length_scale");
+    hp.density = clamp01(hp.density * smp_f(s, "hair.density"));
+    hp.curl += (float)(0.008 * smp_f(s, "hair.curl"));
+    if (smp_f(s, "hair.curl") > 0 && hp.curl_turns_per_m < 30) hp.curl_turns_per_m = 30;
+    /* frizz and clumping: the recipe's defaults (0.1, 0.3) mean "as the style was designed" */
+    hp.frizz = clamp01(hp.frizz + smp_f(s, "hair.frizz") - 0.1);
+    hp.clumping = clamp01(hp.clumping + smp_f(s, "hair.clumping") - 0.3);
+    hp.volume *= (float)smp_f(s, "hair.volume");
+    hp.gravity *= (float)smp_f(s, "hair.gravity");
+    hp.eumelanin = eumelanin_conc(smp_f(s, "hair.eumelanin"));
+    hp.pheomelanin = pheomelanin_conc(smp_f(s, "hair.pheomelanin"));
+    hp.grey = (float)smp_f(s, "hair.grey");
+    hp.brow_density = clamp01(smp_f(s, "hair.eyebrow_density") * 0.5);
+    hr_strands_free(&p->strands);
+    if (hr_generate(&hp, p->scalp, p->face, &p->hview.mesh, &p->strands, err)) return -1;
+    /* The styles grow ~20-30k scalp strands; a real head has ~100k. Widen them (at most 4x)
+     * to the coverage of a full head, as `sphear-gen hair render` does. */
+    long nh = 0;
+    for (int i = 0; i < p->strands.nstrands; i++) nh += p->strands.label[i] == SP_LABEL_HAIR;
+    float widen = nh > 0 && nh < 100000 ? fminf(4.f, 100000.f / (float)nh) : 1.f;
+    for (int i = 0; i < p->strands.nstrands; i++)
+        if (p->strands.label[i] == SP_LABEL_HAIR)
+            for (int q = 0; q < p->strands.count[i]; q++) p->strands.radius[p->strands.first[i] + q] *= widen;
+    /* Level of detail: strands in proportion to the head's area on screen (a 140-pixel face
+     * keeps ~10k scalp strands), each widened so coverage is kept. */
+    long budget = (long)(0.5f * face_px * face_px);
+    if (budget < 2000) budget = 2000;
+    hr_strands_free(&p->strands_lod);
+    return hr_strands_lod(&p->strands, budget, hp.seed, &p->strands_lod, err);
+}
+
+/* Curves for the strands: one HAIR material per melanin bin (strands of one head share a
+ * handful of colours). */
+static int add_strands(pl_pipeline *p, const hr_strands *hs, sp_err *err)
+{
+    if (hs->nstrands == 0) return 0;
+    enum { MAXBIN = 64 };
+    int bin_key[MAXBIN], bin_mat[MAXBIN], nb = 0;
+    int32_t *smat = malloc(sizeof(int32_t) * (size_t)hs->nstrands);
+    int32_t *spts = malloc(sizeof(int32_t) * (size_t)hs->nstrands);
+    uint16_t *slab = malloc(sizeof(uint16_t) * (size_t)hs->nstrands);
+    float *pts = malloc(sizeof(float) * 4 * (size_t)hs->npoints);
+    int rc = 0;
+    if (!smat || !spts || !slab || !pts) rc = sp_err_set(err, "hair: out of memory");
+    for (int i = 0; i < hs->nstrands && !rc; i++) {
+        float eu = hs->melanin[2 * i], ph = hs->melanin[2 * i + 1];
+        int ke = (int)floorf(logf(eu + 0.02f) * 6.f + 0.5f), kp = (int)floorf(ph * 6.f + 0.5f);
+        int key = (ke + 64) * 64 + kp, b;
+        for (b = 0; b < nb && bin_key[b] != key; b++) {}
+        if (b == nb) {
+            if (nb == MAXBIN) {
+                b = nb - 1;
+            } else {
+                rt_material m = rt_material_default(RT_MAT_HAIR);
+                m.eumelanin = fmaxf(0.f, expf((float)ke / 6.f) - 0.02f);
+                m.pheomelanin = (float)kp / 6.f;
+                bin_mat[nb] = rt_scene_add_material(p->scene, &m, err);
+                if (bin_mat[nb] < 0) { rc = -1; break; }
+                bin_key[nb++] = key;
+            }
+        }
+        smat[i] = bin_mat[b];
+        spts[i] = hs->count[i];
+        slab[i] = hs->label[i];
+    }
+    if (!rc) {
+        for (long q = 0; q < hs->npoints; q++) {
+            memcpy(pts + 4 * q, hs->xyz + 3 * q, sizeof(float) * 3);
+            pts[4 * q + 3] = hs->radius[q];
+        }
+        rt_curves_desc cd = {0};
+        cd.num_strands = hs->nstrands;
+        cd.strand_points = spts;
+        cd.points = pts;
+        cd.strand_material = smat;
+        cd.strand_label = slab;
+        cd.shape = RT_CURVE_FLAT;
+        cd.basis = RT_CURVE_CATMULL_ROM;
+        if (rt_scene_add_curves(p->scene, &cd, err) < 0) rc = -1;
+    }
+    free(smat);
+    free(spts);
+    free(slab);
+    free(pts);
+    return rc;
+}
+
 /* ---- the sample ------------------------------------------------------------------------ */
 
 static int is_hair_label(int l)
@@ -429,6 +573,8 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
     sp_rng tr = smp_stream(s, "teeth.missing");
     double pm = smp_f(s, "teeth.missing_prob");
     for (int k = 0; k < HM_N_TEETH; k++) res->missing_teeth[k] = sp_rng_d01(&tr) < pm;
+
+    frame_camera(p, s, &res->cam, res->cam_pos);
 
     rt_scene_clear(p->scene);
     int ids[M_COUNT];
@@ -457,9 +603,24 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
     md.tri_material = p->tri_mat;
     md.tri_label = p->label_kept;
     if (rt_scene_add_mesh(p->scene, &md, err) < 0) return -1;
+    {
+        /* the face's height on screen, for the hair level of detail */
+        float u0, v0, u1, v1, z;
+        rt_camera_project(&res->cam, h->lm3d + 3 * 10, &u0, &v0, &z);
+        rt_camera_project(&res->cam, h->lm3d + 3 * 152, &u1, &v1, &z);
+        float face_px = hypotf(u1 - u0, v1 - v0);
+        if (sample_hair(p, s, face_px, err) || add_strands(p, &p->strands_lod, err)) return -1;
+        res->nstrands = p->strands_lod.nstrands;
+    }
     if (rt_scene_commit(p->scene, err)) return -1;
-
-    frame_camera(p, s, &res->cam, res->cam_pos);
+    if (p->scene_bare) {
+        rt_scene_clear(p->scene_bare);
+        rt_material bm = rt_material_default(RT_MAT_DIFFUSE);
+        int bid = rt_scene_add_material(p->scene_bare, &bm, err);
+        for (int t = 0; t < nk && bid >= 0; t++) p->tri_mat[t] = bid;
+        if (bid < 0 || rt_scene_add_mesh(p->scene_bare, &md, err) < 0 || rt_scene_commit(p->scene_bare, err))
+            return -1;
+    }
 
     /* lighting */
     const char *hdri = smp_choice(s, "lighting.hdri");
@@ -504,6 +665,16 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
     if (rt_render(p->scene, &res->cam, es->env, &st, p->frame, err)) return -1;
     if (st.background == RT_BG_TRANSPARENT)
         composite_blur(p->frame, &res->cam, es->blur, st.env_rotation_deg, st.env_exposure_ev);
+    if (p->scene_bare) {
+        /* labels and template coordinates of the head surface behind the hair: the exact
+         * planes come from the pixel-centre ray, so one sample and one bounce suffice */
+        rt_settings bs = st;
+        bs.spp = 1;
+        bs.max_depth = 1;
+        bs.key_irradiance[0] = bs.key_irradiance[1] = bs.key_irradiance[2] = 0;
+        if (rt_render(p->scene_bare, &res->cam, es->env, &bs, p->frame_bare, err)) return -1;
+        res->frame_bare = p->frame_bare;
+    }
     res->seconds_render = progress_now() - t0;
 
     /* landmarks: projection and visibility */

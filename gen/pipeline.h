@@ -36,6 +36,9 @@ typedef struct pl_result {
     float face_box[4];         /* x0, y0, x1, y1 of the 468 face points, pixels */
     float cam_pos[3];          /* camera centre, world */
     int missing_teeth[HM_N_TEETH]; /* 1 = this tooth was dropped */
+    const rt_frame *frame_bare; /* outputs.mask_behind_hair: the head without strands (tmpl,
+                                   label, depth); NULL otherwise */
+    int nstrands;              /* hair strands rendered (after level of detail) */
     double seconds_eval, seconds_render;
     const char *hdri_path;     /* resolved HDRI, or "" for a constant environment */
 } pl_result;

@@ -218,7 +218,11 @@ int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
             }
             for (int j = 0; j < 3; j++) r2 += pow(d[j] - h * E->axis[j], 2);
             double rho = sqrt(r2);
-            if (h > 0 && rho < 0.2) lab = left ? SP_LABEL_PUPIL_LEFT : SP_LABEL_PUPIL_RIGHT;
+            /* ICT's pupil is a funnel into the open inner shell: the camera sees through it onto
+             * the shell's far half, which nothing else ever shows, so that half is pupil too. */
+            int inner = part == HM_PART_EYEBALL_LEFT || part == HM_PART_EYEBALL_RIGHT;
+            if ((h > 0 && rho < 0.2) || (inner && h <= 0))
+                lab = left ? SP_LABEL_PUPIL_LEFT : SP_LABEL_PUPIL_RIGHT;
             else if (h > 0 && rho < 0.6) lab = left ? SP_LABEL_IRIS_LEFT : SP_LABEL_IRIS_RIGHT;
             else lab = left ? SP_LABEL_SCLERA_LEFT : SP_LABEL_SCLERA_RIGHT;
         } else {
