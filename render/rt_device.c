@@ -12,6 +12,7 @@
 
 #include "rt_ftz.h"
 #include "rt_internal.h"
+#include "rt_sampler.h"
 
 typedef struct worker_arg {
     rt_pool *pool;
@@ -113,6 +114,7 @@ rt_device *rt_device_new(int threads, sp_err *err)
         threads = n > 0 ? (int)n : 1;
     }
     if (threads > 256) threads = 256;
+    rt_sampler_init();
     rt_device *dev = calloc(1, sizeof *dev);
     if (!dev) { sp_err_set(err, "rt_device_new: out of memory"); return NULL; }
     char cfg[64];

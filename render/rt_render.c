@@ -14,9 +14,10 @@
  * BSDF sampling then see the same world, so MIS stays consistent, and the iris and sclera under
  * the cornea are lit by NEE instead of by chance refracted paths (no noise from the eye shell).
  *
- * Determinism: sample k of pixel (i, j) draws all its numbers from a PCG stream seeded by
- * sp_hash3(seed, pixel index, k); the pixel's samples are summed in order by one thread. So the
- * bytes do not depend on the number of threads or on which thread ran which tile.
+ * Determinism: sample k of pixel (i, j) draws its numbers from rt_sampler (scrambled Sobol pairs,
+ * hashed PCG past them), a function of (seed, pixel index, k, dimension) only; the pixel's
+ * samples are summed in order by one thread. So the bytes do not depend on the number of
+ * threads or on which thread ran which tile.
  *
  * AOVs: alpha, albedo and normal from the path samples (coverage-weighted); depth, template
  * coordinates and label from one extra ray through the pixel centre (exact ids, no blending of
@@ -27,6 +28,7 @@
 
 #include "rt_bsdf.h"
 #include "rt_internal.h"
+#include "rt_sampler.h"
 #include "sp_rng.h"
 
 #define TILE 16
@@ -426,8 +428,9 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
     sp_v3 sum = v3(0, 0, 0), asum = v3(0, 0, 0), nsum = v3(0, 0, 0);
     float hits = 0, aovhits = 0;
     for (int k = 0; k < st->spp; k++) {
-        sp_rng rng = sp_rng_make(sp_hash3(st->seed, pix, (uint64_t)k), 0x72656e646572ULL);
-        float jx = sp_rng_f01(&rng), jy = sp_rng_f01(&rng);
+        rt_sampler smp = rt_sampler_make(st->seed, pix, (uint32_t)k);
+        float jx, jy;
+        rt_sampler_2d(&smp, &jx, &jy);
         sp_v3 o = c->cam_o;
         sp_v3 d = sp_v3_norm(cam_dir(cam, (float)px + jx, (float)py + jy));
         float tnear = 0;
@@ -479,7 +482,10 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
             if (depth >= st->max_depth) break;
             if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY) {
                 /* NEE: environment */
-                float ul[4] = {sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng)};
+                /* (row, column) stratified together; the alias coins in a second pair */
+                float ul[4];
+                rt_sampler_2d(&smp, &ul[0], &ul[2]);
+                rt_sampler_2d(&smp, &ul[1], &ul[3]);
                 sp_v3 ld;
                 float lpdf;
                 sp_v3 Le = rt_env_sample(c->env, ul, &ld, &lpdf);
@@ -517,7 +523,10 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
                 }
             }
             /* BSDF sampling */
-            float u[4] = {sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng), sp_rng_f01(&rng)};
+            /* the direction pair stratified together; lobe choice and the hair's 4th number */
+            float u[4];
+            rt_sampler_2d(&smp, &u[1], &u[2]);
+            rt_sampler_2d(&smp, &u[0], &u[3]);
             sp_v3 wi, wt;
             float pdf;
             int delta;
@@ -531,7 +540,7 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
             if (depth >= st->rr_depth) {
                 float q = max3(beta);
                 q = q > 0.95f ? 0.95f : q;
-                if (sp_rng_f01(&rng) >= q) break;
+                if (sp_rng_f01(&smp.rng) >= q) break;
                 beta = sp_v3_scale(beta, 1.0f / q);
             }
             spawn(&sf, wi, &o, &tnear);
