@@ -470,10 +470,10 @@ int main(int argc, char **argv)
         return 0;
     }
     /* BVH build choices */
-    const char *qn[3] = {"low", "medium", "high"};
-    for (int q = 0; q < 3; q++)
+    const char *qn[4] = {"low", "medium", "high", "dynamic"};
+    for (int q = 0; q < 4; q++)
         for (int compact = 0; compact < 2; compact++) {
-            rt_scene_opts o = {(enum rt_build)q, compact, 0};
+            rt_scene_opts o = {(enum rt_build)(q == 3 ? RT_BUILD_MEDIUM : q), compact, q == 3};
             rt_scene *s = rt_scene_new(dev, &o, &err);
             double ta = now();
             add_head(s, &m, &err);
@@ -511,7 +511,7 @@ int main(int argc, char **argv)
             rt_scene_free(s2);
         }
         double trebuild = (now() - ta) / reps;
-        printf("next sample: update+refit %.4f s, new scene+add+build %.4f s\n", trefit, trebuild);
+        printf("next sample: update+refit (dynamic scene) %.4f s, new scene+add+build %.4f s\n", trefit, trebuild);
         free(p2);
     }
 
@@ -525,14 +525,14 @@ int main(int argc, char **argv)
     st.env_rotation_deg = 200.0f;
     st.seed = 1;
     int sizes[2] = {256, 512}, spps[2] = {16, 64};
-    int runs = quick ? 1 : 5;
+    int runs = quick ? 1 : 3;
     printf("\nrenders (max_depth %d, median of %d runs, %d threads):\n", st.max_depth, runs, rt_device_threads(dev));
     for (int si = 0; si < 2; si++) {
         int W = sizes[si];
         rt_camera cam = head_camera(&m, W);
         rt_frame *ref = rt_frame_new(W, W), *f = rt_frame_new(W, W);
         rt_settings rs = st;
-        rs.spp = quick ? 128 : (W == 256 ? 2048 : 1024);
+        rs.spp = quick ? 128 : (W == 256 ? 1024 : 256);
         rs.seed = 999;
         double tr0 = now();
         rt_render(s, &cam, env, &rs, ref, &err);

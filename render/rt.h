@@ -121,7 +121,9 @@ enum rt_build {
 typedef struct rt_scene_opts {
     enum rt_build build;
     int compact;   /* RTC_SCENE_FLAG_COMPACT: less memory (pays for hair) */
-    int dynamic;   /* RTC_SCENE_FLAG_DYNAMIC: cheaper refits via rt_scene_update_mesh */
+    int dynamic;   /* for sequences of the same topology: a two-level BVH whose meshes are
+                      refit (not rebuilt) after rt_scene_update_mesh (~8x cheaper commits,
+                      slightly slower traversal; see docs/render.md) */
 } rt_scene_opts;
 
 /* opts may be NULL (medium, compact off, dynamic off). Caller frees with rt_scene_free.
@@ -152,7 +154,8 @@ typedef struct rt_mesh_desc {
 int rt_scene_add_mesh(rt_scene *scene, const rt_mesh_desc *desc, sp_err *err);
 
 /* Replaces the positions (and normals, if given and the mesh has normals) of a mesh of the same
- * topology, for the next sample; the BVH is refit at the next commit. */
+ * topology, for the next sample; at the next commit the BVH is refit if the scene is dynamic,
+ * rebuilt otherwise. */
 int rt_scene_update_mesh(rt_scene *scene, int mesh_id, const float *positions,
                          const float *normals, sp_err *err);
 

@@ -158,6 +158,13 @@ int rt_scene_add_material(rt_scene *s, const rt_material *mat, sp_err *err)
 
 /* ---- scene ---- */
 
+static enum RTCBuildQuality geom_quality(const rt_scene *s)
+{
+    return s->opts.build == RT_BUILD_FAST ? RTC_BUILD_QUALITY_LOW
+           : s->opts.build == RT_BUILD_HIGH ? RTC_BUILD_QUALITY_HIGH
+                                            : RTC_BUILD_QUALITY_MEDIUM;
+}
+
 static void scene_make_embree(rt_scene *s)
 {
     s->es = rtcNewScene(s->dev->edev);
@@ -165,10 +172,10 @@ static void scene_make_embree(rt_scene *s)
     if (s->opts.compact) flags |= RTC_SCENE_FLAG_COMPACT;
     if (s->opts.dynamic) flags |= RTC_SCENE_FLAG_DYNAMIC;
     rtcSetSceneFlags(s->es, (enum RTCSceneFlags)flags);
-    enum RTCBuildQuality q = s->opts.build == RT_BUILD_FAST   ? RTC_BUILD_QUALITY_LOW
-                             : s->opts.build == RT_BUILD_HIGH ? RTC_BUILD_QUALITY_HIGH
-                                                              : RTC_BUILD_QUALITY_MEDIUM;
-    rtcSetSceneBuildQuality(s->es, q);
+    /* Embree honours per-geometry qualities (REFIT among them) only in its two-level mode,
+     * which a LOW scene quality selects: so a dynamic scene is LOW at the top, with meshes
+     * that refit and other geometry built at the requested quality. */
+    rtcSetSceneBuildQuality(s->es, s->opts.dynamic ? RTC_BUILD_QUALITY_LOW : geom_quality(s));
 }
 
 rt_scene *rt_scene_new(rt_device *dev, const rt_scene_opts *opts, sp_err *err)
@@ -305,6 +312,8 @@ int rt_scene_add_mesh(rt_scene *s, const rt_mesh_desc *d, sp_err *err)
     memcpy(vb, d->positions, nv * 3 * sizeof(float));
     memcpy(ib, d->triangles, nt * 3 * sizeof(uint32_t));
     g->pos = vb;
+    /* Meshes of a DYNAMIC scene are refit (not rebuilt) when only their positions change. */
+    rtcSetGeometryBuildQuality(g->g, s->opts.dynamic ? RTC_BUILD_QUALITY_REFIT : geom_quality(s));
     geom_flag_materials(s, g);
     if (g->has_dielectric) {
         rtcSetGeometryOccludedFilterFunction(g->g, occlusion_filter);
@@ -329,7 +338,6 @@ int rt_scene_update_mesh(rt_scene *s, int id, const float *positions, const floa
     memcpy(g->pos, positions, (size_t)g->nv * 3 * sizeof(float));
     if (normals && g->normals) memcpy(g->normals, normals, (size_t)g->nv * 3 * sizeof(float));
     rtcUpdateGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0);
-    rtcSetGeometryBuildQuality(g->g, RTC_BUILD_QUALITY_REFIT);
     rtcCommitGeometry(g->g);
     s->committed = 0;
     return 0;
@@ -369,6 +377,7 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
         type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_BSPLINE_CURVE
                                          : RTC_GEOMETRY_TYPE_ROUND_BSPLINE_CURVE;
     g->g = rtcNewGeometry(s->dev->edev, type);
+    rtcSetGeometryBuildQuality(g->g, geom_quality(s));
     float *vb = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
                                         4 * sizeof(float), npts);
     uint32_t *ib = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
