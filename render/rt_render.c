@@ -464,7 +464,7 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
             surf sf;
             surf_from_hit(s, &h, o, d, &sf);
             sp_v3 wo = sp_v3_scale(d, -1.0f);
-            /* Dielectrics after a non-specular vertex, and AOV-transparent... : straight. */
+            /* Dielectrics after a non-specular vertex are crossed straight ("caustics off"). */
             if (sf.m->type == RT_MAT_DIELECTRIC && nonspec) {
                 if (++passes > MAX_PASS) break;
                 spawn(&sf, d, &o, &tnear);
@@ -508,18 +508,16 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
                     }
                 }
             }
-            if (!rt_bsdf_is_delta(&b) && c->key_on) {
-                {
-                    float bpdf;
-                    sp_v3 f = rt_bsdf_eval(&b, wo, c->key_dir, &bpdf);
-                    if (max3(f) > 0) {
-                        sp_v3 so;
-                        float sn;
-                        spawn(&sf, c->key_dir, &so, &sn);
-                        nshadow++;
-                        if (!occluded(s, so, c->key_dir, sn, INFINITY))
-                            L = sp_v3_add(L, sp_v3_mul(beta, sp_v3_mul(f, c->key_E)));
-                    }
+            if (!rt_bsdf_is_delta(&b) && c->key_on) { /* NEE: the distant key light (a delta) */
+                float bpdf;
+                sp_v3 f = rt_bsdf_eval(&b, wo, c->key_dir, &bpdf);
+                if (max3(f) > 0) {
+                    sp_v3 so;
+                    float sn;
+                    spawn(&sf, c->key_dir, &so, &sn);
+                    nshadow++;
+                    if (!occluded(s, so, c->key_dir, sn, INFINITY))
+                        L = sp_v3_add(L, sp_v3_mul(beta, sp_v3_mul(f, c->key_E)));
                 }
             }
             /* BSDF sampling */
