@@ -65,7 +65,7 @@ int main(int argc, char **argv)
     }
     int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
     uint8_t *rgb8 = malloc((size_t)w * (size_t)h * 3);
-    double t_eval = 0, t_render = 0, t0 = progress_now(), t_after10 = 0;
+    double t_eval = 0, t_render = 0, t_ap = 0, t0 = progress_now(), t_after10 = 0;
     long rss10 = 0;
     for (int i = 0; i < n; i++) {
         const pl_result *res;
@@ -76,6 +76,7 @@ int main(int argc, char **argv)
         pl_display(pl, res->frame, 0, rgb8);
         t_eval += res->seconds_eval;
         t_render += res->seconds_render;
+        t_ap += res->seconds_appearance;
         if (i == 9) {
             rss10 = rss_kb();
             t_after10 = progress_now();
@@ -84,8 +85,9 @@ int main(int argc, char **argv)
     double total = progress_now() - t0;
     printf("recipe %s: %dx%d, %lld spp, %d samples, %d threads\n", recipe, w, h,
            (long long)rcp_int(r, "image.spp"), n, threads);
-    printf("seconds per sample: %.3f total (model eval %.4f, render %.3f, rest %.4f)\n", total / n,
-           t_eval / n, t_render / n, (total - t_eval - t_render) / n);
+    printf("seconds per sample: %.3f total (model eval %.4f, appearance maps %.3f, render %.3f, "
+           "rest (hair, scene build, landmarks, display) %.3f)\n", total / n, t_eval / n, t_ap / n,
+           t_render / n, (total - t_eval - t_render - t_ap) / n);
     printf("images per hour: %.0f\n", 3600.0 * n / total);
     if (n > 10)
         printf("memory: RSS after 10 samples %ld kB, after %d samples %ld kB (growth %.1f kB/sample "

@@ -19,6 +19,7 @@
 
 #include "ap.h"
 #include "cmd.h"
+#include "pipeline.h"
 #include "hm.h"
 #include "img.h"
 #include "rt.h"
@@ -120,88 +121,6 @@ static int gen_one(const ap_params *p, uint64_t seed, const ap_raster *r, ap_map
 
 /* ---- rendering the maps on the head ----------------------------------------------------- */
 
-enum { RM_FACE, RM_HEAD, RM_SOCKET, RM_MOUTH, RM_GUMS, RM_TEETH, RM_CORNEA, RM_EYE_R, RM_EYE_L, RM_TEAR, RM_COUNT };
-
-static rt_texture *tex_of(const ap_image *im)
-{
-    return im->data ? rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0) : NULL;
-}
-
-/* Materials of one sample from its maps (how a renderer consumes ap_maps). */
-static int add_ap_materials(rt_scene *sc, const hm_head *h, const ap_maps *m, int ids[RM_COUNT], sp_err *err)
-{
-    rt_material mt[RM_COUNT];
-    rt_texture *tx[16];
-    int nt = 0;
-    for (int t = 0; t < 2; t++) {
-        rt_material *k = &mt[t == 0 ? RM_FACE : RM_HEAD];
-        *k = rt_material_default(RT_MAT_SKIN);
-        k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
-        k->roughness = 1.0f; /* the map holds absolute roughness */
-        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t]);
-        k->normal_tex = tx[nt++] = tex_of(&m->normal[t]);
-        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t]);
-    }
-    mt[RM_SOCKET] = rt_material_default(RT_MAT_SKIN);
-    for (int c = 0; c < 3; c++) mt[RM_SOCKET].albedo[c] = 0.35f * m->skin_mean_albedo[c];
-    mt[RM_MOUTH] = rt_material_default(RT_MAT_WET);
-    mt[RM_MOUTH].albedo[0] = 0.10f;
-    mt[RM_MOUTH].albedo[1] = 0.012f;
-    mt[RM_MOUTH].albedo[2] = 0.014f;
-    mt[RM_GUMS] = rt_material_default(RT_MAT_WET);
-    mt[RM_GUMS].albedo[0] = mt[RM_GUMS].albedo[1] = mt[RM_GUMS].albedo[2] = 1.0f;
-    mt[RM_GUMS].roughness = 1.0f;
-    mt[RM_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH]);
-    mt[RM_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH]);
-    mt[RM_TEETH] = rt_material_default(RT_MAT_TEETH);
-    mt[RM_TEETH].albedo[0] = mt[RM_TEETH].albedo[1] = mt[RM_TEETH].albedo[2] = 1.0f;
-    mt[RM_TEETH].roughness = 1.0f;
-    mt[RM_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH]);
-    mt[RM_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH]);
-    memcpy(mt[RM_TEETH].tint, m->teeth[8].edge_tint, sizeof mt[RM_TEETH].tint);
-    mt[RM_TEETH].tint_strength = m->teeth[8].translucency;
-    mt[RM_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
-    mt[RM_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
-    mt[RM_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
-    mt[RM_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
-    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE]);
-    for (int e = 0; e < 2; e++) {
-        rt_material *em = &mt[e == HM_EYE_RIGHT ? RM_EYE_R : RM_EYE_L];
-        *em = rt_material_default(RT_MAT_EYE);
-        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
-        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = m->iris_angle;
-        em->pupil_angle = m->pupil_angle;
-        memcpy(em->iris_color, m->iris_color, sizeof em->iris_color);
-        memcpy(em->sclera_color, m->sclera_color, sizeof em->sclera_color);
-        em->albedo_tex = eye;
-    }
-    int rc = 0;
-    for (int i = 0; i < RM_COUNT && rc == 0; i++) {
-        ids[i] = rt_scene_add_material(sc, &mt[i], err);
-        if (ids[i] < 0) rc = -1;
-    }
-    for (int i = 0; i < nt; i++) rt_texture_free(tx[i]);
-    return rc;
-}
-
-static int part_mat(int part, const int ids[RM_COUNT])
-{
-    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return ids[RM_TEETH];
-    switch (part) {
-    case HM_PART_FACE: return ids[RM_FACE];
-    case HM_PART_HEAD_NECK: return ids[RM_HEAD];
-    case HM_PART_EYE_SOCKET_LEFT: case HM_PART_EYE_SOCKET_RIGHT: return ids[RM_SOCKET];
-    case HM_PART_MOUTH_SOCKET: return ids[RM_MOUTH];
-    case HM_PART_GUMS_TONGUE: return ids[RM_GUMS];
-    case HM_PART_CORNEA_LEFT: case HM_PART_CORNEA_RIGHT: return ids[RM_CORNEA];
-    case HM_PART_EYEBALL_RIGHT: return ids[RM_EYE_R];
-    case HM_PART_EYEBALL_LEFT: return ids[RM_EYE_L];
-    case HM_PART_LACRIMAL_LEFT: case HM_PART_LACRIMAL_RIGHT: return ids[RM_TEAR];
-    default: return -1;
-    }
-}
-
 typedef struct ap_view {
     float target[3]; /* looked-at point (world) */
     float dist;      /* metres */
@@ -214,18 +133,18 @@ static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const
 {
     rt_scene *sc = rt_scene_new(dev, NULL, err);
     if (!sc) return -1;
-    int ids[RM_COUNT], rc = -1;
+    int ids[PL_MAT_COUNT], rc = -1;
     uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
     int32_t *mat = malloc(sizeof(int32_t) * (size_t)h->ntris);
     uint16_t *lab = malloc(sizeof(uint16_t) * (size_t)h->ntris);
     rt_frame *fr = rt_frame_new(size, size);
     if (!tris || !mat || !lab || !fr) { sp_err_set(err, "out of memory"); goto done; }
-    if (add_ap_materials(sc, h, m, ids, err)) goto done;
+    if (pl_add_materials(sc, h, m, ids, err)) goto done;
     int nk = 0;
     for (int t = 0; t < h->ntris; t++) {
         int part = h->tri_part[t];
         if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH && m->teeth[part - HM_PART_TOOTH0].missing) continue;
-        int mm = part_mat(part, ids);
+        int mm = pl_part_material(part, ids);
         if (mm < 0) continue;
         memcpy(tris + 3 * nk, h->tris + 3 * t, 3 * sizeof(uint32_t));
         mat[nk] = mm;

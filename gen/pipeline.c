@@ -17,6 +17,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "ap.h"
 #include "hr_gen.h"
 #include "hr_hm.h"
 #include "hr_scalp.h"
@@ -27,6 +28,10 @@
 #include "sp_math.h"
 
 #define PL_MAX_ENVS 16
+/* Skin map resolution (texels per side of the face tile): at 256x256 images a face spans
+ * ~150 pixels, so 512 texels keep ~3 texels per pixel for the pores without costing more
+ * than a few percent of the render. */
+#define PL_SKIN_RES 512
 
 #define BLUR_W 128
 #define BLUR_H 64
@@ -59,6 +64,11 @@ struct pl_pipeline {
     hr_face *face;
     int hair_ready;
     hr_strands strands, strands_lod;
+    /* appearance: the model's UV tiles rasterised once (from the neutral head, so anchors are
+     * in template coordinates); maps regenerated per sample into reused buffers */
+    hm_head *head0;
+    ap_raster *raster;
+    ap_maps maps;
     /* mask_behind_hair: the same head without strands, labels only */
     rt_scene *scene_bare;
     rt_frame *frame_bare;
@@ -84,6 +94,9 @@ void pl_free(pl_pipeline *p)
     free(p->label_kept);
     hr_strands_free(&p->strands);
     hr_strands_free(&p->strands_lod);
+    ap_maps_free(&p->maps);
+    ap_raster_free(p->raster);
+    hm_head_free(p->head0);
     hr_face_free(p->face);
     hr_scalp_free(p->scalp);
     if (p->hair_ready) hr_head_view_free(&p->hview);
@@ -127,6 +140,16 @@ pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err 
         goto fail;
     }
     for (int i = 0; i < nt; i++) p->tri_label16[i] = p->head->tri_label[i];
+    {
+        hm_params n0;
+        hm_params_neutral(&n0);
+        ap_surface surf;
+        p->head0 = hm_head_new(m);
+        if (!p->head0) { sp_err_set(err, "out of memory (head)"); goto fail; }
+        if (hm_eval(m, &n0, p->head0, err)) goto fail;
+        ap_surface_from_head(p->head0, &surf);
+        if (ap_surface_raster(&surf, PL_SKIN_RES, &p->raster, err)) goto fail;
+    }
     return p;
 fail:
     pl_free(p);
@@ -281,95 +304,115 @@ static void composite_blur(rt_frame *f, const rt_camera *c, const float *blur, f
 
 /* ---- materials ------------------------------------------------------------------------- */
 
-static float srgb_to_linear(float c)
-{
-    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
-}
 
-static void srgb8(float out[3], int r, int g, int b)
-{
-    out[0] = srgb_to_linear((float)r / 255.0f);
-    out[1] = srgb_to_linear((float)g / 255.0f);
-    out[2] = srgb_to_linear((float)b / 255.0f);
-}
+static float clamp01(double v) { return (float)(v < 0 ? 0 : v > 1 ? 1 : v); }
 
-/* Skin colours by Fitzpatrick type until the appearance model is wired in. */
-static void skin_albedo(const char *type, float out[3])
+/* The appearance parameters T(beta_t) of a sample: chromophores drawn inside the sampled
+ * Fitzpatrick type's band, then every parameter the recipe names set from the sample. */
+static int sample_appearance(const smp_sample *s, ap_params *ap, sp_err *err)
 {
-    static const char *const names[] = {"I", "II", "III", "IV", "V", "VI"};
-    static const int rgb[6][3] = {{236, 196, 170}, {224, 176, 144}, {198, 148, 112},
-                                  {160, 112, 80},  {114, 76, 52},   {72, 48, 34}};
-    int k = 2;
+    static const char *const types[] = {"I", "II", "III", "IV", "V", "VI"};
+    const char *t = smp_choice(s, "appearance.fitzpatrick");
+    int fitz = 3;
     for (int i = 0; i < 6; i++)
-        if (!strcmp(type, names[i])) k = i;
-    srgb8(out, rgb[k][0], rgb[k][1], rgb[k][2]);
+        if (!strcmp(t, types[i])) fitz = i + 1;
+    sp_rng rng = smp_stream(s, "appearance.prior");
+    if (ap_params_sample(fitz, &rng, ap, err)) return -1;
+    ap->resolution = PL_SKIN_RES;
+    ap->age = (float)smp_f(s, "appearance.age");
+    ap->freckles = clamp01(smp_f(s, "appearance.freckles"));
+    ap->moles = clamp01(smp_f(s, "appearance.moles"));
+    ap->redness = clamp01(smp_f(s, "appearance.redness"));
+    ap->pores = clamp01(smp_f(s, "appearance.pores"));
+    ap->wrinkles = clamp01(smp_f(s, "appearance.wrinkles"));
+    if (smp_flag(s, "appearance.makeup")) ap->lip_redness = fmaxf(ap->lip_redness, 0.85f);
+    int iris = ap_iris_index(smp_choice(s, "eyes.iris_color"));
+    if (iris >= 0) ap->iris = iris;
+    ap->sclera_redness = clamp01(smp_f(s, "eyes.sclera_redness"));
+    ap->teeth_yellowing = clamp01(smp_f(s, "teeth.discoloration"));
+    ap->teeth_staining = clamp01(0.5 * smp_f(s, "teeth.discoloration"));
+    ap->teeth_erosion = clamp01(smp_f(s, "teeth.erosion"));
+    ap->teeth_cavities = clamp01(smp_f(s, "teeth.cavity_prob"));
+    ap->teeth_missing = clamp01(smp_f(s, "teeth.missing_prob"));
+    return ap_params_check(ap, err);
 }
 
-static void iris_albedo(const char *name, float out[3])
+static rt_texture *tex_of(const ap_image *im)
 {
-    static const struct { const char *n; int r, g, b; } t[] = {
-        {"brown", 110, 60, 30}, {"dark_brown", 60, 34, 18}, {"hazel", 130, 100, 50},
-        {"amber", 170, 115, 40}, {"green", 80, 120, 70}, {"blue", 90, 130, 175},
-        {"grey", 130, 138, 145}};
-    srgb8(out, 110, 60, 30);
-    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
-        if (!strcmp(name, t[i].n)) srgb8(out, t[i].r, t[i].g, t[i].b);
+    return im->data ? rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0) : NULL;
 }
 
-enum { M_SKIN, M_SOCKET, M_MOUTH, M_GUMS, M_TEETH, M_CORNEA, M_EYE_R, M_EYE_L, M_TEAR, M_COUNT };
-
-static int add_materials(pl_pipeline *p, const smp_sample *s, int ids[M_COUNT], sp_err *err)
+int pl_add_materials(rt_scene *scene, const hm_head *h, const ap_maps *m, int ids[PL_MAT_COUNT],
+                     sp_err *err)
 {
-    const hm_head *h = p->head;
-    rt_material m[M_COUNT];
-    m[M_SKIN] = rt_material_default(RT_MAT_SKIN);
-    skin_albedo(smp_choice(s, "appearance.fitzpatrick"), m[M_SKIN].albedo);
-    m[M_SOCKET] = rt_material_default(RT_MAT_SKIN);
-    for (int k = 0; k < 3; k++) m[M_SOCKET].albedo[k] = m[M_SKIN].albedo[k] * 0.35f;
-    m[M_MOUTH] = rt_material_default(RT_MAT_WET);
-    srgb8(m[M_MOUTH].albedo, 90, 30, 32);
-    m[M_GUMS] = rt_material_default(RT_MAT_WET);
-    srgb8(m[M_GUMS].albedo, 190, 90, 95);
-    m[M_TEETH] = rt_material_default(RT_MAT_TEETH);
-    {
-        float d = (float)smp_f(s, "teeth.discoloration");
-        srgb8(m[M_TEETH].albedo, 235 - (int)(25 * d), 228 - (int)(40 * d), 210 - (int)(80 * d));
+    rt_material mt[PL_MAT_COUNT];
+    rt_texture *tx[16];
+    int nt = 0;
+    for (int t = 0; t < 2; t++) {
+        rt_material *k = &mt[t == 0 ? PL_MAT_FACE : PL_MAT_HEAD];
+        *k = rt_material_default(RT_MAT_SKIN);
+        k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
+        k->roughness = 1.0f; /* the map holds absolute roughness */
+        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t]);
+        k->normal_tex = tx[nt++] = tex_of(&m->normal[t]);
+        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t]);
     }
-    m[M_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
-    m[M_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
-    m[M_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
-    m[M_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
-    float pupil = (float)smp_f(s, "head.pupil");
+    mt[PL_MAT_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    for (int c = 0; c < 3; c++) mt[PL_MAT_SOCKET].albedo[c] = 0.35f * m->skin_mean_albedo[c];
+    mt[PL_MAT_MOUTH] = rt_material_default(RT_MAT_WET);
+    mt[PL_MAT_MOUTH].albedo[0] = 0.10f;
+    mt[PL_MAT_MOUTH].albedo[1] = 0.012f;
+    mt[PL_MAT_MOUTH].albedo[2] = 0.014f;
+    mt[PL_MAT_GUMS] = rt_material_default(RT_MAT_WET);
+    mt[PL_MAT_GUMS].albedo[0] = mt[PL_MAT_GUMS].albedo[1] = mt[PL_MAT_GUMS].albedo[2] = 1.0f;
+    mt[PL_MAT_GUMS].roughness = 1.0f;
+    mt[PL_MAT_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH]);
+    mt[PL_MAT_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH]);
+    mt[PL_MAT_TEETH] = rt_material_default(RT_MAT_TEETH);
+    mt[PL_MAT_TEETH].albedo[0] = mt[PL_MAT_TEETH].albedo[1] = mt[PL_MAT_TEETH].albedo[2] = 1.0f;
+    mt[PL_MAT_TEETH].roughness = 1.0f;
+    mt[PL_MAT_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH]);
+    mt[PL_MAT_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH]);
+    memcpy(mt[PL_MAT_TEETH].tint, m->teeth[8].edge_tint, sizeof mt[PL_MAT_TEETH].tint);
+    mt[PL_MAT_TEETH].tint_strength = m->teeth[8].translucency;
+    mt[PL_MAT_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
+    mt[PL_MAT_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
+    mt[PL_MAT_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
+    mt[PL_MAT_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
+    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE]);
     for (int e = 0; e < 2; e++) {
-        rt_material *em = &m[e == HM_EYE_RIGHT ? M_EYE_R : M_EYE_L];
+        rt_material *em = &mt[e == HM_EYE_RIGHT ? PL_MAT_EYE_R : PL_MAT_EYE_L];
         *em = rt_material_default(RT_MAT_EYE);
         memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
         memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = 0.52f;
-        em->pupil_angle = 0.14f + 0.14f * (pupil < 0 ? 0 : pupil);
-        iris_albedo(smp_choice(s, "eyes.iris_color"), em->iris_color);
-        float red = (float)smp_f(s, "eyes.sclera_redness");
-        srgb8(em->sclera_color, 235, 225 - (int)(40 * red), 215 - (int)(50 * red));
+        em->iris_angle = m->iris_angle;
+        em->pupil_angle = m->pupil_angle;
+        memcpy(em->iris_color, m->iris_color, sizeof em->iris_color);
+        memcpy(em->sclera_color, m->sclera_color, sizeof em->sclera_color);
+        em->albedo_tex = eye;
     }
-    for (int i = 0; i < M_COUNT; i++) {
-        ids[i] = rt_scene_add_material(p->scene, &m[i], err);
-        if (ids[i] < 0) return -1;
+    int rc = 0;
+    for (int i = 0; i < PL_MAT_COUNT && rc == 0; i++) {
+        ids[i] = rt_scene_add_material(scene, &mt[i], err);
+        if (ids[i] < 0) rc = -1;
     }
-    return 0;
+    for (int i = 0; i < nt; i++) rt_texture_free(tx[i]);
+    return rc;
 }
 
-static int part_material(int part, const int ids[M_COUNT])
+int pl_part_material(int part, const int ids[PL_MAT_COUNT])
 {
-    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return ids[M_TEETH];
+    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return ids[PL_MAT_TEETH];
     switch (part) {
-    case HM_PART_FACE: case HM_PART_HEAD_NECK: return ids[M_SKIN];
-    case HM_PART_EYE_SOCKET_LEFT: case HM_PART_EYE_SOCKET_RIGHT: return ids[M_SOCKET];
-    case HM_PART_MOUTH_SOCKET: return ids[M_MOUTH];
-    case HM_PART_GUMS_TONGUE: return ids[M_GUMS];
-    case HM_PART_CORNEA_LEFT: case HM_PART_CORNEA_RIGHT: return ids[M_CORNEA];
-    case HM_PART_EYEBALL_RIGHT: return ids[M_EYE_R];
-    case HM_PART_EYEBALL_LEFT: return ids[M_EYE_L];
-    case HM_PART_LACRIMAL_LEFT: case HM_PART_LACRIMAL_RIGHT: return ids[M_TEAR];
+    case HM_PART_FACE: return ids[PL_MAT_FACE];
+    case HM_PART_HEAD_NECK: return ids[PL_MAT_HEAD];
+    case HM_PART_EYE_SOCKET_LEFT: case HM_PART_EYE_SOCKET_RIGHT: return ids[PL_MAT_SOCKET];
+    case HM_PART_MOUTH_SOCKET: return ids[PL_MAT_MOUTH];
+    case HM_PART_GUMS_TONGUE: return ids[PL_MAT_GUMS];
+    case HM_PART_CORNEA_LEFT: case HM_PART_CORNEA_RIGHT: return ids[PL_MAT_CORNEA];
+    case HM_PART_EYEBALL_RIGHT: return ids[PL_MAT_EYE_R];
+    case HM_PART_EYEBALL_LEFT: return ids[PL_MAT_EYE_L];
+    case HM_PART_LACRIMAL_LEFT: case HM_PART_LACRIMAL_RIGHT: return ids[PL_MAT_TEAR];
     default: return -1; /* not rendered (ICT's eyelash strips: lashes are strands) */
     }
 }
@@ -436,8 +479,6 @@ static void frame_camera(pl_pipeline *p, const smp_sample *s, rt_camera *cam, fl
  * (~0.3), 0.5 brown (~2), 0.9 near black (~6.5); pheomelanin 1 is strongly red (~3). */
 static float eumelanin_conc(double x) { return (float)(8.0 * x * x); }
 static float pheomelanin_conc(double x) { return (float)(3.0 * x); }
-
-static float clamp01(double v) { return (float)(v < 0 ? 0 : v > 1 ? 1 : v); }
 
 static int sample_hair(pl_pipeline *p, const smp_sample *s, float face_px, sp_err *err)
 {
@@ -569,23 +610,30 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
     const hm_head *h = p->head;
     res->seconds_eval = progress_now() - t0;
 
-    /* teeth: each dropped with the sampled probability, from the sample's own stream */
-    sp_rng tr = smp_stream(s, "teeth.missing");
-    double pm = smp_f(s, "teeth.missing_prob");
-    for (int k = 0; k < HM_N_TEETH; k++) res->missing_teeth[k] = sp_rng_d01(&tr) < pm;
+    ap_params ap;
+    if (sample_appearance(s, &ap, err)) return -1;
+    t0 = progress_now();
+    if (ap_generate(&ap, sp_hash2(s->seed, sp_hash_str("appearance.maps")), p->raster,
+                    rt_device_threads(p->dev), &p->maps, err))
+        return -1;
+    res->seconds_appearance = progress_now() - t0;
+    /* teeth: dropped by the appearance model's per-tooth probabilities */
+    uint8_t missing[AP_N_TEETH];
+    ap_teeth_missing(ap.teeth_missing, sp_hash2(s->seed, sp_hash_str("teeth.missing")), missing);
+    for (int k = 0; k < HM_N_TEETH; k++) res->missing_teeth[k] = missing[k];
 
     frame_camera(p, s, &res->cam, res->cam_pos);
 
     rt_scene_clear(p->scene);
-    int ids[M_COUNT];
-    if (add_materials(p, s, ids, err)) return -1;
+    int ids[PL_MAT_COUNT];
+    if (pl_add_materials(p->scene, h, &p->maps, ids, err)) return -1;
     int nk = 0;
     for (int t = 0; t < h->ntris; t++) {
         int part = h->tri_part[t];
         if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH &&
             res->missing_teeth[part - HM_PART_TOOTH0])
             continue;
-        int mat = part_material(part, ids);
+        int mat = pl_part_material(part, ids);
         if (mat < 0) continue;
         memcpy(p->tris_kept + 3 * nk, h->tris + 3 * t, 3 * sizeof(uint32_t));
         p->tri_mat[nk] = mat;
