@@ -1,6 +1,7 @@
 /* bench_dataset: seconds per sample and memory over a long run, in process.
  *
- *   bench_dataset [RECIPE] [N] [THREADS]   (default recipes/landmarks.toml, 200, all cores)
+ *   bench_dataset [RECIPE] [N] [THREADS] [key=value]...
+ *   (default recipes/landmarks.toml, 200 samples, all cores; key=value as --set)
  *
  * Runs the whole pipeline (sampling, model evaluation, scene, render, landmarks, display
  * transform, PNG/EXR/JSON encoding into a scratch directory) for N samples and prints the
@@ -52,7 +53,8 @@ int main(int argc, char **argv)
     rcp_recipe *r;
     char mp[4096];
     hm_model *m;
-    if (rcp_load(recipe, NULL, 0, &r, &err) || ds_find_model(NULL, mp, sizeof mp, &err) ||
+    const char *const *sets = argc > 4 ? (const char *const *)argv + 4 : NULL;
+    if (rcp_load(recipe, sets, argc > 4 ? argc - 4 : 0, &r, &err) || ds_find_model(NULL, mp, sizeof mp, &err) ||
         hm_model_load(mp, &m, &err)) {
         fprintf(stderr, "bench_dataset: %s\n", err.msg);
         return 1;
