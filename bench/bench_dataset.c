@@ -18,29 +18,22 @@
 #include "recipe.h"
 #include "sample.h"
 
-static long rss_kb(void)
+/* A "VmRSS:" / "VmHWM:" figure of /proc/self/status in kB, or -1. */
+static long status_kb(const char *key)
 {
     FILE *f = fopen("/proc/self/status", "r");
     if (!f) return -1;
     char line[256];
     long kb = -1;
+    size_t n = strlen(key);
     while (fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmRSS:", 6)) kb = strtol(line + 6, NULL, 10);
+        if (!strncmp(line, key, n)) kb = strtol(line + n, NULL, 10);
     fclose(f);
     return kb;
 }
 
-static long peak_kb(void)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    if (!f) return -1;
-    char line[256];
-    long kb = -1;
-    while (fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmHWM:", 6)) kb = strtol(line + 6, NULL, 10);
-    fclose(f);
-    return kb;
-}
+static long rss_kb(void) { return status_kb("VmRSS:"); }
+static long peak_kb(void) { return status_kb("VmHWM:"); }
 
 int main(int argc, char **argv)
 {

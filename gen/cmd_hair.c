@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "cmd.h"
+#include "pipeline.h"
 #include "hm.h"
 #include "hr_gen.h"
 #include "hr_hm.h"
@@ -120,62 +121,6 @@ static int add_head(rt_scene *sc, const hm_head *h, sp_err *err)
 
 /* Hair strands as one curve set; one HAIR material per melanin bin (log-spaced eumelanin,
  * linear pheomelanin), so per-strand colour variation and grey strands survive. */
-static int add_hair(rt_scene *sc, const hr_strands *s, int flat, sp_err *err)
-{
-    if (s->nstrands == 0) return 0;
-    enum { MAXBIN = 96 };
-    int bin_key[MAXBIN], bin_mat[MAXBIN], nb = 0;
-    int32_t *smat = malloc(sizeof(int32_t) * (size_t)s->nstrands);
-    int32_t *spts = malloc(sizeof(int32_t) * (size_t)s->nstrands);
-    uint16_t *slab = malloc(sizeof(uint16_t) * (size_t)s->nstrands);
-    float *pts = malloc(sizeof(float) * 4 * (size_t)s->npoints);
-    if (!smat || !spts || !slab || !pts) {
-        free(smat); free(spts); free(slab); free(pts);
-        return sp_err_set(err, "hair render: out of memory");
-    }
-    for (int i = 0; i < s->nstrands; i++) {
-        float eu = s->melanin[2 * i], ph = s->melanin[2 * i + 1];
-        int ke = (int)floorf(logf(eu + 0.02f) * 6.f + 0.5f), kp = (int)floorf(ph * 6.f + 0.5f);
-        int key = (ke + 64) * 64 + kp, b;
-        for (b = 0; b < nb && bin_key[b] != key; b++) {}
-        if (b == nb) {
-            if (nb == MAXBIN) b = nb - 1;
-            else {
-                rt_material m = rt_material_default(RT_MAT_HAIR);
-                m.eumelanin = expf((float)ke / 6.f) - 0.02f;
-                if (m.eumelanin < 0.f) m.eumelanin = 0.f;
-                m.pheomelanin = (float)kp / 6.f;
-                int id = rt_scene_add_material(sc, &m, err);
-                if (id < 0) {
-                    free(smat); free(spts); free(slab); free(pts);
-                    return -1;
-                }
-                bin_key[nb] = key;
-                bin_mat[nb] = id;
-                nb++;
-            }
-        }
-        smat[i] = bin_mat[b];
-        spts[i] = s->count[i];
-        slab[i] = s->label[i];
-    }
-    for (long q = 0; q < s->npoints; q++) {
-        memcpy(pts + 4 * q, s->xyz + 3 * q, sizeof(float) * 3);
-        pts[4 * q + 3] = s->radius[q];
-    }
-    rt_curves_desc cd = {0};
-    cd.num_strands = s->nstrands;
-    cd.strand_points = spts;
-    cd.points = pts;
-    cd.strand_material = smat;
-    cd.strand_label = slab;
-    cd.shape = flat ? RT_CURVE_FLAT : RT_CURVE_ROUND;
-    cd.basis = RT_CURVE_CATMULL_ROM;
-    int rc = rt_scene_add_curves(sc, &cd, err) < 0 ? -1 : 0;
-    free(smat); free(spts); free(slab); free(pts);
-    return rc;
-}
-
 static void look_at(rt_camera *cam, int size, const float target[3], float yaw_deg, float pitch_deg, float dist,
                     float fov_deg)
 {
@@ -267,7 +212,7 @@ static int render_one(const hair_opts *o, sp_err *err)
     if (!(dev = rt_device_new(0, err))) goto done;
     rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
     if (!(sc = rt_scene_new(dev, &so, err))) goto done;
-    if (add_head(sc, head, err) || add_hair(sc, &s, o->flat, err) || rt_scene_commit(sc, err)) goto done;
+    if (add_head(sc, head, err) || pl_add_strands(sc, &s, o->flat, err) || rt_scene_commit(sc, err)) goto done;
     int w, h, ch;
     if (img_read_float(hp, &w, &h, &ch, &hdr, err)) goto done;
     if (ch != 3) {

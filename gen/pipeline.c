@@ -532,9 +532,7 @@ static int sample_hair(pl_pipeline *p, const smp_sample *s, float face_px, sp_er
     return hr_strands_lod(&p->strands, budget, hp.seed, &p->strands_lod, err);
 }
 
-/* Curves for the strands: one HAIR material per melanin bin (strands of one head share a
- * handful of colours). */
-static int add_strands(pl_pipeline *p, const hr_strands *hs, sp_err *err)
+int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, sp_err *err)
 {
     if (hs->nstrands == 0) return 0;
     enum { MAXBIN = 64 };
@@ -557,7 +555,7 @@ static int add_strands(pl_pipeline *p, const hr_strands *hs, sp_err *err)
                 rt_material m = rt_material_default(RT_MAT_HAIR);
                 m.eumelanin = fmaxf(0.f, expf((float)ke / 6.f) - 0.02f);
                 m.pheomelanin = (float)kp / 6.f;
-                bin_mat[nb] = rt_scene_add_material(p->scene, &m, err);
+                bin_mat[nb] = rt_scene_add_material(scene, &m, err);
                 if (bin_mat[nb] < 0) { rc = -1; break; }
                 bin_key[nb++] = key;
             }
@@ -577,9 +575,9 @@ static int add_strands(pl_pipeline *p, const hr_strands *hs, sp_err *err)
         cd.points = pts;
         cd.strand_material = smat;
         cd.strand_label = slab;
-        cd.shape = RT_CURVE_FLAT;
+        cd.shape = flat ? RT_CURVE_FLAT : RT_CURVE_ROUND;
         cd.basis = RT_CURVE_CATMULL_ROM;
-        if (rt_scene_add_curves(p->scene, &cd, err) < 0) rc = -1;
+        if (rt_scene_add_curves(scene, &cd, err) < 0) rc = -1;
     }
     free(smat);
     free(spts);
@@ -657,7 +655,7 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
         rt_camera_project(&res->cam, h->lm3d + 3 * 10, &u0, &v0, &z);
         rt_camera_project(&res->cam, h->lm3d + 3 * 152, &u1, &v1, &z);
         float face_px = hypotf(u1 - u0, v1 - v0);
-        if (sample_hair(p, s, face_px, err) || add_strands(p, &p->strands_lod, err)) return -1;
+        if (sample_hair(p, s, face_px, err) || pl_add_strands(p->scene, &p->strands_lod, 1, err)) return -1;
         res->nstrands = p->strands_lod.nstrands;
     }
     if (rt_scene_commit(p->scene, err)) return -1;
