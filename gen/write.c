@@ -228,8 +228,8 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
 {
     const rt_frame *f = res->frame;
     size_t n = (size_t)f->width * (size_t)f->height;
-    float *planes = malloc(sizeof(float) * n * 10);
-    uint32_t *label = malloc(sizeof(uint32_t) * n);
+    float *planes = malloc(sizeof(float) * n * 12);
+    uint32_t *label = malloc(sizeof(uint32_t) * n * 2);
     if (!planes || !label) {
         free(planes);
         free(label);
@@ -252,7 +252,17 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
         ag[i] = f->albedo[3 * i + 1];
         ab[i] = f->albedo[3 * i + 2];
     }
-    exr_channel ch[12];
+    const rt_frame *b = res->frame_bare;
+    float *bx = planes + 9 * n, *by = planes + 10 * n, *bz = planes + 11 * n;
+    uint32_t *blabel = label + n;
+    if (b)
+        for (size_t i = 0; i < n; i++) {
+            bx[i] = b->tmpl[3 * i];
+            by[i] = b->tmpl[3 * i + 1];
+            bz[i] = b->tmpl[3 * i + 2];
+            blabel[i] = b->label[i];
+        }
+    exr_channel ch[16];
     int k = 0;
     ch[k++] = (exr_channel){"A", EXR_T_HALF, f->alpha};
     ch[k++] = (exr_channel){"label", EXR_T_UINT, label};
@@ -269,6 +279,12 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
         ch[k++] = (exr_channel){"albedo.R", EXR_T_HALF, ar};
         ch[k++] = (exr_channel){"albedo.G", EXR_T_HALF, ag};
         ch[k++] = (exr_channel){"albedo.B", EXR_T_HALF, ab};
+    }
+    if (b) {
+        ch[k++] = (exr_channel){"behind_hair.label", EXR_T_UINT, blabel};
+        ch[k++] = (exr_channel){"behind_hair.tmpl.X", EXR_T_FLOAT, bx};
+        ch[k++] = (exr_channel){"behind_hair.tmpl.Y", EXR_T_FLOAT, by};
+        ch[k++] = (exr_channel){"behind_hair.tmpl.Z", EXR_T_FLOAT, bz};
     }
     int rc = exr_write(path, f->width, f->height, k, ch, err);
     free(planes);

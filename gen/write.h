@@ -21,7 +21,8 @@ int wr_image(const char *path, const pl_result *res, const uint8_t *rgb8, int jp
              uint32_t *crc, sp_err *err);
 
 /* The masks EXR: tmpl.X/Y/Z (float, m), label (uint), A (half), and by recipe depth.Z (float,
- * m), N.X/Y/Z (half, camera space), albedo.R/G/B (half). */
+ * m), N.X/Y/Z (half, camera space), albedo.R/G/B (half), behind_hair.label and
+ * behind_hair.tmpl.X/Y/Z (the head surface under the strands, outputs.mask_behind_hair). */
 int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32_t *crc,
              sp_err *err);
 

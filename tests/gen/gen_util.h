@@ -13,7 +13,7 @@
 #include "sp_test.h"
 
 /* Runs a shell command (formatted), returns its exit code; stderr goes to err_path if given. */
-static int gu_run(const char *err_path, const char *fmt, ...)
+static inline int gu_run(const char *err_path, const char *fmt, ...)
 {
     char cmd[8192];
     va_list ap;
@@ -27,7 +27,7 @@ static int gu_run(const char *err_path, const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
-static char *gu_read(const char *path, size_t *len)
+static inline char *gu_read(const char *path, size_t *len)
 {
     char *d = NULL;
     sp_err e;
@@ -36,7 +36,7 @@ static char *gu_read(const char *path, size_t *len)
 }
 
 /* 1 if the two files exist and have identical bytes. */
-static int gu_same_file(const char *a, const char *b)
+static inline int gu_same_file(const char *a, const char *b)
 {
     size_t la, lb;
     char *da = gu_read(a, &la), *db = gu_read(b, &lb);
@@ -48,7 +48,7 @@ static int gu_same_file(const char *a, const char *b)
 
 /* Compares every regular file of a/sub with b/sub; returns the number of files compared, or
  * -1 on the first difference or missing file (printed). */
-static int gu_same_dir(const char *a, const char *b, const char *sub)
+static inline int gu_same_dir(const char *a, const char *b, const char *sub)
 {
     char da[4096], db[4096];
     sp_pathf(da, sizeof da, "%s/%s", a, sub);
