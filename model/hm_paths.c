@@ -25,19 +25,22 @@ int hm_find_ict_dir(const char *user_path, char *out, size_t outsize, sp_err *er
         snprintf(out, outsize, "%s", user_path);
         return 0;
     }
-    const char *cands[3];
-    char beside[4096];
+    const char *cands[4];
+    char beside[4096], fetched[4096];
     snprintf(beside, sizeof beside, "%s/../shared/ict-facekit", SPHEAR_SOURCE_DIR);
+    snprintf(fetched, sizeof fetched, "%s/assets/ict-facekit", SPHEAR_SOURCE_DIR);
     cands[0] = getenv("ICT_FACEKIT_DIR");
     cands[1] = beside;
-    cands[2] = "/work/shared/ict-facekit";
-    for (int i = 0; i < 3; i++) {
+    cands[2] = fetched; /* where tools/fetch-ict.sh puts a verified download */
+    cands[3] = "/work/shared/ict-facekit";
+    for (int i = 0; i < 4; i++) {
         if (cands[i] && *cands[i] && is_ict_dir(cands[i])) {
             snprintf(out, outsize, "%s", cands[i]);
             return 0;
         }
     }
     return sp_err_set(err, "ICT-FaceKit sources not found: give --ict DIR, set ICT_FACEKIT_DIR, "
-                      "or place them at %s (get them from github.com/ICT-VGL/ICT-FaceKit at commit "
+                      "place them at %s, or download and verify them with 'bash tools/fetch-ict.sh' "
+                      "(github.com/ICT-VGL/ICT-FaceKit at commit "
                       "da5f95a607f5e6b37755b38d3385d7f2853732e5)", beside);
 }

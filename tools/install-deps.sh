@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-pkgs=(build-essential cmake ninja-build pkg-config git
+pkgs=(build-essential cmake ninja-build pkg-config git curl
       libembree-dev libopenimageio-dev libopenexr-dev libopencolorio-dev
       zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data)
 command -v npm >/dev/null 2>&1 || pkgs+=(nodejs npm)

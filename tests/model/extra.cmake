@@ -5,3 +5,8 @@ add_test(NAME model.build
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(model.build PROPERTIES FIXTURES_SETUP sphear_model LABELS model
   ENVIRONMENT "${SPHEAR_TEST_ENV}")
+
+# model.fetch_ict: the ICT download script against a local file:// mirror (no network needed).
+add_test(NAME model.fetch_ict
+  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/model/test_fetch_ict.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_fetch_ict)
+set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHEAR_TEST_ENV}")
