@@ -10,9 +10,9 @@
 static int is_ict_dir(const char *dir)
 {
     char p[4096];
-    snprintf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj.gz", dir);
+    if (sp_pathf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj.gz", dir)) return 0;
     if (sp_path_exists(p)) return 1;
-    snprintf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj", dir);
+    if (sp_pathf(p, sizeof p, "%s/FaceXModel/generic_neutral_mesh.obj", dir)) return 0;
     return sp_path_exists(p);
 }
 

@@ -122,8 +122,8 @@ int hr_style_load(const char *path, hr_style *out, sp_err *err)
         sp_err_set(err, "%s: __metadata__.format must be \"sphear-hair-style\"", path);
         goto done;
     }
-    long sc[3], sd[2];
-    size_t c0, c1, d0, d1;
+    long sc[3] = {0, 0, 0}, sd[2] = {0, 0};
+    size_t c0 = 0, c1 = 0, d0 = 0, d1 = 0;
     if (tensor(h, "coef", 3, sc, &c0, &c1, path, err) || tensor(h, "density", 2, sd, &d0, &d1, path, err)) goto done;
     if (sc[0] != sc[1] || sc[2] != HR_NCOEF || sd[0] != sc[0] || sd[1] != sc[1]) {
         sp_err_set(err, "%s: expected coef [res, res, 18] and density [res, res], got [%ld, %ld, %ld] and [%ld, %ld]",
