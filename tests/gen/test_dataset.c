@@ -173,6 +173,40 @@ int main(void)
         check_same_run("a", "e", "killed + resumed");
     }
 
+    /* COCO export: parses, one image and one 478-keypoint annotation per sample */
+    {
+        char cp[4200];
+        sp_pathf(cp, sizeof cp, "%s/a/coco_keypoints.json", root);
+        char *t = gu_read(cp, NULL);
+        REQUIRE(t, "missing %s", cp);
+        cJSON *j = cJSON_Parse(t);
+        free(t);
+        REQUIRE(j, "coco_keypoints.json does not parse");
+        cJSON *imgs = cJSON_GetObjectItem(j, "images"), *anns = cJSON_GetObjectItem(j, "annotations");
+        CHECK(cJSON_GetArraySize(imgs) == 4 && cJSON_GetArraySize(anns) == 4, "4 images and annotations");
+        cJSON *a0 = cJSON_GetArrayItem(anns, 0);
+        CHECK(a0 && cJSON_GetArraySize(cJSON_GetObjectItem(a0, "keypoints")) == 478 * 3, "478 keypoints x 3");
+        cJSON *cat = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "categories"), 0);
+        CHECK(cat && cJSON_GetArraySize(cJSON_GetObjectItem(cat, "keypoints")) == 478, "478 keypoint names");
+        cJSON_Delete(j);
+    }
+
+    /* preview: a contact sheet that decodes to cols x rows tiles */
+    {
+        char pp[4200];
+        sp_pathf(pp, sizeof pp, "%s/sheet.png", root);
+        CHECK(gu_run(NULL, "%s preview %s/tiny.toml -n 3 -o %s", bin, root, pp) == 0, "preview");
+        int w, h, c;
+        float *px;
+        sp_err e2;
+        if (img_read_float(pp, &w, &h, &c, &px, &e2) == 0) {
+            CHECK(w == 2 * 96 && h == 2 * 96, "sheet of 2x2 tiles of 96 px: %dx%d", w, h);
+            free(px);
+        } else {
+            CHECK(0, "%s", e2.msg);
+        }
+    }
+
     /* webdataset: tar shards hold the same bytes as the files layout */
     CHECK(run_tiny("w", "--set dataset.layout=webdataset --set dataset.shard_size=3") == 0, "webdataset run");
     {
