@@ -62,7 +62,6 @@ static int write_lock(const rcp_recipe *r, const char *dir, uint64_t seed, const
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);
     if (!f) return sp_err_set(err, "out of memory");
-    fprintf(f, "# sphear-gen %s resolved recipe (from %s)\n", SPHEAR_VERSION, rcp_path(r));
     fprintf(f, "# engine_version = \"%s\"\n# model_crc32 = \"%s\"\n# run_seed = %llu\n",
             SPHEAR_VERSION, crc, (unsigned long long)seed);
     rcp_write_resolved(r, f);
