@@ -76,6 +76,8 @@ int main(int argc, char **argv)
             rss10 = rss_kb();
             t_after10 = progress_now();
         }
+        if (n >= 100 && (i + 1) % (n / 10) == 0)
+            fprintf(stderr, "after %d samples: RSS %ld kB\n", i + 1, rss_kb());
     }
     double total = progress_now() - t0;
     printf("recipe %s: %dx%d, %lld spp, %d samples, %d threads\n", recipe, w, h,

@@ -212,7 +212,7 @@ static int render_one(const hair_opts *o, sp_err *err)
     if (!(dev = rt_device_new(0, err))) goto done;
     rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
     if (!(sc = rt_scene_new(dev, &so, err))) goto done;
-    if (add_head(sc, head, err) || pl_add_strands(sc, &s, o->flat, err) || rt_scene_commit(sc, err)) goto done;
+    if (add_head(sc, head, err) || pl_add_strands(sc, &s, o->flat, RT_CURVE_CATMULL_ROM, err) || rt_scene_commit(sc, err)) goto done;
     int w, h, ch;
     if (img_read_float(hp, &w, &h, &ch, &hdr, err)) goto done;
     if (ch != 3) {

@@ -32,6 +32,9 @@
  * ~150 pixels, so 512 texels keep ~3 texels per pixel for the pores without costing more
  * than a few percent of the render. */
 #define PL_SKIN_RES 512
+#define LOD_K 0.5f
+#define PL_HAIR_BASIS RT_CURVE_LINEAR
+
 
 #define BLUR_W 128
 #define BLUR_H 64
@@ -526,13 +529,14 @@ static int sample_hair(pl_pipeline *p, const smp_sample *s, float face_px, sp_er
             for (int q = 0; q < p->strands.count[i]; q++) p->strands.radius[p->strands.first[i] + q] *= widen;
     /* Level of detail: strands in proportion to the head's area on screen (a 140-pixel face
      * keeps ~10k scalp strands), each widened so coverage is kept. */
-    long budget = (long)(0.5f * face_px * face_px);
+    long budget = (long)(LOD_K * face_px * face_px);
     if (budget < 2000) budget = 2000;
     hr_strands_free(&p->strands_lod);
     return hr_strands_lod(&p->strands, budget, hp.seed, &p->strands_lod, err);
 }
 
-int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, sp_err *err)
+int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, enum rt_curve_basis basis,
+                   sp_err *err)
 {
     if (hs->nstrands == 0) return 0;
     enum { MAXBIN = 64 };
@@ -576,7 +580,7 @@ int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, sp_err *err)
         cd.strand_material = smat;
         cd.strand_label = slab;
         cd.shape = flat ? RT_CURVE_FLAT : RT_CURVE_ROUND;
-        cd.basis = RT_CURVE_CATMULL_ROM;
+        cd.basis = basis;
         if (rt_scene_add_curves(scene, &cd, err) < 0) rc = -1;
     }
     free(smat);
@@ -655,7 +659,7 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
         rt_camera_project(&res->cam, h->lm3d + 3 * 10, &u0, &v0, &z);
         rt_camera_project(&res->cam, h->lm3d + 3 * 152, &u1, &v1, &z);
         float face_px = hypotf(u1 - u0, v1 - v0);
-        if (sample_hair(p, s, face_px, err) || pl_add_strands(p->scene, &p->strands_lod, 1, err)) return -1;
+        if (sample_hair(p, s, face_px, err) || pl_add_strands(p->scene, &p->strands_lod, 1, PL_HAIR_BASIS, err)) return -1;
         res->nstrands = p->strands_lod.nstrands;
     }
     if (rt_scene_commit(p->scene, err)) return -1;

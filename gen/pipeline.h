@@ -68,9 +68,10 @@ int pl_add_materials(rt_scene *scene, const hm_head *h, const ap_maps *m, int id
  * eyelash strips: lashes are strands). */
 int pl_part_material(int part, const int ids[PL_MAT_COUNT]);
 
-/* Strands as Catmull-Rom curves (flat ribbons or round tubes) with one HAIR material per
+/* Strands as curves of the given basis (flat ribbons or round tubes) with one HAIR material per
  * melanin bin: the strands of one head share a handful of colours. */
-int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, sp_err *err);
+int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, enum rt_curve_basis basis,
+                   sp_err *err);
 
 /* Display-transforms the frame's rgb into 8-bit RGB (3*w*h) or RGBA (with alpha). */
 void pl_display(const pl_pipeline *p, const rt_frame *f, int with_alpha, uint8_t *out);

@@ -162,7 +162,9 @@ int rt_scene_update_mesh(rt_scene *scene, int mesh_id, const float *positions,
 enum rt_curve_shape { RT_CURVE_ROUND = 0, RT_CURVE_FLAT = 1 /* camera-facing ribbon */ };
 enum rt_curve_basis {
     RT_CURVE_BSPLINE = 0,    /* uniform cubic B-spline (smooth, approximating) */
-    RT_CURVE_CATMULL_ROM = 1 /* interpolating: the curve passes through every point */
+    RT_CURVE_CATMULL_ROM = 1, /* interpolating: the curve passes through every point */
+    RT_CURVE_LINEAR = 2       /* straight segments between the points: the fastest to trace,
+                                 for strands that are thin on screen */
 };
 
 typedef struct rt_curves_desc {

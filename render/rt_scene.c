@@ -370,7 +370,10 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
         return sp_err_set(err, "rt_scene_add_curves: out of memory (%zu segments)", nseg);
     }
     enum RTCGeometryType type;
-    if (d->basis == RT_CURVE_CATMULL_ROM)
+    if (d->basis == RT_CURVE_LINEAR)
+        type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_LINEAR_CURVE
+                                         : RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE;
+    else if (d->basis == RT_CURVE_CATMULL_ROM)
         type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_CATMULL_ROM_CURVE
                                          : RTC_GEOMETRY_TYPE_ROUND_CATMULL_ROM_CURVE;
     else
@@ -396,7 +399,8 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
         dst += (size_t)n;
         memcpy(vb + 4 * dst++, p + 4 * (n - 1), 4 * sizeof(float));
         for (int k = 0; k < n - 1; k++, seg++) {
-            ib[seg] = (uint32_t)(first + (size_t)k);
+            /* cubic segments start at the replicated point; linear ones at the point itself */
+            ib[seg] = (uint32_t)(first + (size_t)k + (d->basis == RT_CURVE_LINEAR ? 1 : 0));
             g->prim_material[seg] = d->strand_material ? d->strand_material[i] : d->material;
             g->prim_label[seg] = d->strand_label ? d->strand_label[i] : d->label;
             if (g->seg_attrib) memcpy(g->seg_attrib + 3 * seg, d->strand_attrib + 3 * i, 3 * sizeof(float));
