@@ -15,7 +15,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 #include "ap.h"
 #include "hr_gen.h"
@@ -161,33 +160,6 @@ fail:
 
 /* ---- lighting -------------------------------------------------------------------------- */
 
-static int has_ext(const char *s, const char *ext)
-{
-    size_t n = strlen(s), e = strlen(ext);
-    return n > e && !strcasecmp(s + n - e, ext);
-}
-
-/* A bare name ("forest") is looked up as NAME.exr / NAME.hdr in lighting.search_path;
- * anything with a slash or an image extension is a path. */
-static int resolve_hdri(const rcp_recipe *r, const char *name, char *out, size_t n, sp_err *err)
-{
-    if (strchr(name, '/') || has_ext(name, ".exr") || has_ext(name, ".hdr")) {
-        snprintf(out, n, "%s", name);
-        if (!sp_path_exists(out)) return sp_err_set(err, "lighting.hdri: %s: no such file", name);
-        return 0;
-    }
-    int nd = rcp_strings_count(r, "lighting.search_path");
-    static const char *const exts[] = {".exr", ".hdr"};
-    for (int i = 0; i < nd; i++)
-        for (int e = 0; e < 2; e++) {
-            snprintf(out, n, "%s/%s%s", rcp_strings_item(r, "lighting.search_path", i), name, exts[e]);
-            if (sp_path_exists(out)) return 0;
-        }
-    return sp_err_set(err, "lighting.hdri: '%s' not found as %s.exr or %s.hdr in lighting.search_path "
-                      "(%d directories; the default is Blender's studio worlds from the Debian "
-                      "package blender-data)", name, name, name, nd);
-}
-
 /* A small, strongly blurred copy of a lat-long map: box-averaged down to BLUR_W x BLUR_H,
  * then repeated 3x3 box filters (wrapping in longitude). A defocused-looking backdrop that
  * keeps the map's colours and brightness. */
@@ -234,7 +206,7 @@ static float *blur_env(const float *rgb, int w, int h)
 static const env_slot *get_env(pl_pipeline *p, const char *name, sp_err *err)
 {
     char path[1024];
-    if (resolve_hdri(p->r, name, path, sizeof path, err)) return NULL;
+    if (rcp_hdri_resolve(p->r, name, path, sizeof path, err)) return NULL;
     for (int i = 0; i < p->nenvs; i++)
         if (!strcmp(p->envs[i].path, path)) return &p->envs[i];
     int w, h, c;
