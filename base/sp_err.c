@@ -12,7 +12,26 @@ int sp_err_set(sp_err *err, const char *fmt, ...)
         va_start(ap, fmt);
         vsnprintf(err->msg, sizeof err->msg, fmt, ap);
         va_end(ap);
+        err->kind = SP_ERR_RUNTIME;
     }
+    return -1;
+}
+
+int sp_err_input(sp_err *err, const char *fmt, ...)
+{
+    if (err) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        va_end(ap);
+        err->kind = SP_ERR_INPUT;
+    }
+    return -1;
+}
+
+int sp_err_mark_input(sp_err *err)
+{
+    if (err) err->kind = SP_ERR_INPUT;
     return -1;
 }
 

@@ -33,7 +33,7 @@ static int cmp(const void *a, const void *b)
 
 int main(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     ap_surface surf;
     void *synth = NULL;
     hm_model *model = NULL;

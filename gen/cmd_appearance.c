@@ -46,7 +46,7 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
     const char *path = model_path;
     if (!path || !*path) path = getenv("SPHEAR_MODEL");
     if (path && *path && sp_path_exists(path)) {
-        sp_err e2 = {{0}};
+        sp_err e2 = {{0}, SP_ERR_RUNTIME};
         if (hm_model_load(path, &s->model, &e2) == 0) {
             s->head = hm_head_new(s->model);
             hm_params hp;
@@ -233,7 +233,7 @@ static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const floa
 /* The rendered contact sheet: needs the real model. */
 static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src, int spp)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     const int S = 192, W = S * 7, H = S * 8;
     ap_raster *r = NULL;
     rt_device *dev = NULL;
@@ -338,7 +338,7 @@ done:
 
 static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model, int maps_only, int spp)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     ap_src src;
     if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }
     if (src.real && !maps_only) {
@@ -441,7 +441,7 @@ static int write_map(const char *dir, const char *name, const ap_image *im, int 
 
 static int cmd_maps(const char *dir, int res, uint64_t seed, int type, const char *model)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     if (sp_mkdirs(dir, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_FAIL; }
     ap_src src;
     if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }

@@ -361,7 +361,7 @@ int cmd_hair(int argc, char **argv)
         else { fprintf(stderr, "sphear-gen hair: unknown argument '%s'\n", a); return usage(); }
 #undef NEEDV
     }
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     if (!strcmp(sub, "styles")) {
         printf("styles:");
         for (int i = 0; i < HR_STYLE_COUNT; i++) printf(" %s", hr_style_name(i));

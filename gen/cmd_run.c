@@ -119,7 +119,7 @@ int cmd_run(int argc, char **argv)
     rcp_free(r);
     if (rc) {
         fprintf(stderr, "sphear-gen: %s\n", err.msg);
-        return CMD_EXIT_FAIL;
+        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
     }
     return CMD_EXIT_OK;
 }
@@ -203,7 +203,10 @@ int cmd_preview(int argc, char **argv)
     fprintf(stderr, "preview: wrote %s (%d x %d samples)\n", out, cols, rows);
     rc = CMD_EXIT_OK;
 done:
-    if (rc) fprintf(stderr, "sphear-gen preview: %s\n", err.msg);
+    if (rc) {
+        fprintf(stderr, "sphear-gen preview: %s\n", err.msg);
+        if (err.kind == SP_ERR_INPUT) rc = CMD_EXIT_INPUT;
+    }
     free(sheet);
     free(tile);
     if (have_s) smp_free(&s);

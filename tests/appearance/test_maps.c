@@ -41,7 +41,7 @@ static void box_mean(const ap_image *im, float u0, float v0, float u1, float v1,
 
 int main(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     ap_surface surf;
     void *synth = NULL;
     hm_model *model = NULL;

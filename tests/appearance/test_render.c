@@ -89,7 +89,7 @@ static int build(rt_scene *sc, const hm_head *h, const ap_maps *m, const uint8_t
 
 int main(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     const char *mp = sp_test_env("SPHEAR_MODEL", "");
     hm_model *model = NULL;
     if (!*mp || !sp_path_exists(mp)) {

@@ -35,7 +35,7 @@ static void test_bands(void)
         for (int k = 0; k < 200; k++) {
             ap_params p;
             p.resolution = 256;
-            sp_err err = {{0}};
+            sp_err err = {{0}, SP_ERR_RUNTIME};
             REQUIRE(ap_params_sample(t, &r, &p, &err) == 0, "%s", err.msg);
             float rgb[3];
             ap_skin_albedo(p.melanin, p.eumelanin, p.blood, p.oxygenation, rgb);
@@ -94,7 +94,7 @@ static void test_spectra(void)
 
 static void test_params(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     ap_params p;
     ap_params_default(&p);
     CHECK(ap_params_check(&p, &err) == 0, "defaults valid: %s", err.msg);

@@ -28,7 +28,7 @@ static uint8_t grey8(const col_display *d, float v)
 
 static void test_srgb(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     col_display *d = col_display_new("srgb", &err);
     REQUIRE(d, "%s", err.msg);
     CHECK(grey8(d, 0.0f) == 0, "0 -> %d", grey8(d, 0.0f));
@@ -61,7 +61,7 @@ static void test_srgb(void)
 
 static void test_aces(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     col_display *d = col_display_new("aces", &err);
     REQUIRE(d, "%s", err.msg);
     float prev = -1.0f;
@@ -93,7 +93,7 @@ static void test_aces(void)
 
 static void test_alpha_dither(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     col_display *d = col_display_new("srgb", &err);
     REQUIRE(d, "%s", err.msg);
     /* premultiplied half-covered 0.5 grey -> straight 188 with alpha 128 */
@@ -151,7 +151,7 @@ static void *run_job(void *p)
 
 static void test_threads(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     col_display *d = col_display_new("aces", &err);
     REQUIRE(d, "%s", err.msg);
     enum { N = 50000 };

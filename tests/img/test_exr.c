@@ -60,7 +60,7 @@ static void test_roundtrip(const char *dir)
     int nch = (int)(sizeof ch / sizeof ch[0]);
     char path[4096];
     snprintf(path, sizeof path, "%s/exr_rt.exr", dir);
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     REQUIRE(exr_write(path, W, H, nch, ch, &err) == 0, "%s", err.msg);
     char tmp[4200];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
@@ -145,7 +145,7 @@ static void test_blender_hdri(void)
 {
     const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
     if (!sp_path_exists(p)) { fprintf(stderr, "skip: %s missing\n", p); return; }
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     int w, h, n;
     char **names;
     REQUIRE(exr_list(p, &w, &h, &n, &names, NULL, &err) == 0, "%s", err.msg);
@@ -180,7 +180,7 @@ static void test_blender_hdri(void)
 int main(void)
 {
     const char *dir = "test_out_img";
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     REQUIRE(sp_mkdirs(dir, &err) == 0, "%s", err.msg);
     test_half_conversion();
     test_roundtrip(dir);

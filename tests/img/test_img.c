@@ -54,7 +54,7 @@ static int png_has_chunk(const char *buf, size_t len, const char *type)
 
 static void test_png(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     enum { W = 61, H = 40 };
     for (int ch = 1; ch <= 4; ch++) {
         uint8_t *src = malloc((size_t)W * H * ch);
@@ -89,7 +89,7 @@ static void test_png(void)
 
 static void test_jpeg(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     enum { W = 64, H = 48 };
     uint8_t src[W * H * 3];
     make_u8(src, W, H, 3, 11);
@@ -120,7 +120,7 @@ static void test_jpeg(void)
 
 static void test_float(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     enum { W = 33, H = 17 };
     float src[W * H * 3];
     sp_rng r = sp_rng_make(3, 3);
@@ -168,7 +168,7 @@ static void test_float(void)
 
 static void test_errors(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     int w, h, c;
     float *f = NULL;
     CHECK(img_read_float(pth("missing.png"), &w, &h, &c, &f, &err) == -1 && strstr(err.msg, "missing.png"),
@@ -211,7 +211,7 @@ static void test_hdri(void)
 {
     const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
     if (!sp_path_exists(p)) { fprintf(stderr, "skip: %s missing\n", p); return; }
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     int w, h, c;
     float *f;
     REQUIRE(img_read_float(p, &w, &h, &c, &f, &err) == 0, "%s", err.msg);
@@ -237,7 +237,7 @@ static void test_hdri(void)
 
 int main(void)
 {
-    sp_err err = {{0}};
+    sp_err err = {{0}, SP_ERR_RUNTIME};
     REQUIRE(sp_mkdirs(dir, &err) == 0, "%s", err.msg);
     test_png();
     test_jpeg();
