@@ -1,8 +1,15 @@
-/* sp_file: files that are either whole or absent.
+/* sp_file: files that are either whole or absent, and on disk once committed.
  *
- * Every output of the project goes through here: data is written to "<path>.tmp.<pid>",
- * flushed, and renamed over <path>, so a killed run never leaves a half file under a real
- * name. Readers never see a partially written file. */
+ * Every output of the project goes through here: data is written to a temporary sibling
+ * "<path>.tmp.<host>.<pid>.<token>" with every write checked, synced (fsync), renamed over
+ * <path>, and the folder synced, so a killed run never leaves a half file under a real name,
+ * a write error (full disk, file size limit) never leaves a file at all, and after a power loss
+ * a file that was reported written is there. Readers never see a partially written file.
+ *
+ * <host> hashes host name, boot id and PID namespace: sp_file_remove_stale_temps removes
+ * temporaries of this host and namespace whose process is gone, and any other temporary only
+ * when it is older than SP_FILE_STALE_AGE_S (another machine on a shared folder, or another PID
+ * namespace, may still be writing it). */
 #ifndef SP_FILE_H
 #define SP_FILE_H
 
@@ -12,14 +19,27 @@
 
 #include "sp_err.h"
 
-/* Writes len bytes atomically to path. */
+/* Age (seconds) after which a temporary of another host or PID namespace counts as stale. */
+#define SP_FILE_STALE_AGE_S (24 * 3600)
+
+/* Writes len bytes atomically and durably to path (replacing it). -1 with err naming path and
+ * the cause (e.g. "No space left on device", "File too large"); then nothing was written. */
 int sp_file_write_atomic(const char *path, const void *data, size_t len, sp_err *err);
 
-/* Temporary sibling name for path, into buf (for writers that need a path, e.g. image
- * libraries). Commit it with sp_file_commit, or remove it with sp_file_abort. */
+/* Creates path with these bytes only if it does not exist (atomic also on NFS: link(2) of a
+ * complete, synced temporary). Returns 0 created, 1 it already existed (left untouched), -1 on
+ * error. */
+int sp_file_create_exclusive(const char *path, const void *data, size_t len, sp_err *err);
+
+/* Temporary sibling name for path, into buf (for writers that stream into a file, e.g. tar
+ * shards). Commit it with sp_file_commit (fsync, rename, fsync of the folder), or remove it
+ * with sp_file_abort. The writer must have checked its own writes and close. */
 int sp_file_tmp_name(const char *path, char *buf, size_t bufsize, sp_err *err);
 int sp_file_commit(const char *tmp, const char *path, sp_err *err);
 void sp_file_abort(const char *tmp);
+
+/* Removes the stale temporaries (see the top of this file) in folder dir; returns how many. */
+int sp_file_remove_stale_temps(const char *dir);
 
 /* Reads a whole file (plain or gzip-compressed, detected by content) into a NUL-terminated
  * buffer. On success *out is malloc'd and the caller's responsibility to free. */

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include "hm.h"
@@ -33,12 +34,12 @@ int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err)
     if (p) {
         snprintf(out, n, "%s", p);
         if (!sp_path_exists(out))
-            return sp_err_set(err, "%s: model file not found (build it with 'sphear-gen model build -o %s')", out, out);
+            return sp_err_input(err, "%s: model file not found (build it with 'sphear-gen model build -o %s')", out, out);
         return 0;
     }
     snprintf(out, n, "%s/assets/sphear-head.safetensors", SPHEAR_SOURCE_DIR);
     if (!sp_path_exists(out))
-        return sp_err_set(err, "%s: model file not found: run 'bash tools/setup.sh' or "
+        return sp_err_input(err, "%s: model file not found: run 'bash tools/setup.sh' or "
                           "'sphear-gen model build -o %s', or give --model / $SPHEAR_MODEL", out, out);
     return 0;
 }
@@ -53,38 +54,138 @@ static int file_crc_hex(const char *path, char out[9], sp_err *err)
 
 /* ---- per-run files --------------------------------------------------------------------- */
 
-static int write_lock(const rcp_recipe *r, const char *dir, uint64_t seed, const char *model_path,
-                      sp_err *err)
+/* The lock's text: everything that defines the samples (engine, model, seed, resolved recipe).
+ * Its CRC-32 is the run's recipe hash, written into every record, so a sample made by another
+ * recipe, seed or model is recognised even when the lock file is gone. */
+static int lock_text(const rcp_recipe *r, uint64_t seed, const char *model_path, char **text,
+                     size_t *len, sp_err *err)
 {
     char crc[9];
     if (file_crc_hex(model_path, crc, err)) return -1;
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
+    *text = NULL;
+    *len = 0;
+    FILE *f = open_memstream(text, len);
     if (!f) return sp_err_set(err, "out of memory");
     fprintf(f, "# engine_version = \"%s\"\n# model_crc32 = \"%s\"\n# run_seed = %llu\n",
             SPHEAR_VERSION, crc, (unsigned long long)seed);
-    rcp_write_resolved(r, f);
-    fclose(f);
+    int bad = rcp_write_resolved(r, f);
+    bad |= fclose(f) != 0;
+    if (bad || !*text) {
+        free(*text);
+        *text = NULL;
+        return sp_err_set(err, "out of memory");
+    }
+    return 0;
+}
+
+/* Index of a record file name "NNNNNN.json" (digits only), or -1. */
+static int64_t record_index(const char *name)
+{
+    const char *dot = strrchr(name, '.');
+    if (!dot || strcmp(dot, ".json") || dot == name) return -1;
+    int64_t v = 0;
+    for (const char *c = name; c < dot; c++) {
+        if (*c < '0' || *c > '9' || v > INT64_MAX / 10 - 10) return -1;
+        v = v * 10 + (*c - '0');
+    }
+    return v;
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Indices of the record files in DIR/records, sorted; *idx malloc'd (caller frees). */
+static int list_records(const char *dir, int64_t **idx, size_t *n, sp_err *err)
+{
+    char d[4096];
+    sp_pathf(d, sizeof d, "%s/records", dir);
+    *idx = NULL;
+    *n = 0;
+    DIR *dh = opendir(d);
+    if (!dh) return 0;
+    size_t cap = 0;
+    struct dirent *e;
+    while ((e = readdir(dh))) {
+        int64_t i = record_index(e->d_name);
+        if (i < 0) continue;
+        if (*n == cap) {
+            cap = cap ? 2 * cap : 1024;
+            int64_t *ni = realloc(*idx, cap * sizeof *ni);
+            if (!ni) {
+                closedir(dh);
+                free(*idx);
+                *idx = NULL;
+                return sp_err_set(err, "out of memory");
+            }
+            *idx = ni;
+        }
+        (*idx)[(*n)++] = i;
+    }
+    closedir(dh);
+    qsort(*idx, *n, sizeof **idx, cmp_i64);
+    return 0;
+}
+
+/* The "recipe" field of a record file, into hash (empty when absent or unreadable). */
+static void record_recipe_hash(const char *dir, int64_t i, char hash[16])
+{
+    char path[4096], *text = NULL;
+    sp_err e;
+    hash[0] = 0;
+    sp_pathf(path, sizeof path, "%s/records/%06lld.json", dir, (long long)i);
+    if (sp_file_read_all(path, &text, NULL, &e)) return;
+    cJSON *j = cJSON_Parse(text);
+    free(text);
+    const cJSON *h = cJSON_GetObjectItemCaseSensitive(j, "recipe");
+    if (cJSON_IsString(h) && strlen(h->valuestring) < 16) snprintf(hash, 16, "%s", h->valuestring);
+    cJSON_Delete(j);
+}
+
+/* Opens the dataset's lock: an existing recipe.lock.toml must hold exactly this run's text and
+ * is never rewritten; a missing one is created exclusively (of two runs starting at once into
+ * one folder, one creates it and the other compares against it), after checking that no record
+ * already in the folder comes from another recipe. */
+static int open_lock(const char *dir, const char *text, size_t len, const char *hash, sp_err *err)
+{
     char path[4096];
     sp_pathf(path, sizeof path, "%s/recipe.lock.toml", dir);
-    /* An existing lock from a different recipe means this is not a resume of the same run. */
-    char *old = NULL;
-    size_t oldlen = 0;
-    if (sp_path_exists(path)) {
-        sp_err e2;
-        if (sp_file_read_all(path, &old, &oldlen, &e2) == 0 &&
-            (oldlen != len || memcmp(old, text, len) != 0)) {
+    for (int attempt = 0; attempt < 2; attempt++) {
+        if (sp_path_exists(path)) {
+            char *old = NULL;
+            size_t oldlen = 0;
+            if (sp_file_read_all(path, &old, &oldlen, err)) return sp_err_mark_input(err);
+            int same = oldlen == len && memcmp(old, text, len) == 0;
             free(old);
-            free(text);
-            return sp_err_set(err, "%s: this directory holds a dataset of a different recipe, seed "
-                              "or model; choose another -o or remove it", path);
+            if (!same)
+                return sp_err_input(err, "%s: this folder holds a dataset of a different recipe, "
+                                    "seed, engine version or model; choose another -o, or run "
+                                    "with what made it", path);
+            return 0;
         }
-        free(old);
+        int64_t *idx = NULL;
+        size_t n = 0;
+        if (list_records(dir, &idx, &n, err)) return -1;
+        for (size_t k = 0; k < n; k++) {
+            char h[16];
+            record_recipe_hash(dir, idx[k], h);
+            if (strcmp(h, hash)) {
+                long long bad = (long long)idx[k];
+                free(idx);
+                return sp_err_input(err, "%s/records/%06lld.json: recipe.lock.toml is missing and "
+                                    "this sample was made by another recipe, seed or model "
+                                    "(recipe hash '%s', this run '%s'); choose another -o",
+                                    dir, bad, h, hash);
+            }
+        }
+        free(idx);
+        int rc = sp_file_create_exclusive(path, text, len, err);
+        if (rc <= 0) return rc;
+        /* another run created it first: compare with what it wrote */
     }
-    int rc = sp_file_write_atomic(path, text, len, err);
-    free(text);
-    return rc;
+    return sp_err_set(err, "%s: cannot open the dataset lock", path);
 }
 
 static int write_labels(const char *dir, sp_err *err)
@@ -142,8 +243,18 @@ typedef struct verified {
     char path[4096], crc[9];
 } verified;
 
-/* 1 if sample idx is complete: its record parses and every listed file has its CRC. */
-static int sample_done(const char *dir, uint64_t idx, verified *vc)
+/* What a record must say for its sample to count as done in this run. */
+typedef struct expect {
+    const char *hash;      /* the run's recipe hash */
+    uint64_t seed;         /* the run seed */
+    const char *ext;       /* image extension */
+    int masks, wds;
+} expect;
+
+/* 1 if sample idx is complete: its record parses, was made by this run's recipe and seed, lists
+ * exactly the files this run makes for it, and every file has its CRC. 0 if it must be (re)made.
+ * -1 (err filled) if the record belongs to another dataset: such a folder is not resumed. */
+static int sample_done(const char *dir, uint64_t idx, const expect *x, verified *vc, sp_err *err)
 {
     char path[4096];
     sp_pathf(path, sizeof path, "%s/records/%06llu.json", dir, (unsigned long long)idx);
@@ -153,19 +264,54 @@ static int sample_done(const char *dir, uint64_t idx, verified *vc)
     cJSON *j = cJSON_Parse(text);
     free(text);
     if (!j) return 0;
-    int ok = 1;
-    cJSON *crcs = cJSON_GetObjectItemCaseSensitive(j, "crc32");
-    if (!cJSON_IsObject(crcs)) ok = 0;
-    cJSON *it;
+    char id[32], seed[32];
+    snprintf(id, sizeof id, "%06llu", (unsigned long long)idx);
+    snprintf(seed, sizeof seed, "0x%016llx", (unsigned long long)sp_hash2(x->seed, idx));
+    const cJSON *jh = cJSON_GetObjectItemCaseSensitive(j, "recipe");
+    const cJSON *js = cJSON_GetObjectItemCaseSensitive(j, "seed");
+    const cJSON *ji = cJSON_GetObjectItemCaseSensitive(j, "index");
+    if (!cJSON_IsString(jh) || !cJSON_IsString(js) || !cJSON_IsNumber(ji)) {
+        cJSON_Delete(j);
+        return 0; /* damaged, or from before records carried these: make it again */
+    }
+    if (strcmp(jh->valuestring, x->hash) || strcmp(js->valuestring, seed) ||
+        ji->valuedouble != (double)idx) {
+        sp_err_input(err, "%s: this sample was made by another recipe or seed (recipe hash '%s', "
+                     "seed %s; this run expects '%s', %s); choose another -o", path,
+                     jh->valuestring, js->valuestring, x->hash, seed);
+        cJSON_Delete(j);
+        return -1;
+    }
+    /* the files this run writes for the sample */
+    char want[4][64];
+    int nwant = 0;
+    if (x->wds) {
+        snprintf(want[nwant++], 64, "%s.%s", id, x->ext);
+        if (x->masks) snprintf(want[nwant++], 64, "%s.exr", id);
+        snprintf(want[nwant++], 64, "%s.json", id);
+    } else {
+        snprintf(want[nwant++], 64, "images/%s.%s", id, x->ext);
+        if (x->masks) snprintf(want[nwant++], 64, "masks/%s.exr", id);
+        snprintf(want[nwant++], 64, "annotations/%s.json", id);
+    }
+    const cJSON *crcs = cJSON_GetObjectItemCaseSensitive(j, "crc32");
+    const cJSON *mem = cJSON_GetObjectItemCaseSensitive(j, x->wds ? "members" : "crc32");
+    int ok = cJSON_IsObject(crcs) && cJSON_IsObject(mem) && cJSON_GetArraySize(mem) == nwant;
+    for (int k = 0; k < nwant && ok; k++) {
+        const cJSON *c = cJSON_GetObjectItemCaseSensitive(mem, want[k]);
+        ok = cJSON_IsString(c) && strlen(c->valuestring) == 8;
+    }
+    if (x->wds && ok) ok = cJSON_GetArraySize(crcs) == 1;
+    const cJSON *it;
     cJSON_ArrayForEach(it, crcs) {
         if (!ok) break;
         char fp[4096], hex[9];
+        if (!cJSON_IsString(it) || strstr(it->string, "..") || it->string[0] == '/') { ok = 0; break; }
         sp_pathf(fp, sizeof fp, "%s/%s", dir, it->string);
-        if (!cJSON_IsString(it)) { ok = 0; break; }
         if (!strcmp(vc->path, fp)) {
             memcpy(hex, vc->crc, sizeof hex);
         } else {
-            if (file_crc_hex(fp, hex, &e)) { ok = 0; break; }
+            if (!sp_path_exists(fp) || file_crc_hex(fp, hex, &e)) { ok = 0; break; }
             memcpy(vc->path, fp, sizeof vc->path);
             memcpy(vc->crc, hex, sizeof hex);
         }
@@ -181,8 +327,9 @@ typedef struct rec_file {
 } rec_file;
 
 /* members (webdataset): the sample's members inside the shard, with their CRCs; else NULL. */
-static int write_record(const char *dir, const smp_sample *s, const rec_file *files, int nfiles,
-                        const rec_file *members, int nmembers, sp_err *err)
+static int write_record(const char *dir, const char *hash, const smp_sample *s,
+                        const rec_file *files, int nfiles, const rec_file *members, int nmembers,
+                        sp_err *err)
 {
     jw w;
     jw_init(&w);
@@ -196,6 +343,8 @@ static int write_record(const char *dir, const smp_sample *s, const rec_file *fi
     jw_int(&w, (int64_t)s->index);
     jw_key(&w, "seed");
     jw_str(&w, seed);
+    jw_key(&w, "recipe");
+    jw_str(&w, hash);
     jw_key(&w, "files");
     jw_arr_begin(&w);
     for (int i = 0; i < nfiles; i++) jw_str(&w, files[i].name);
@@ -229,31 +378,37 @@ static int write_record(const char *dir, const smp_sample *s, const rec_file *fi
     return rc;
 }
 
-/* manifest.jsonl: the records of 0..n-1 that exist, in index order. */
-static int write_manifest(const char *dir, int64_t n, int64_t *missing, sp_err *err)
+/* manifest.jsonl: every record in records/, in index order. It holds nothing that the records
+ * do not, so it is rebuilt whole from them at the end of every run (never appended to) and a
+ * lost or damaged manifest is repaired by running again. *count receives the records listed. */
+static int write_manifest(const char *dir, int64_t *count, sp_err *err)
 {
+    int64_t *idx = NULL;
+    size_t n = 0;
+    if (list_records(dir, &idx, &n, err)) return -1;
     char *text = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);
-    if (!f) return sp_err_set(err, "out of memory");
-    *missing = 0;
-    for (int64_t i = 0; i < n; i++) {
+    if (!f) { free(idx); return sp_err_set(err, "out of memory"); }
+    *count = 0;
+    for (size_t k = 0; k < n; k++) {
         char path[4096], *rec = NULL;
         size_t rl = 0;
         sp_err e;
-        sp_pathf(path, sizeof path, "%s/records/%06lld.json", dir, (long long)i);
-        if (!sp_path_exists(path) || sp_file_read_all(path, &rec, &rl, &e)) {
-            (*missing)++;
-            continue;
-        }
+        sp_pathf(path, sizeof path, "%s/records/%06lld.json", dir, (long long)idx[k]);
+        if (sp_file_read_all(path, &rec, &rl, &e)) continue;
         fwrite(rec, 1, rl, f);
         free(rec);
+        (*count)++;
     }
-    fclose(f);
+    free(idx);
+    int bad = fclose(f) != 0;
     char path[4096];
     sp_pathf(path, sizeof path, "%s/manifest.jsonl", dir);
-    int rc = sp_file_write_atomic(path, text ? text : "", len, err);
+    int rc = bad ? sp_err_set(err, "out of memory") : sp_file_write_atomic(path, text ? text : "", len, err);
     free(text);
+    if (rc) sp_err_prefix(err, "manifest not written (every sample is kept in records/; the next "
+                          "run rebuilds manifest.jsonl from them)");
     return rc;
 }
 
@@ -310,7 +465,26 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
         const cJSON *lm = cJSON_GetObjectItemCaseSensitive(j, "landmarks_2d");
         const cJSON *vis = cJSON_GetObjectItemCaseSensitive(j, "visibility");
         const cJSON *box = cJSON_GetObjectItemCaseSensitive(j, "face_box");
-        if (cJSON_IsString(img) && cJSON_IsArray(lm) && cJSON_IsArray(vis) && cJSON_IsArray(box)) {
+        int ok = cJSON_IsString(img) && cJSON_IsNumber(wd) && cJSON_IsNumber(ht) &&
+                 cJSON_IsArray(lm) && cJSON_IsArray(vis) && cJSON_IsArray(box) &&
+                 cJSON_GetArraySize(lm) == HM_N_LANDMARKS && cJSON_GetArraySize(vis) == HM_N_LANDMARKS &&
+                 cJSON_GetArraySize(box) == 4;
+        for (int k = 0; ok && k < 4; k++) ok = cJSON_IsNumber(cJSON_GetArrayItem(box, k));
+        for (int k = 0; ok && k < HM_N_LANDMARKS; k++) {
+            const cJSON *pt = cJSON_GetArrayItem(lm, k);
+            ok = cJSON_IsNumber(cJSON_GetArrayItem(vis, k)) && cJSON_IsArray(pt) &&
+                 cJSON_GetArraySize(pt) >= 2 && cJSON_IsNumber(cJSON_GetArrayItem(pt, 0)) &&
+                 cJSON_IsNumber(cJSON_GetArrayItem(pt, 1));
+        }
+        if (!ok) {
+            cJSON_Delete(j);
+            jw_free(&w);
+            jw_free(&w2);
+            return sp_err_input(err, "%s: not a sphear-gen annotation (a field of image, width, "
+                                "height, landmarks_2d, visibility or face_box is missing or of "
+                                "the wrong type); remove its record to have it made again", path);
+        }
+        {
             jw_obj_begin(&w);
             jw_key(&w, "id");
             jw_int(&w, i);
@@ -384,88 +558,121 @@ typedef struct run_ctx {
     char tar_name[64];      /* "shards/shard-000000.tar" */
 } run_ctx;
 
-/* Encodes the sample's files. Layout files: each under its real name. Layout webdataset: the
- * image and masks go through a staging name (the image libraries write files), then all
- * members into the open shard. files[] receives names and CRCs (of the members for a shard). */
+/* One encoded output: its bytes go to a file (layout files) or a shard member. */
+static int put(run_ctx *c, const char *name, const void *data, size_t len, rec_file *f, sp_err *err)
+{
+    char path[4096];
+    snprintf(f->name, sizeof f->name, "%s", name);
+    f->crc = (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)data, (uInt)len);
+    if (c->tar) return tarw_add(c->tar, name, data, len, err);
+    sp_pathf(path, sizeof path, "%s/%s", c->dir, name);
+    return sp_file_write_atomic(path, data, len, err);
+}
+
+/* Renders sample s and writes its files: image, masks, annotation (each encoded and checked in
+ * memory first). files[] receives names and CRCs (of the members for a shard). Nothing of a
+ * sample counts until its record is written after these. */
 static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, sp_err *err)
 {
     const pl_result *res;
     if (pl_run(c->pl, s, &res, err)) return -1;
-    int nf = 0;
-    char id[32], path[4096];
+    int nf = 0, rc = 0;
+    char id[32], name[64];
     snprintf(id, sizeof id, "%06llu", (unsigned long long)s->index);
-    const char *tmpl_img = c->tar ? "shards/.stage-%s.%s" : "images/%s.%s";
-    const char *tmpl_msk = c->tar ? "shards/.stage-%s.exr" : "masks/%s.exr";
+    const char *pre_img = c->tar ? "" : "images/", *pre_msk = c->tar ? "" : "masks/";
+    const char *pre_ann = c->tar ? "" : "annotations/";
+    void *bytes = NULL;
+    size_t len = 0;
 
-    sp_pathf(files[nf].name, sizeof files[nf].name, tmpl_img, id, c->ext);
-    sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
     pl_display(c->pl, res->frame, 0, c->rgb8);
-    if (wr_image(path, res, c->rgb8, (int)rcp_int(c->r, "image.jpeg_quality"), &files[nf].crc, err))
-        return -1;
-    nf++;
-    if (c->masks) {
-        sp_pathf(files[nf].name, sizeof files[nf].name, tmpl_msk, id);
-        sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
-        if (wr_masks(path, res, c->r, &files[nf].crc, err)) return -1;
-        nf++;
+    snprintf(name, sizeof name, "%s%s.%s", pre_img, id, c->ext);
+    rc = wr_image_encode(c->ext, res, c->rgb8, (int)rcp_int(c->r, "image.jpeg_quality"), &bytes,
+                         &len, err);
+    if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
+    free(bytes);
+    bytes = NULL;
+    if (!rc && c->masks) {
+        snprintf(name, sizeof name, "%s%s.exr", pre_msk, id);
+        rc = wr_masks_encode(res, c->r, &bytes, &len, err);
+        if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
+        free(bytes);
     }
-    char img_name[64];
-    sp_pathf(img_name, sizeof img_name, c->tar ? "%s.%s" : "images/%s.%s", id, c->ext);
-    jw w;
-    jw_init(&w);
-    wr_annotation(&w, res, c->r, img_name);
-    int rc = 0;
-    if (!jw_ok(&w)) rc = sp_err_set(err, "out of memory");
-    if (!c->tar) {
-        sp_pathf(files[nf].name, sizeof files[nf].name, "annotations/%s.json", id);
-        sp_pathf(path, sizeof path, "%s/%s", c->dir, files[nf].name);
-        if (!rc) rc = wr_bytes(path, w.buf, w.len, &files[nf].crc, err);
-        nf++;
-    } else if (!rc) {
-        /* shard members: NNNNNN.png, NNNNNN.exr (staged files, removed after), NNNNNN.json */
-        for (int k = 0; k < nf && !rc; k++) {
-            char *data = NULL;
-            size_t len = 0;
-            sp_pathf(path, sizeof path, "%s/%s", c->dir, files[k].name);
-            rc = sp_file_read_all(path, &data, &len, err);
-            const char *ext = strrchr(files[k].name, '.');
-            sp_pathf(files[k].name, sizeof files[k].name, "%s%s", id, ext);
-            if (!rc) rc = tarw_add(c->tar, files[k].name, data, len, err);
-            free(data);
-            remove(path);
-        }
-        sp_pathf(files[nf].name, sizeof files[nf].name, "%s.json", id);
-        files[nf].crc = (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)w.buf, (uInt)w.len);
-        if (!rc) rc = tarw_add(c->tar, files[nf].name, w.buf, w.len, err);
-        nf++;
+    if (!rc) {
+        char img_name[64];
+        snprintf(img_name, sizeof img_name, "images/%s.%s", id, c->ext);
+        jw w;
+        jw_init(&w);
+        wr_annotation(&w, res, c->r, c->tar ? img_name + 7 : img_name);
+        snprintf(name, sizeof name, "%s%s.json", pre_ann, id);
+        rc = jw_ok(&w) ? put(c, name, w.buf, w.len, &files[nf++], err) : sp_err_set(err, "out of memory");
+        jw_free(&w);
     }
-    jw_free(&w);
     *nfiles = nf;
     return rc;
 }
 
-/* Removes temporary files ("*.tmp.<pid>", staging files) left by runs that were killed, but
- * never those of a process that is still running (another shard in the same directory). */
+/* Removes temporary files left by killed runs (see sp_file.h for which count as stale). */
 static void remove_stale_temps(const char *dir)
 {
     static const char *const subs[] = {"", "images", "annotations", "masks", "records", "shards"};
     for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
         char d[4096];
         sp_pathf(d, sizeof d, "%s/%s", dir, subs[i]);
-        DIR *dh = opendir(d);
-        if (!dh) continue;
-        struct dirent *e;
-        while ((e = readdir(dh))) {
-            const char *t = strstr(e->d_name, ".tmp.");
-            if (!t) continue;
-            long pid = strtol(t + 5, NULL, 10);
-            if (pid <= 0 || (kill((pid_t)pid, 0) == 0 || errno == EPERM)) continue;
-            char f[8192];
-            sp_pathf(f, sizeof f, "%s/%s", d, e->d_name);
-            remove(f);
-        }
-        closedir(dh);
+        sp_file_remove_stale_temps(d);
     }
+}
+
+/* ---- cost ------------------------------------------------------------------------------ */
+
+/* Render cost in core-seconds per pixel-sample, and fixed seconds per sample, measured with
+ * bench/bench_dataset on a 2-core machine (recipes/landmarks.toml: 256x256, 32 spp, 4 bounces,
+ * strand hair: 5.0 s render + 0.6 s hair and scene per sample on 2 threads; a bald head ~0.12 of
+ * that render). A guide for the user before a long run, not a promise: the progress line shows
+ * the measured rate. */
+#define COST_PIXEL_SAMPLE_HAIR 4.8e-6
+#define COST_PIXEL_SAMPLE_BALD 0.6e-6
+#define COST_FIXED_HAIR 0.6
+#define COST_FIXED_BALD 0.1
+
+static double estimate_seconds(const rcp_recipe *r, int threads)
+{
+    const rcp_dist *hs = rcp_dist_get(r, "hair.style");
+    int hair = 0;
+    for (int i = 0; hs && i < rcp_dist_choice_count(hs); i++)
+        hair |= strcmp(rcp_dist_choice_name(hs, i), "bald") != 0;
+    double px = (double)rcp_int(r, "image.width") * (double)rcp_int(r, "image.height");
+    double depth = (double)rcp_int(r, "image.max_depth");
+    double per = px * (double)rcp_int(r, "image.spp") * (0.5 + 0.125 * (depth < 12 ? depth : 12)) *
+                 (hair ? COST_PIXEL_SAMPLE_HAIR : COST_PIXEL_SAMPLE_BALD) / (threads > 0 ? threads : 1);
+    return per + (hair ? COST_FIXED_HAIR : COST_FIXED_BALD);
+}
+
+static void fmt_duration(char *b, size_t n, double s)
+{
+    if (s < 90) snprintf(b, n, "%.1f s", s);
+    else if (s < 5400) snprintf(b, n, "%.0f min", s / 60);
+    else if (s < 172800) snprintf(b, n, "%.1f h", s / 3600);
+    else snprintf(b, n, "%.1f days", s / 86400);
+}
+
+int ds_estimate(const rcp_recipe *r, int64_t todo, int threads, char *buf, size_t n)
+{
+    if (threads <= 0) threads = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    double per = estimate_seconds(r, threads);
+    char a[32], b[32];
+    fmt_duration(a, sizeof a, per);
+    fmt_duration(b, sizeof b, per * (double)todo);
+    snprintf(buf, n, "%lld sample%s to make at %lldx%lld, %lld spp: about %s each on %d thread%s, "
+             "%s in all (an estimate; the progress line measures)", (long long)todo,
+             todo == 1 ? "" : "s", (long long)rcp_int(r, "image.width"),
+             (long long)rcp_int(r, "image.height"), (long long)rcp_int(r, "image.spp"), a, threads,
+             threads == 1 ? "" : "s", b);
+    return per > 3600 ? 1 : 0;
+}
+
+static void on_tiles(void *user, int done, int total)
+{
+    progress_within(user, (double)done / (double)total);
 }
 
 int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
@@ -479,16 +686,22 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     int sk = o->shard_k, sn = o->shard_n > 1 ? o->shard_n : 1;
     int wds = !strcmp(rcp_string(r, "dataset.layout"), "webdataset");
     int64_t per = wds ? rcp_int(r, "dataset.shard_size") : 1;
+    if (n < 1) return sp_err_input(err, "-n %lld: nothing to render (at least 1)", (long long)n);
     if (o->only >= n)
-        return sp_err_set(err, "--only %lld: outside 0..%lld (-n %lld)", (long long)o->only,
-                          (long long)(n - 1), (long long)n);
+        return sp_err_input(err, "--only %lld: outside 0..%lld (-n %lld)", (long long)o->only,
+                            (long long)(n - 1), (long long)n);
     if (o->only >= 0 && wds)
-        return sp_err_set(err, "--only rebuilds one sample as plain files: use it with "
-                          "--set dataset.layout=files");
+        return sp_err_input(err, "--only rebuilds one sample as plain files: use it with "
+                            "--set dataset.layout=files");
 
     if (ds_find_model(o->model_path, model_path, sizeof model_path, err)) return -1;
     hm_model *m = NULL;
     if (hm_model_load(model_path, &m, err)) return -1;
+    char *lock = NULL;
+    size_t locklen = 0;
+    char hash[9];
+    if (lock_text(r, seed, model_path, &lock, &locklen, err)) { hm_model_free(m); return -1; }
+    snprintf(hash, sizeof hash, "%08x", (unsigned)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)lock, (uInt)locklen));
 
     char sub[4096];
     int masks = rcp_bool(r, "outputs.masks");
@@ -496,9 +709,11 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     int nsubs = wds ? 3 : (masks ? 5 : 4);
     for (int i = 0; i < nsubs; i++) {
         sp_pathf(sub, sizeof sub, "%s%s", dir, subs[i]);
-        if (sp_mkdirs(sub, err)) { hm_model_free(m); return -1; }
+        if (sp_mkdirs(sub, err)) { hm_model_free(m); free(lock); return -1; }
     }
-    if (write_lock(r, dir, seed, model_path, err) || write_labels(dir, err)) {
+    int lrc = open_lock(dir, lock, locklen, hash, err);
+    free(lock);
+    if (lrc || write_labels(dir, err)) {
         hm_model_free(m);
         return -1;
     }
@@ -507,6 +722,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     run_ctx c = {r, dir, NULL, NULL, NULL, masks, NULL, ""};
     const char *fmt = rcp_string(r, "image.format");
     c.ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
+    expect x = {hash, seed, c.ext, masks, wds};
     c.pl = pl_new(r, m, o->threads, err);
     int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
     c.rgb8 = malloc((size_t)w * (size_t)h * 4);
@@ -521,23 +737,26 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     }
 
     /* Units of work: single samples (files) or whole shards (webdataset); --shard K/N takes
-     * the units u with u % N == K. */
+     * the units u with u % N == K; --only I the unit I alone. */
     int64_t nunits = (n + per - 1) / per;
+    int64_t u0 = o->only >= 0 ? o->only : sk, ustep = o->only >= 0 ? nunits : sn;
     int64_t todo = 0;
-    for (int64_t u = 0; u < nunits; u++)
-        if (u % sn == sk && (o->only < 0 || u == o->only))
-            todo += (u + 1) * per <= n ? per : n - u * per;
+    for (int64_t u = u0; u < nunits; u += ustep) todo += (u + 1) * per <= n ? per : n - u * per;
+    char est[512];
+    ds_estimate(r, todo, o->threads, est, sizeof est);
+    fprintf(stderr, "sphear-gen: %s\n", est);
     progress pr;
     progress_start(&pr, "sphear-gen", todo);
+    pl_set_progress(c.pl, on_tiles, &pr);
     rec_file (*files)[4] = calloc((size_t)per, sizeof *files);
     int *nfiles = calloc((size_t)per, sizeof *nfiles);
     if (!files || !nfiles) rc = sp_err_set(err, "out of memory");
-    for (int64_t u = 0; u < nunits && rc == 0; u++) {
-        if (u % sn != sk || (o->only >= 0 && u != o->only)) continue;
+    for (int64_t u = u0; u < nunits && rc == 0; u += ustep) {
         int64_t i0 = u * per, i1 = i0 + per < n ? i0 + per : n;
         int done = o->only < 0;
         verified vc = {"", ""};
-        for (int64_t i = i0; i < i1 && done; i++) done = sample_done(dir, (uint64_t)i, &vc);
+        for (int64_t i = i0; i < i1 && done > 0; i++) done = sample_done(dir, (uint64_t)i, &x, &vc, err);
+        if (done < 0) { rc = -1; break; }
         if (done) {
             for (int64_t i = i0; i < i1; i++) progress_step(&pr, 1);
             continue;
@@ -555,7 +774,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
                 rc = -1;
                 break;
             }
-            if (!wds) rc = write_record(dir, &s, files[0], nfiles[0], NULL, 0, err);
+            if (!wds) rc = write_record(dir, hash, &s, files[0], nfiles[0], NULL, 0, err);
             progress_step(&pr, 0);
         }
         if (wds) {
@@ -565,12 +784,13 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
                 rec_file shard;
                 sp_pathf(shard.name, sizeof shard.name, "%s", c.tar_name);
                 rc = tarw_close(c.tar, err);
+                /* read back from disk: the record holds the CRC of what is there */
                 if (!rc) rc = wr_file_crc(sub, &shard.crc, err);
                 /* the shard's records, after the shard itself is in place */
                 for (int64_t i = i0; i < i1 && rc == 0; i++) {
                     s.index = (uint64_t)i;
                     s.seed = sp_hash2(seed, (uint64_t)i);
-                    rc = write_record(dir, &s, &shard, 1, files[i - i0], nfiles[i - i0], err);
+                    rc = write_record(dir, hash, &s, &shard, 1, files[i - i0], nfiles[i - i0], err);
                 }
             }
             c.tar = NULL;
@@ -580,11 +800,11 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     free(nfiles);
     progress_finish(&pr);
     if (rc == 0) {
-        int64_t missing = 0;
-        rc = write_manifest(dir, n, &missing, err);
-        if (rc == 0 && missing > 0 && sn > 1)
+        int64_t listed = 0;
+        rc = write_manifest(dir, &listed, err);
+        if (rc == 0 && listed < n && sn > 1)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
-                    "complete it\n", (long long)(n - missing), (long long)n);
+                    "complete it\n", (long long)listed, (long long)n);
         if (rc == 0 && !wds && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, n, err);
     }
     smp_free(&s);

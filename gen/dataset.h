@@ -5,16 +5,21 @@
  *   OUT/annotations/000123.json   landmarks, visibility, camera, pose, gaze, params
  *   OUT/masks/000123.exr          template XYZ, label, depth, normals, alpha (outputs.masks)
  *   OUT/records/000123.json       the sample's manifest line: files and their CRC-32
- *   OUT/manifest.jsonl            all records in index order (rewritten at the end of a run)
- *   OUT/recipe.lock.toml          resolved recipe, engine version, model hash
+ *   OUT/manifest.jsonl            all records in index order (rebuilt from records/ at the end
+ *                                 of every run: a lost manifest is repaired by running again)
+ *   OUT/recipe.lock.toml          resolved recipe, engine version, model hash; created once,
+ *                                 exclusively, never rewritten
  *   OUT/labels.json               segmentation ids, landmark groups, visibility codes
  *   OUT/coco_keypoints.json       COCO keypoints export (outputs.coco)
  * Layout "webdataset": OUT/shards/shard-000000.tar with dataset.shard_size samples each
  * (members 000123.png/.json/.exr), plus manifest, lock and labels as above.
  *
- * A sample is done when its record exists and the CRCs of its files match; records are
- * written last, every file through a temporary name, so a killed run resumes where it stopped
- * and never exposes a half file. --shard K/N takes indices i with i % N == K (webdataset:
+ * A sample is done when its record exists, names this run's recipe hash and seed, lists the
+ * files this run makes for it, and the CRCs of those files match. Records are written last,
+ * every file encoded and checked in memory, then written through a temporary name, synced and
+ * renamed (sp_file.h), so a killed run resumes where it stopped, a failed write never commits a
+ * sample, and after a power loss a record never points at data that is not on disk. A record
+ * of another recipe or seed (the lock removed) stops the run with an error. --shard K/N takes indices i with i % N == K (webdataset:
  * shards b with b % N == K), so shards are disjoint and together equal one run. */
 #ifndef DATASET_H
 #define DATASET_H
@@ -37,6 +42,11 @@ typedef struct ds_opts {
 
 /* Runs the recipe. Returns 0, or -1 with err filled (err names the sample on failures). */
 int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err);
+
+/* A one-line estimate of the run's cost (todo samples) into buf, from the recipe's image size,
+ * spp, bounces and hair, calibrated by the bench; returns 1 when a sample is estimated to take
+ * over an hour. Printed before every run starts. */
+int ds_estimate(const rcp_recipe *r, int64_t todo, int threads, char *buf, size_t n);
 
 /* Finds the model file: explicit path, $SPHEAR_MODEL, SPHEAR_SOURCE_DIR/assets/... */
 int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err);

@@ -74,8 +74,17 @@ struct pl_pipeline {
     /* mask_behind_hair: the same head without strands, labels only */
     rt_scene *scene_bare;
     rt_frame *frame_bare;
+    void (*progress)(void *user, int tiles_done, int tiles_total);
+    void *progress_user;
     pl_result res;
 };
+
+void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int tiles_total),
+                     void *user)
+{
+    p->progress = fn;
+    p->progress_user = user;
+}
 
 void pl_free(pl_pipeline *p)
 {
@@ -206,12 +215,18 @@ static float *blur_env(const float *rgb, int w, int h)
 static const env_slot *get_env(pl_pipeline *p, const char *name, sp_err *err)
 {
     char path[1024];
-    if (rcp_hdri_resolve(p->r, name, path, sizeof path, err)) return NULL;
+    if (rcp_hdri_resolve(p->r, name, path, sizeof path, err)) {
+        sp_err_mark_input(err);
+        return NULL;
+    }
     for (int i = 0; i < p->nenvs; i++)
         if (!strcmp(p->envs[i].path, path)) return &p->envs[i];
     int w, h, c;
     float *data;
-    if (img_read_float(path, &w, &h, &c, &data, err)) return NULL;
+    if (img_read_float(path, &w, &h, &c, &data, err)) {
+        sp_err_mark_input(err); /* the file the recipe names is missing or corrupt */
+        return NULL;
+    }
     float *rgb = data;
     if (c != 3) {
         rgb = malloc(sizeof *rgb * 3 * (size_t)w * (size_t)h);
@@ -223,7 +238,11 @@ static const env_slot *get_env(pl_pipeline *p, const char *name, sp_err *err)
     rt_env *env = rt_env_new_image(rgb, w, h, err);
     float *blur = env ? blur_env(rgb, w, h) : NULL;
     free(rgb);
-    if (!env) return NULL;
+    if (!env) {
+        sp_err_prefix(err, "%s", path);
+        sp_err_mark_input(err); /* e.g. negative or non-finite values */
+        return NULL;
+    }
     if (!blur) {
         rt_env_free(env);
         sp_err_set(err, "%s: out of memory", path);
@@ -656,6 +675,8 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
     st.env_rotation_deg = (float)smp_f(s, "lighting.rotation_deg");
     st.env_exposure_ev = (float)smp_f(s, "lighting.exposure_ev");
     st.clamp_indirect = 8.0f;
+    st.progress = p->progress;
+    st.progress_user = p->progress_user;
     const char *bg = rcp_string(p->r, "background.mode");
     if (!strcmp(bg, "color")) {
         double c[3];
@@ -693,6 +714,7 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
         rt_settings bs = st;
         bs.spp = 1;
         bs.max_depth = 1;
+        bs.progress = NULL;
         bs.key_irradiance[0] = bs.key_irradiance[1] = bs.key_irradiance[2] = 0;
         if (rt_render(p->scene_bare, &res->cam, es->env, &bs, p->frame_bare, err)) return -1;
         res->frame_bare = p->frame_bare;

@@ -52,6 +52,11 @@ typedef struct pl_pipeline pl_pipeline;
 pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err *err);
 void pl_free(pl_pipeline *p);
 
+/* Progress within a sample: fn is called from the render threads after each finished tile of
+ * the main render (see rt_settings.progress); NULL turns it off. Outputs do not change. */
+void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int tiles_total),
+                     void *user);
+
 /* Runs sample s; *out points into the pipeline and stays valid until the next pl_run.
  * Errors (an unreadable HDRI, a render failure) fill err. */
 int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err);

@@ -20,6 +20,7 @@ void progress_start(progress *p, const char *what, int64_t total)
     p->last_draw = 0;
     p->tty = isatty(STDERR_FILENO);
     p->what = what;
+    pthread_mutex_init(&p->lock, NULL);
 }
 
 static void fmt_time(char *b, size_t n, double s)
@@ -30,22 +31,45 @@ static void fmt_time(char *b, size_t n, double s)
     else snprintf(b, n, "%dm%02ds", t / 60, t % 60);
 }
 
-void progress_step(progress *p, int skipped)
+/* Draws the line; within < 0: between samples. Caller holds p->lock. */
+static void draw(progress *p, double now, double within)
 {
-    p->done++;
-    if (skipped) p->skipped++;
-    if (!p->tty) return;
-    double now = progress_now();
-    if (now - p->last_draw < 0.25 && p->done < p->total) return;
     p->last_draw = now;
     double el = now - p->t0;
     int64_t made = p->done - p->skipped;
-    double rate = el > 0 ? (double)made / el : 0; /* per second, of newly made samples */
+    double part = within > 0 ? within : 0;
+    /* per second, of newly made samples (the one in progress counted by its fraction) */
+    double rate = el > 0 ? ((double)made + part) / el : 0;
     char left[32];
-    fmt_time(left, sizeof left, rate > 0 ? (double)(p->total - p->done) / rate : -1);
-    fprintf(stderr, "\r%s %lld/%lld  %.1f img/min  %s left   ", p->what, (long long)p->done,
-            (long long)p->total, rate * 60.0, left);
+    fmt_time(left, sizeof left, rate > 0 ? ((double)(p->total - p->done) - part) / rate : -1);
+    if (within >= 0)
+        fprintf(stderr, "\r%s %lld/%lld  sample %lld: %3.0f %%  %.1f img/min  %s left   ", p->what,
+                (long long)p->done, (long long)p->total, (long long)p->done + 1, 100.0 * within,
+                rate * 60.0, left);
+    else
+        fprintf(stderr, "\r%s %lld/%lld  %.1f img/min  %s left                ", p->what,
+                (long long)p->done, (long long)p->total, rate * 60.0, left);
     fflush(stderr);
+}
+
+void progress_step(progress *p, int skipped)
+{
+    pthread_mutex_lock(&p->lock);
+    p->done++;
+    if (skipped) p->skipped++;
+    double now = p->tty ? progress_now() : 0;
+    if (p->tty && (now - p->last_draw >= 0.25 || p->done >= p->total)) draw(p, now, -1);
+    pthread_mutex_unlock(&p->lock);
+}
+
+void progress_within(progress *p, double fraction)
+{
+    if (!p->tty) return;
+    /* a render thread that finds the line being drawn skips this update */
+    if (pthread_mutex_trylock(&p->lock) != 0) return;
+    double now = progress_now();
+    if (now - p->last_draw >= 0.25) draw(p, now, fraction);
+    pthread_mutex_unlock(&p->lock);
 }
 
 void progress_finish(progress *p)
@@ -57,4 +81,5 @@ void progress_finish(progress *p)
             (long long)p->done, (long long)made, (long long)p->skipped, el);
     if (made > 0) fprintf(stderr, ", %.3f s/sample, %.0f img/h", el / (double)made, 3600.0 * (double)made / el);
     fputc('\n', stderr);
+    pthread_mutex_destroy(&p->lock);
 }

@@ -1,4 +1,5 @@
-/* tarw: ustar writer; see tarw.h. */
+/* tarw: ustar writer; see tarw.h. Every write and the close are checked; the shard is
+ * committed through sp_file_commit (fsync, rename, folder fsync). */
 #include "tarw.h"
 
 #include <errno.h>
@@ -56,20 +57,24 @@ int tarw_add(tarw *t, const char *name, const void *data, size_t len, sp_err *er
     size_t pad = (512 - len % 512) % 512;
     if (fwrite(h, 1, 512, t->f) != 512 || (len && fwrite(data, 1, len, t->f) != len) ||
         (pad && fwrite(zeros, 1, pad, t->f) != pad))
-        return sp_err_set(err, "%s: write failed (disk full?)", t->path);
+        return sp_err_set(err, "%s: write failed: %s", t->path, strerror(errno));
     return 0;
 }
 
 int tarw_close(tarw *t, sp_err *err)
 {
+    errno = 0;
     static const unsigned char zeros[1024];
     int bad = fwrite(zeros, 1, sizeof zeros, t->f) != sizeof zeros;
     bad |= fflush(t->f) != 0;
+    bad |= ferror(t->f) != 0;
+    int e = errno;
     bad |= fclose(t->f) != 0;
+    if (bad && !e) e = errno;
     int rc = 0;
     if (bad) {
         remove(t->tmp);
-        rc = sp_err_set(err, "%s: write failed (disk full?)", t->path);
+        rc = sp_err_set(err, "%s: write failed: %s", t->path, strerror(e ? e : EIO));
     } else {
         rc = sp_file_commit(t->tmp, t->path, err);
     }

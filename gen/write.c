@@ -206,25 +206,16 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
     jw_newline(w);
 }
 
-static int has_ext(const char *s, const char *ext)
-{
-    size_t n = strlen(s), e = strlen(ext);
-    return n > e && !strcmp(s + n - e, ext);
-}
-
-int wr_image(const char *path, const pl_result *res, const uint8_t *rgb8, int jpeg_quality,
-             uint32_t *crc, sp_err *err)
+int wr_image_encode(const char *ext, const pl_result *res, const uint8_t *rgb8, int jpeg_quality,
+                    void **bytes, size_t *len, sp_err *err)
 {
     const rt_frame *f = res->frame;
-    int rc;
-    if (has_ext(path, ".exr")) rc = img_write_float(path, f->width, f->height, 3, f->rgb, 1, err);
-    else rc = img_write_u8(path, f->width, f->height, 3, rgb8, jpeg_quality, err);
-    if (rc) return -1;
-    return wr_file_crc(path, crc, err);
+    if (!strcmp(ext, "exr")) return img_encode_float("exr", f->width, f->height, 3, f->rgb, 1, bytes, len, err);
+    return img_encode_u8(ext, f->width, f->height, 3, rgb8, jpeg_quality, bytes, len, err);
 }
 
-int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32_t *crc,
-             sp_err *err)
+int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, size_t *len,
+                    sp_err *err)
 {
     const rt_frame *f = res->frame;
     size_t n = (size_t)f->width * (size_t)f->height;
@@ -233,7 +224,7 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
     if (!planes || !label) {
         free(planes);
         free(label);
-        return sp_err_set(err, "%s: out of memory", path);
+        return sp_err_set(err, "masks: out of memory");
     }
     float *tx = planes, *ty = planes + n, *tz = planes + 2 * n;
     float *nx = planes + 3 * n, *ny = planes + 4 * n, *nz = planes + 5 * n;
@@ -262,7 +253,7 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
             bz[i] = b->tmpl[3 * i + 2];
             blabel[i] = b->label[i];
         }
-    exr_channel ch[16];
+    exr_channel ch[16]; /* at most 15 below */
     int k = 0;
     ch[k++] = (exr_channel){"A", EXR_T_HALF, f->alpha};
     ch[k++] = (exr_channel){"label", EXR_T_UINT, label};
@@ -286,9 +277,8 @@ int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32
         ch[k++] = (exr_channel){"behind_hair.tmpl.Y", EXR_T_FLOAT, by};
         ch[k++] = (exr_channel){"behind_hair.tmpl.Z", EXR_T_FLOAT, bz};
     }
-    int rc = exr_write(path, f->width, f->height, k, ch, err);
+    int rc = exr_encode(f->width, f->height, k, ch, bytes, len, err);
     free(planes);
     free(label);
-    if (rc) return -1;
-    return wr_file_crc(path, crc, err);
+    return rc;
 }

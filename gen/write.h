@@ -1,7 +1,8 @@
 /* write: the files of one sample, from a pl_result.
  *
- * Each function encodes one output and writes it atomically, returning the CRC-32 of the
- * bytes written so the record can list it. The annotation's field names are an interface
+ * Each output is encoded in memory and checked there; the dataset then writes the bytes
+ * (sp_file: checked, synced, renamed) or adds them to a shard, with their CRC-32 for the
+ * record. Nothing is written under a real name before it is complete. The annotation's field names are an interface
  * other tools rely on (docs/dataset.md); change them only by adding. */
 #ifndef WRITE_H
 #define WRITE_H
@@ -15,16 +16,18 @@
  * relative to the dataset root. */
 void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char *image_name);
 
-/* The RGB image (PNG/JPEG/EXR by extension of path); rgb8 is the display-transformed image
- * (ignored for EXR, which gets the linear frame). */
-int wr_image(const char *path, const pl_result *res, const uint8_t *rgb8, int jpeg_quality,
-             uint32_t *crc, sp_err *err);
+/* The RGB image encoded in memory, ext "png", "jpg" or "exr" (decoded back and checked by the
+ * encoder); rgb8 is the display-transformed image (ignored for EXR, which gets the linear
+ * frame). *bytes is malloc'd, the caller's to free. */
+int wr_image_encode(const char *ext, const pl_result *res, const uint8_t *rgb8, int jpeg_quality,
+                    void **bytes, size_t *len, sp_err *err);
 
-/* The masks EXR: tmpl.X/Y/Z (float, m), label (uint), A (half), and by recipe depth.Z (float,
- * m), N.X/Y/Z (half, camera space), albedo.R/G/B (half), behind_hair.label and
- * behind_hair.tmpl.X/Y/Z (the head surface under the strands, outputs.mask_behind_hair). */
-int wr_masks(const char *path, const pl_result *res, const rcp_recipe *r, uint32_t *crc,
-             sp_err *err);
+/* The masks EXR in memory: tmpl.X/Y/Z (float, m), label (uint), A (half), and by recipe
+ * depth.Z (float, m), N.X/Y/Z (half, camera space), albedo.R/G/B (half), behind_hair.label and
+ * behind_hair.tmpl.X/Y/Z (the head surface under the strands, outputs.mask_behind_hair).
+ * *bytes is malloc'd, the caller's to free. */
+int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, size_t *len,
+                    sp_err *err);
 
 /* CRC-32 (zlib) of a whole file. */
 int wr_file_crc(const char *path, uint32_t *crc, sp_err *err);

@@ -229,9 +229,15 @@ typedef struct rt_settings {
         RT_STRATEGY_LIGHT_ONLY = 1, /* env only by light sampling (tests) */
         RT_STRATEGY_BSDF_ONLY = 2   /* env only by BSDF sampling (tests) */
     } strategy;
+    /* Optional: called from the render threads after each finished tile with the tiles done
+     * so far and the total (for a progress display; must be thread-safe and quick). It never
+     * changes what is rendered. */
+    void (*progress)(void *user, int tiles_done, int tiles_total);
+    void *progress_user;
 } rt_settings;
 
-/* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp. */
+/* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp, no
+ * progress callback. */
 rt_settings rt_settings_default(void);
 
 /* Output planes, all width*height (x3 for rgb, normal, tmpl, albedo), row-major.

@@ -24,6 +24,7 @@
  * template coordinates across silhouettes). Both skip AOV_TRANSPARENT surfaces. */
 #include <math.h>
 #include <stdlib.h>
+#include <stdatomic.h>
 #include <string.h>
 
 #include "rt_bsdf.h"
@@ -388,7 +389,8 @@ typedef struct render_ctx {
     sp_m3 env_rot, env_rot_inv; /* world <- map, map <- world */
     int key_on;
     sp_v3 key_dir, key_E;
-    int tiles_x;
+    int tiles_x, ntiles;
+    _Atomic int *tiles_done; /* for the progress callback */
     struct { uint64_t rays, shadow; char pad[48]; } *count; /* per thread, padded */
 } render_ctx;
 
@@ -625,6 +627,7 @@ static void render_tile(void *ctx, int item, int thread)
             center_aovs(c, x, y);
             c->count[thread].rays++;
         }
+    if (c->st->progress) c->st->progress(c->st->progress_user, ++*c->tiles_done, c->ntiles);
 }
 
 int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt_settings *st,
@@ -655,9 +658,12 @@ int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt
     c.key_E = E;
     c.tiles_x = (cam->width + TILE - 1) / TILE;
     int tiles_y = (cam->height + TILE - 1) / TILE;
+    c.ntiles = c.tiles_x * tiles_y;
+    _Atomic int tiles_done = 0;
+    c.tiles_done = &tiles_done;
     c.count = calloc((size_t)scene->dev->pool.nthreads, sizeof *c.count);
     if (!c.count) return sp_err_set(err, "rt_render: out of memory");
-    rt_pool_run(&scene->dev->pool, c.tiles_x * tiles_y, render_tile, &c);
+    rt_pool_run(&scene->dev->pool, c.ntiles, render_tile, &c);
     out->rays = out->shadow_rays = 0;
     for (int i = 0; i < scene->dev->pool.nthreads; i++) {
         out->rays += c.count[i].rays + c.count[i].shadow;
