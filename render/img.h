@@ -22,6 +22,7 @@
 #ifndef IMG_H
 #define IMG_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -39,17 +40,35 @@ extern "C" { /* base/ headers are C: give them C linkage here */
  * A missing, unreadable, truncated or corrupt file is an error naming the file. */
 int img_read_float(const char *path, int *w, int *h, int *channels, float **data, sp_err *err);
 
-/* Writes 8-bit interleaved pixels (channels 1..4: Y, YA, RGB, RGBA; rows top to bottom) as PNG
- * or JPEG chosen by path's extension (.png, .jpg/.jpeg; anything else is an error).
- * jpeg_quality 1..100 is used for JPEG (0 = default 95) and ignored for PNG. JPEG drops alpha
- * (channels 2 and 4 are an error for JPEG). The file appears atomically (temporary sibling
- * name, then rename). Bytes are deterministic: no time stamps or software strings are written. */
+/* As img_read_float, from a file image in memory: type names the format ("png", "jpg",
+ * "jpeg", "exr", "hdr", "tif"). bytes stays the caller's; *data is malloc'd, caller frees. */
+int img_decode_float(const char *type, const void *bytes, size_t len, int *w, int *h,
+                     int *channels, float **data, sp_err *err);
+
+/* Encodes 8-bit interleaved pixels (channels 1..4: Y, YA, RGB, RGBA; rows top to bottom) as a
+ * PNG or JPEG file image in memory; type is "png", "jpg" or "jpeg". jpeg_quality 1..100 is
+ * used for JPEG (0 = default 95) and ignored for PNG. JPEG drops alpha (channels 2 and 4 are
+ * an error for JPEG). On success *bytes is malloc'd (the caller's responsibility to free())
+ * and *len its size. The encoded bytes are decoded back and checked (dimensions, channels;
+ * PNG pixels exactly equal) before returning. Bytes are deterministic: no time stamps or
+ * software strings, the same pixels give the same bytes. Errors name the format, not a file
+ * (there is none). */
+int img_encode_u8(const char *type, int w, int h, int channels, const uint8_t *data,
+                  int jpeg_quality, void **bytes, size_t *len, sp_err *err);
+
+/* Same for float pixels: "exr" (half precision when half_exr, else float; ZIP; channel names
+ * R,G,B,A / Y,A), "hdr" (RGB only; Radiance RGBE) or "tif"/"tiff" (float). Decoded back and
+ * checked for dimensions and channels. *bytes malloc'd, caller frees. */
+int img_encode_float(const char *type, int w, int h, int channels, const float *data,
+                     int half_exr, void **bytes, size_t *len, sp_err *err);
+
+/* img_encode_u8 with the type from path's extension (.png, .jpg/.jpeg; anything else is an
+ * error), then sp_file_write_atomic: the file appears complete under its name or not at all
+ * (no temporary sibling is left on failure). Every error names path. */
 int img_write_u8(const char *path, int w, int h, int channels, const uint8_t *data,
                  int jpeg_quality, sp_err *err);
 
-/* Writes float interleaved pixels as .exr (half precision, ZIP, channel names R,G,B,A / Y,A)
- * or .hdr (RGB only; Radiance RGBE), chosen by extension; also .tif (float). Atomic as above.
- * half_exr: 1 stores EXR as half, 0 as float. */
+/* img_encode_float by extension (.exr, .hdr, .tif/.tiff), then written atomically as above. */
 int img_write_float(const char *path, int w, int h, int channels, const float *data,
                     int half_exr, sp_err *err);
 

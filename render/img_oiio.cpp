@@ -4,10 +4,17 @@
  * C++ exception crosses the extern "C" boundary (every entry point catches and turns it into
  * an sp_err, or into a safe output).
  *
- * Files: images are written through ImageOutput::create(<real path>) so the format follows the
- * real extension, then opened on the temporary sibling name from base/sp_file.h and renamed
- * when complete. A fresh ImageSpec carries no DateTime or Software attribute, so PNG bytes
- * depend on the pixels alone.
+ * Files: an image is first encoded in memory (an IOVecOutput proxy behind the format's
+ * ImageOutput; every open, write and close is checked), then decoded back from memory
+ * (IOMemReader) and compared with what was given: dimensions and channels always, every PNG
+ * pixel exactly. Only then are the bytes handed to sp_file_write_atomic, whose write, flush
+ * and close are checked. The reason is that OIIO's file writers do not all notice a failed
+ * write (2.4's PNG writer reported success on a full disk and left a truncated file); memory
+ * cannot fail half way, and the one file write is ours. A writer without ioproxy support (none
+ * of png/jpeg/exr/hdr/tif in OIIO 2.4.7) goes through a private temporary file read back, the
+ * decode check then catching what its writer missed. In-memory bytes are identical to what
+ * the file writers produce. A fresh ImageSpec carries no DateTime or Software attribute, so
+ * the bytes depend on the pixels alone.
  *
  * Colour: OCIO 2.1 has no built-in config (2.2 added them), so one is built here from
  * BuiltinTransforms, which are compiled into the library (no LUT files). The transforms are
@@ -22,12 +29,18 @@
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/imageio.h>
 
+#include <OpenImageIO/filesystem.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 extern "C" {
 #include "sp_file.h"
@@ -52,40 +65,130 @@ std::string lower_ext(const char *path)
     return e;
 }
 
-/* Opens path for writing in the format of its extension, on a temporary sibling name. */
-int open_output(const char *path, const ImageSpec &spec, std::unique_ptr<ImageOutput> &out,
-                char *tmp, size_t tmpsize, sp_err *err)
+std::string upper(const char *type)
 {
-    out = ImageOutput::create(path);
-    if (!out) {
-        std::string m = OIIO::geterror();
-        return sp_err_set(err, "%s: no image writer for this file type: %s", path, m.c_str());
-    }
-    if (sp_file_tmp_name(path, tmp, tmpsize, err)) return -1;
-    if (!out->open(tmp, spec)) {
-        std::string m = out->geterror();
-        sp_file_abort(tmp);
-        return sp_err_set(err, "%s: cannot create: %s", path, m.c_str());
-    }
+    std::string u(type);
+    for (char &c : u) c = (char)std::toupper((unsigned char)c);
+    return u;
+}
+
+/* First error text of an OIIO object, or a fallback (some writers fail without a message). */
+template <class T> std::string errtext(T &io)
+{
+    std::string m = io.geterror();
+    return m.empty() ? std::string("unknown error") : m;
+}
+
+/* Reads a whole plain file (no gzip detection: image bytes are taken as they are). */
+int slurp(const char *path, std::vector<unsigned char> &buf, sp_err *err)
+{
+    FILE *f = std::fopen(path, "rb");
+    if (!f) return sp_err_set(err, "%s: cannot open: %s", path, std::strerror(errno));
+    unsigned char chunk[65536];
+    size_t n;
+    while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.insert(buf.end(), chunk, chunk + n);
+    int bad = std::ferror(f);
+    bad |= std::fclose(f) != 0;
+    if (bad) return sp_err_set(err, "%s: read error", path);
     return 0;
 }
 
-int finish_output(const char *path, std::unique_ptr<ImageOutput> &out, bool ok, const char *tmp,
-                  sp_err *err)
+/* Runs one ImageOutput over the whole image, checking open, write and close. */
+int write_all(ImageOutput &out, const std::string &name, const ImageSpec &spec, TypeDesc t,
+              const void *data, const char *what, sp_err *err)
 {
-    if (!ok) {
-        std::string m = out->geterror();
-        out->close();
-        sp_file_abort(tmp);
-        return sp_err_set(err, "%s: write failed: %s", path, m.c_str());
+    if (!out.open(name, spec)) return sp_err_set(err, "%s encoder: cannot open: %s", what, errtext(out).c_str());
+    if (!out.write_image(t, data)) {
+        std::string m = errtext(out);
+        out.close();
+        return sp_err_set(err, "%s encoder: write failed: %s", what, m.c_str());
     }
-    if (!out->close()) {
-        std::string m = out->geterror();
-        sp_file_abort(tmp);
-        return sp_err_set(err, "%s: write failed: %s", path, m.c_str());
+    if (!out.close()) return sp_err_set(err, "%s encoder: close failed: %s", what, errtext(out).c_str());
+    if (out.has_error()) return sp_err_set(err, "%s encoder: %s", what, errtext(out).c_str());
+    return 0;
+}
+
+/* Encodes into buf through an IOVecOutput; for a writer without ioproxy support, through a
+ * private temporary file (mkstemps) that is read back and removed. */
+int encode(const char *type, const ImageSpec &spec, TypeDesc t, const void *data,
+           std::vector<unsigned char> &buf, sp_err *err)
+{
+    std::string what = upper(type);
+    auto out = ImageOutput::create(type);
+    if (!out) return sp_err_set(err, "no %s encoder: %s", what.c_str(), OIIO::geterror().c_str());
+    std::string name = std::string("memory.") + type; /* never opened: the proxy is */
+    if (out->supports("ioproxy")) {
+        OIIO::Filesystem::IOVecOutput vec(buf);
+        OIIO::Filesystem::IOProxy *proxy = &vec;
+        ImageSpec s = spec;
+        s.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+        return write_all(*out, name, s, t, data, what.c_str(), err);
     }
+    const char *tdir = std::getenv("TMPDIR");
+    std::string tmpl = std::string(tdir && *tdir ? tdir : "/tmp") + "/sphear-img-XXXXXX." + type;
+    std::vector<char> tp(tmpl.begin(), tmpl.end());
+    tp.push_back(0);
+    int fd = mkstemps(tp.data(), (int)std::strlen(type) + 1);
+    if (fd < 0) return sp_err_set(err, "%s encoder: cannot create a temporary file %s: %s", what.c_str(), tp.data(), std::strerror(errno));
+    close(fd);
+    int rc = write_all(*out, tp.data(), spec, t, data, what.c_str(), err);
     out.reset();
-    return sp_file_commit(tmp, path, err);
+    if (rc == 0) rc = slurp(tp.data(), buf, err);
+    if (std::remove(tp.data()) != 0 && rc == 0)
+        rc = sp_err_set(err, "%s: cannot remove temporary file: %s", tp.data(), std::strerror(errno));
+    return rc;
+}
+
+/* Decodes a file image in memory; fmt is the pixel type wanted (UINT8 or FLOAT). */
+int decode(const char *type, const void *bytes, size_t len, TypeDesc fmt, int *w, int *h,
+           int *channels, std::vector<unsigned char> &pixels, sp_err *err)
+{
+    std::string what = upper(type);
+    auto in = ImageInput::create(type);
+    if (!in) return sp_err_set(err, "no %s decoder: %s", what.c_str(), OIIO::geterror().c_str());
+    if (!in->supports("ioproxy")) return sp_err_set(err, "the %s decoder cannot read from memory", what.c_str());
+    OIIO::Filesystem::IOMemReader mem(bytes, len);
+    OIIO::Filesystem::IOProxy *proxy = &mem;
+    ImageSpec config, spec;
+    config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+    config.attribute("oiio:UnassociatedAlpha", 1); /* pixels as stored (see img_read_float) */
+    std::string name = std::string("memory.") + type;
+    if (!in->open(name, spec, config))
+        return sp_err_set(err, "%s decoder: cannot open: %s", what.c_str(), errtext(*in).c_str());
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
+        (double)spec.width * spec.height * spec.nchannels > 2.0e9)
+        return sp_err_set(err, "%s decoder: unreasonable image size %dx%d x %d channels", what.c_str(),
+                          spec.width, spec.height, spec.nchannels);
+    pixels.resize((size_t)spec.width * (size_t)spec.height * (size_t)spec.nchannels * fmt.size());
+    bool ok = in->read_image(0, 0, 0, spec.nchannels, fmt, pixels.data());
+    std::string late = in->geterror(); /* some readers report truncation only here */
+    in->close();
+    if (!ok || !late.empty())
+        return sp_err_set(err, "%s decoder: cannot read pixels (truncated or corrupt?): %s", what.c_str(),
+                          late.empty() ? "unknown error" : late.c_str());
+    *w = spec.width;
+    *h = spec.height;
+    *channels = spec.nchannels;
+    return 0;
+}
+
+/* Hands a vector's bytes to C as one malloc'd block. */
+int to_malloc(const std::vector<unsigned char> &buf, void **bytes, size_t *len, const char *what, sp_err *err)
+{
+    void *p = std::malloc(buf.empty() ? 1 : buf.size());
+    if (!p) return sp_err_set(err, "%s encoder: out of memory", what);
+    if (!buf.empty()) std::memcpy(p, buf.data(), buf.size());
+    *bytes = p;
+    *len = buf.size();
+    return 0;
+}
+
+/* Writes an encoded image; errors name path (sp_file's already do). */
+int commit(const char *path, const void *bytes, size_t len, sp_err *err)
+{
+    if (sp_file_write_atomic(path, bytes, len, err) == 0) return 0;
+    if (err && !std::strstr(err->msg, path)) sp_err_prefix(err, "%s", path);
+    return -1;
 }
 
 } // namespace
@@ -134,19 +237,37 @@ extern "C" int img_read_float(const char *path, int *w, int *h, int *channels, f
     }
 }
 
-extern "C" int img_write_u8(const char *path, int w, int h, int channels, const uint8_t *data,
-                            int jpeg_quality, sp_err *err)
+extern "C" int img_decode_float(const char *type, const void *bytes, size_t len, int *w, int *h,
+                                int *channels, float **data, sp_err *err)
 {
-    std::string ext = lower_ext(path);
-    bool jpeg = (ext == "jpg" || ext == "jpeg");
-    if (!jpeg && ext != "png")
-        return sp_err_set(err, "%s: 8-bit images are written as .png, .jpg or .jpeg, not '.%s'", path, ext.c_str());
-    if (w <= 0 || h <= 0) return sp_err_set(err, "%s: image size %dx%d must be positive", path, w, h);
-    if (channels < 1 || channels > 4) return sp_err_set(err, "%s: %d channels, expected 1..4", path, channels);
+    *data = nullptr;
+    try {
+        std::vector<unsigned char> px;
+        if (decode(type, bytes, len, TypeDesc::FLOAT, w, h, channels, px, err)) return -1;
+        float *f = (float *)std::malloc(px.size());
+        if (!f) return sp_err_set(err, "%s decoder: out of memory", upper(type).c_str());
+        std::memcpy(f, px.data(), px.size());
+        *data = f;
+        return 0;
+    } catch (const std::exception &e) {
+        return sp_err_set(err, "%s decoder: %s", type, e.what());
+    }
+}
+
+extern "C" int img_encode_u8(const char *type, int w, int h, int channels, const uint8_t *data,
+                             int jpeg_quality, void **bytes, size_t *len, sp_err *err)
+{
+    *bytes = nullptr;
+    *len = 0;
+    bool jpeg = !std::strcmp(type, "jpg") || !std::strcmp(type, "jpeg");
+    if (!jpeg && std::strcmp(type, "png"))
+        return sp_err_set(err, "8-bit images are encoded as png, jpg or jpeg, not '%s'", type);
+    if (w <= 0 || h <= 0) return sp_err_set(err, "image size %dx%d must be positive", w, h);
+    if (channels < 1 || channels > 4) return sp_err_set(err, "%d channels, expected 1..4", channels);
     if (jpeg && (channels == 2 || channels == 4))
-        return sp_err_set(err, "%s: JPEG has no alpha channel (got %d channels)", path, channels);
+        return sp_err_set(err, "JPEG has no alpha channel (got %d channels)", channels);
     if (jpeg_quality < 0 || jpeg_quality > 100)
-        return sp_err_set(err, "%s: JPEG quality %d, expected 1..100 (0 = default)", path, jpeg_quality);
+        return sp_err_set(err, "JPEG quality %d, expected 1..100 (0 = default)", jpeg_quality);
     try {
         ImageSpec spec(w, h, channels, TypeDesc::UINT8);
         /* Our RGBA is straight alpha already: stop OIIO un-premultiplying it for PNG. */
@@ -156,14 +277,71 @@ extern "C" int img_write_u8(const char *path, int w, int h, int channels, const 
             spec.attribute("Compression", "jpeg:" + std::to_string(q));
             spec.attribute("CompressionQuality", q);
         }
-        std::unique_ptr<ImageOutput> out;
-        char tmp[4096];
-        if (open_output(path, spec, out, tmp, sizeof tmp, err)) return -1;
-        bool ok = out->write_image(TypeDesc::UINT8, data);
-        return finish_output(path, out, ok, tmp, err);
+        const char *fmt = jpeg ? "jpeg" : "png";
+        std::vector<unsigned char> buf;
+        if (encode(fmt, spec, TypeDesc::UINT8, data, buf, err)) return -1;
+        /* Decoded back: a file image that does not read as what was given is never returned. */
+        int dw, dh, dc;
+        std::vector<unsigned char> px;
+        if (decode(fmt, buf.data(), buf.size(), TypeDesc::UINT8, &dw, &dh, &dc, px, err))
+            return sp_err_prefix(err, "check of the encoded bytes");
+        if (dw != w || dh != h || dc != channels)
+            return sp_err_set(err, "%s encoder: the encoded image decodes as %dx%d x %d, not %dx%d x %d",
+                              upper(fmt).c_str(), dw, dh, dc, w, h, channels);
+        if (!jpeg && std::memcmp(px.data(), data, px.size()))
+            return sp_err_set(err, "PNG encoder: the encoded image does not decode to the same pixels");
+        return to_malloc(buf, bytes, len, upper(fmt).c_str(), err);
     } catch (const std::exception &e) {
-        return sp_err_set(err, "%s: cannot write image: %s", path, e.what());
+        return sp_err_set(err, "cannot encode %s: %s", type, e.what());
     }
+}
+
+extern "C" int img_encode_float(const char *type, int w, int h, int channels, const float *data,
+                                int half_exr, void **bytes, size_t *len, sp_err *err)
+{
+    *bytes = nullptr;
+    *len = 0;
+    bool exr = !std::strcmp(type, "exr"), hdr = !std::strcmp(type, "hdr");
+    bool tif = !std::strcmp(type, "tif") || !std::strcmp(type, "tiff");
+    if (!exr && !hdr && !tif)
+        return sp_err_set(err, "float images are encoded as exr, hdr or tif, not '%s'", type);
+    if (w <= 0 || h <= 0) return sp_err_set(err, "image size %dx%d must be positive", w, h);
+    if (channels < 1 || channels > 4) return sp_err_set(err, "%d channels, expected 1..4", channels);
+    if (hdr && channels != 3)
+        return sp_err_set(err, "Radiance HDR holds RGB only (got %d channels)", channels);
+    try {
+        TypeDesc t = (exr && half_exr) ? TypeDesc::HALF : TypeDesc::FLOAT;
+        ImageSpec spec(w, h, channels, t);
+        if (exr) spec.attribute("compression", "zip");
+        const char *fmt = exr ? "exr" : hdr ? "hdr" : "tif";
+        std::vector<unsigned char> buf;
+        if (encode(fmt, spec, TypeDesc::FLOAT, data, buf, err)) return -1;
+        int dw, dh, dc;
+        std::vector<unsigned char> px;
+        if (decode(fmt, buf.data(), buf.size(), TypeDesc::FLOAT, &dw, &dh, &dc, px, err))
+            return sp_err_prefix(err, "check of the encoded bytes");
+        if (dw != w || dh != h || dc != channels)
+            return sp_err_set(err, "%s encoder: the encoded image decodes as %dx%d x %d, not %dx%d x %d",
+                              upper(fmt).c_str(), dw, dh, dc, w, h, channels);
+        return to_malloc(buf, bytes, len, upper(fmt).c_str(), err);
+    } catch (const std::exception &e) {
+        return sp_err_set(err, "cannot encode %s: %s", type, e.what());
+    }
+}
+
+extern "C" int img_write_u8(const char *path, int w, int h, int channels, const uint8_t *data,
+                            int jpeg_quality, sp_err *err)
+{
+    std::string ext = lower_ext(path);
+    if (ext != "jpg" && ext != "jpeg" && ext != "png")
+        return sp_err_set(err, "%s: 8-bit images are written as .png, .jpg or .jpeg, not '.%s'", path, ext.c_str());
+    void *bytes;
+    size_t len;
+    if (img_encode_u8(ext.c_str(), w, h, channels, data, jpeg_quality, &bytes, &len, err))
+        return sp_err_prefix(err, "%s", path);
+    int rc = commit(path, bytes, len, err);
+    std::free(bytes);
+    return rc;
 }
 
 extern "C" int img_write_float(const char *path, int w, int h, int channels, const float *data,
@@ -172,22 +350,13 @@ extern "C" int img_write_float(const char *path, int w, int h, int channels, con
     std::string ext = lower_ext(path);
     if (ext != "exr" && ext != "hdr" && ext != "tif" && ext != "tiff")
         return sp_err_set(err, "%s: float images are written as .exr, .hdr or .tif, not '.%s'", path, ext.c_str());
-    if (w <= 0 || h <= 0) return sp_err_set(err, "%s: image size %dx%d must be positive", path, w, h);
-    if (channels < 1 || channels > 4) return sp_err_set(err, "%s: %d channels, expected 1..4", path, channels);
-    if (ext == "hdr" && channels != 3)
-        return sp_err_set(err, "%s: Radiance HDR holds RGB only (got %d channels)", path, channels);
-    try {
-        TypeDesc t = (ext == "exr" && half_exr) ? TypeDesc::HALF : TypeDesc::FLOAT;
-        ImageSpec spec(w, h, channels, t);
-        if (ext == "exr") spec.attribute("compression", "zip");
-        std::unique_ptr<ImageOutput> out;
-        char tmp[4096];
-        if (open_output(path, spec, out, tmp, sizeof tmp, err)) return -1;
-        bool ok = out->write_image(TypeDesc::FLOAT, data);
-        return finish_output(path, out, ok, tmp, err);
-    } catch (const std::exception &e) {
-        return sp_err_set(err, "%s: cannot write image: %s", path, e.what());
-    }
+    void *bytes;
+    size_t len;
+    if (img_encode_float(ext.c_str(), w, h, channels, data, half_exr, &bytes, &len, err))
+        return sp_err_prefix(err, "%s", path);
+    int rc = commit(path, bytes, len, err);
+    std::free(bytes);
+    return rc;
 }
 
 /* ---- colour ---------------------------------------------------------------------------- */
