@@ -412,10 +412,13 @@ static int write_manifest(const char *dir, int64_t *count, sp_err *err)
     return rc;
 }
 
-/* COCO keypoints from the annotations of 0..n-1 (FaceMesh's 478 points, v = 2 visible,
- * 1 labelled but occluded, 0 outside). */
-static int write_coco(const char *dir, int64_t n, sp_err *err)
+/* COCO keypoints from the annotations of every recorded sample (FaceMesh's 478 points, v = 2
+ * visible, 1 labelled but occluded, 0 outside). */
+static int write_coco(const char *dir, sp_err *err)
 {
+    int64_t *idx = NULL;
+    size_t n = 0;
+    if (list_records(dir, &idx, &n, err)) return -1;
     jw w;
     jw_init(&w);
     jw_obj_begin(&w);
@@ -451,7 +454,8 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
     jw w2; /* the annotations array, filled in the same pass */
     jw_init(&w2);
     jw_arr_begin(&w2);
-    for (int64_t i = 0; i < n; i++) {
+    for (size_t k = 0; k < n; k++) {
+        int64_t i = idx[k];
         char path[4096], *text = NULL;
         sp_err e;
         sp_pathf(path, sizeof path, "%s/annotations/%06lld.json", dir, (long long)i);
@@ -480,6 +484,7 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
             cJSON_Delete(j);
             jw_free(&w);
             jw_free(&w2);
+            free(idx);
             return sp_err_input(err, "%s: not a sphear-gen annotation (a field of image, width, "
                                 "height, landmarks_2d, visibility or face_box is missing or of "
                                 "the wrong type); remove its record to have it made again", path);
@@ -530,6 +535,7 @@ static int write_coco(const char *dir, int64_t n, sp_err *err)
         }
         cJSON_Delete(j);
     }
+    free(idx);
     jw_arr_end(&w);
     jw_arr_end(&w2);
     jw_key(&w, "annotations");
@@ -805,7 +811,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         if (rc == 0 && listed < n && sn > 1)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)listed, (long long)n);
-        if (rc == 0 && !wds && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, n, err);
+        if (rc == 0 && !wds && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, err);
     }
     smp_free(&s);
     pl_free(c.pl);

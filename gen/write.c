@@ -210,8 +210,18 @@ int wr_image_encode(const char *ext, const pl_result *res, const uint8_t *rgb8, 
                     void **bytes, size_t *len, sp_err *err)
 {
     const rt_frame *f = res->frame;
-    if (!strcmp(ext, "exr")) return img_encode_float("exr", f->width, f->height, 3, f->rgb, 1, bytes, len, err);
-    return img_encode_u8(ext, f->width, f->height, 3, rgb8, jpeg_quality, bytes, len, err);
+    if (strcmp(ext, "exr")) return img_encode_u8(ext, f->width, f->height, 3, rgb8, jpeg_quality, bytes, len, err);
+    /* EXR through OpenEXR's core like the masks: half R, G, B, and no capture date (OIIO's EXR
+     * writer stamps one, which would make the bytes depend on the clock) */
+    size_t n = (size_t)f->width * (size_t)f->height;
+    float *pl = malloc(sizeof *pl * 3 * n);
+    if (!pl) return sp_err_set(err, "image: out of memory");
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) pl[(size_t)k * n + i] = f->rgb[3 * i + (size_t)k];
+    exr_channel ch[3] = {{"R", EXR_T_HALF, pl}, {"G", EXR_T_HALF, pl + n}, {"B", EXR_T_HALF, pl + 2 * n}};
+    int rc = exr_encode(f->width, f->height, 3, ch, bytes, len, err);
+    free(pl);
+    return rc;
 }
 
 int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, size_t *len,
