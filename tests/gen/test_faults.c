@@ -21,6 +21,7 @@
 #include <cJSON.h>
 
 #include "gen_util.h"
+#include "img.h"
 #include "sp_rng.h"
 
 static const char *bin, *recipe;
@@ -458,6 +459,42 @@ static void test_cost_and_progress(void)
     CHECK(rc == 0 && contains(out, "sample 1:") && contains(out, "%"), "progress within a sample on a tty");
 }
 
+/* ---- 7. bad input files: a truncated HDRI, a truncated gzip recipe ------------------- */
+
+static void test_bad_inputs(void)
+{
+    char hdr[4200], bad[4200], ds[4200], errf[4200], gz[4200];
+    sp_pathf(hdr, sizeof hdr, "%s/env.exr", work);
+    sp_pathf(bad, sizeof bad, "%s/env_truncated.exr", work);
+    sp_pathf(ds, sizeof ds, "%s/badhdri", work);
+    sp_pathf(errf, sizeof errf, "%s/bad.err", work);
+    /* a real lat-long EXR, and a copy cut in half */
+    float px[64 * 32 * 3];
+    for (int i = 0; i < 64 * 32 * 3; i++) px[i] = 0.2f + 0.6f * (float)(i % 7) / 7.0f;
+    sp_err e;
+    REQUIRE(img_write_float(hdr, 64, 32, 3, px, 1, &e) == 0, "%s", e.msg);
+    size_t len;
+    char *d = gu_read(hdr, &len);
+    REQUIRE(d && sp_file_write_atomic(bad, d, len / 2, &e) == 0, "truncated copy");
+    free(d);
+    int rc = gu_run(errf, "%s %s -n 2 -o %s " TINY " --set lighting.hdri=\\\"%s\\\"", bin, recipe, ds, hdr);
+    CHECK(rc == 0, "a good HDRI by path: exit %d", rc);
+    char ds2[4300];
+    sp_pathf(ds2, sizeof ds2, "%s_2", ds);
+    rc = gu_run(errf, "%s %s -n 2 -o %s " TINY " --set lighting.hdri=\\\"%s\\\"", bin, recipe, ds2, bad);
+    CHECK(rc == 3 && contains(errf, "env_truncated.exr"), "truncated HDRI: exit %d (want 3, naming the file)", rc);
+    char rec[4400];
+    sp_pathf(rec, sizeof rec, "%s/records", ds2);
+    CHECK(count_named(rec, ".json") == 0, "a sample was written with a broken HDRI");
+
+    /* a gzip-compressed recipe cut short: an error, not a recipe with keys missing */
+    sp_pathf(gz, sizeof gz, "%s/recipe.toml.gz", work);
+    REQUIRE(gu_run(NULL, "gzip -c %s | head -c 300 > %s", recipe, gz) == 0, "gzip");
+    rc = gu_run(errf, "%s check %s", bin, gz);
+    CHECK(rc == 3 && contains(errf, "truncated"), "truncated gzip recipe: exit %d", rc);
+    printf("bad inputs: truncated HDRI exit 3 naming it, no sample; truncated gzip recipe exit 3\n");
+}
+
 int main(void)
 {
     bin = sp_test_env("SPHEAR_BIN", NULL);
@@ -480,6 +517,7 @@ int main(void)
     test_lock_and_records();
     test_stale_temps();
     test_cost_and_progress();
+    test_bad_inputs();
     int r = sp_test_result();
     if (r == 0) gu_run(NULL, "rm -rf %s", work);
     if (r == 0 && skipped) {
