@@ -8,7 +8,8 @@ cd "$(dirname "$0")/.."
 
 pkgs=(build-essential cmake ninja-build pkg-config git curl
       libembree-dev libopenimageio-dev libopenexr-dev libopencolorio-dev
-      zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data)
+      zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data
+      python3-numpy python3-pil python3-openimageio python3-torch python3-pytest)
 command -v npm >/dev/null 2>&1 || pkgs+=(nodejs npm)
 
 missing=()

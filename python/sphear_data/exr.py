@@ -20,6 +20,8 @@ _MAGIC = b"\x76\x2f\x31\x01"
 _DTYPES = {0: np.dtype("<u4"), 1: np.dtype("<f2"), 2: np.dtype("<f4")}
 _NO_COMPRESSION, _ZIPS, _ZIP = 0, 2, 3
 _LINES = {_NO_COMPRESSION: 1, _ZIPS: 1, _ZIP: 16}
+# read_exr's default backend; an environment variable so DataLoader workers inherit it
+DEFAULT_BACKEND = os.environ.get("SPHEAR_DATA_EXR", "auto")
 
 
 class ExrError(ValueError):
@@ -182,14 +184,18 @@ def _read_oiio_path(path, want):
         inp.close()
 
 
-def read_exr(src, channels=None, backend="auto"):
+def read_exr(src, channels=None, backend=None):
     """Channels of an EXR as a dict name -> (H, W) array (uint32, float16 or float32 as stored).
 
     src: a path or the file's bytes. channels: names to keep (None: all). backend: "auto" (the
-    built-in reader, OpenImageIO for files it does not handle), "native" or "oiio".
+    built-in reader, OpenImageIO for files it does not handle), "native" or "oiio"; None:
+    DEFAULT_BACKEND ($SPHEAR_DATA_EXR, else "auto").
     Raises ExrError naming what is wrong; a path is named in the message.
     """
     want = None if channels is None else set(channels)
+    backend = backend or DEFAULT_BACKEND
+    if backend not in ("auto", "native", "oiio"):
+        raise ValueError("EXR backend %r: use auto, native or oiio" % backend)
     name = src if isinstance(src, (str, os.PathLike)) else "<EXR bytes>"
     try:
         if backend == "oiio":
