@@ -34,8 +34,14 @@ enum sp_label {
     SP_LABEL_HAIR = 24,
     SP_LABEL_FACIAL_HAIR = 25,
     SP_LABEL_TEAR_LINE = 26,
+    SP_LABEL_EYEBROW_HAIR_LEFT = 27,  /* brow strands (the brow skin under them stays 17/18) */
+    SP_LABEL_EYEBROW_HAIR_RIGHT = 28,
     SP_LABEL_COUNT
 };
+
+/* Never written by the renderer: reserved for users marking pixels a loss should ignore
+ * (the convention of FaceSynthetics). */
+#define SP_LABEL_IGNORE 255
 
 /* Stable lower-case names ("lip_upper", ...), indexed by label; NULL past the end. */
 static inline const char *sp_label_name(int label)
@@ -45,8 +51,55 @@ static inline const char *sp_label_name(int label)
         "tongue", "gums", "sclera_left", "sclera_right", "iris_left", "iris_right",
         "pupil_left", "pupil_right", "eyelid_left", "eyelid_right", "eyebrow_left",
         "eyebrow_right", "eyelashes", "ear_left", "ear_right", "neck", "scalp", "hair",
-        "facial_hair", "tear_line"};
+        "facial_hair", "tear_line", "eyebrow_hair_left", "eyebrow_hair_right"};
     return (label >= 0 && label < SP_LABEL_COUNT) ? names[label] : 0;
+}
+
+/* 1 for the labels of the face region (COCO "face" segmentation): everything of the head but
+ * neck, scalp and scalp hair. */
+static inline int sp_label_is_face(int label)
+{
+    return label > 0 && label < SP_LABEL_COUNT && label != SP_LABEL_NECK &&
+           label != SP_LABEL_SCALP && label != SP_LABEL_HAIR;
+}
+
+/* The label of the mirror image (left <-> right), for horizontal-flip augmentation. */
+static inline int sp_label_mirror(int label)
+{
+    switch (label) {
+    case SP_LABEL_SCLERA_LEFT: return SP_LABEL_SCLERA_RIGHT;
+    case SP_LABEL_SCLERA_RIGHT: return SP_LABEL_SCLERA_LEFT;
+    case SP_LABEL_IRIS_LEFT: return SP_LABEL_IRIS_RIGHT;
+    case SP_LABEL_IRIS_RIGHT: return SP_LABEL_IRIS_LEFT;
+    case SP_LABEL_PUPIL_LEFT: return SP_LABEL_PUPIL_RIGHT;
+    case SP_LABEL_PUPIL_RIGHT: return SP_LABEL_PUPIL_LEFT;
+    case SP_LABEL_EYELID_LEFT: return SP_LABEL_EYELID_RIGHT;
+    case SP_LABEL_EYELID_RIGHT: return SP_LABEL_EYELID_LEFT;
+    case SP_LABEL_EYEBROW_LEFT: return SP_LABEL_EYEBROW_RIGHT;
+    case SP_LABEL_EYEBROW_RIGHT: return SP_LABEL_EYEBROW_LEFT;
+    case SP_LABEL_EAR_LEFT: return SP_LABEL_EAR_RIGHT;
+    case SP_LABEL_EAR_RIGHT: return SP_LABEL_EAR_LEFT;
+    case SP_LABEL_EYEBROW_HAIR_LEFT: return SP_LABEL_EYEBROW_HAIR_RIGHT;
+    case SP_LABEL_EYEBROW_HAIR_RIGHT: return SP_LABEL_EYEBROW_HAIR_LEFT;
+    default: return label;
+    }
+}
+
+/* A display colour per label (labels.json "colours", overlays, contact sheets): a fixed
+ * table so every tool shows a label in the same colour. */
+static inline void sp_label_colour(int label, unsigned char rgb[3])
+{
+    static const unsigned char table[SP_LABEL_COUNT][3] = {
+        {0, 0, 0},       {224, 172, 140}, {255, 128, 64},  {220, 40, 80},   {160, 20, 60},
+        {90, 20, 30},    {250, 250, 230}, {255, 100, 140}, {200, 80, 100},  {240, 240, 255},
+        {200, 200, 255}, {40, 140, 255},  {20, 90, 220},   {10, 10, 60},    {30, 30, 90},
+        {255, 200, 0},   {200, 160, 0},   {120, 200, 60},  {60, 160, 40},   {120, 60, 200},
+        {0, 200, 200},   {0, 150, 150},   {180, 120, 90},  {255, 220, 180}, {140, 80, 20},
+        {100, 60, 30},   {120, 220, 255}, {30, 110, 20},   {10, 80, 10}};
+    int l = label >= 0 && label < SP_LABEL_COUNT ? label : 0;
+    rgb[0] = table[l][0];
+    rgb[1] = table[l][1];
+    rgb[2] = table[l][2];
 }
 
 #endif

@@ -328,8 +328,8 @@ typedef struct rec_file {
 
 /* members (webdataset): the sample's members inside the shard, with their CRCs; else NULL. */
 static int write_record(const char *dir, const char *hash, const smp_sample *s,
-                        const rec_file *files, int nfiles, const rec_file *members, int nmembers,
-                        sp_err *err)
+                        const char *summary, const rec_file *files, int nfiles,
+                        const rec_file *members, int nmembers, sp_err *err)
 {
     jw w;
     jw_init(&w);
@@ -345,6 +345,10 @@ static int write_record(const char *dir, const char *hash, const smp_sample *s,
     jw_str(&w, seed);
     jw_key(&w, "recipe");
     jw_str(&w, hash);
+    if (summary) {
+        jw_key(&w, "summary");
+        jw_raw(&w, summary);
+    }
     jw_key(&w, "files");
     jw_arr_begin(&w);
     for (int i = 0; i < nfiles; i++) jw_str(&w, files[i].name);
@@ -412,13 +416,211 @@ static int write_manifest(const char *dir, int64_t *count, sp_err *err)
     return rc;
 }
 
-/* COCO keypoints from the annotations of every recorded sample (FaceMesh's 478 points, v = 2
- * visible, 1 labelled but occluded, 0 outside). */
-static int write_coco(const char *dir, sp_err *err)
+/* ---- dataset-level exports ------------------------------------------------------------ */
+
+/* Calls fn(user, index, json text, where) for every sample's annotation: files layout from
+ * annotations/ for each record, webdataset from the .json members of every shard. */
+typedef int (*ann_fn)(void *user, int64_t index, const char *text, size_t len, const char *where,
+                      sp_err *err);
+
+typedef struct tar_ann {
+    ann_fn fn;
+    void *user;
+    const char *tar;
+} tar_ann;
+
+static int tar_member(void *user, const char *name, const void *data, size_t len, sp_err *err)
 {
+    tar_ann *t = user;
+    size_t n = strlen(name);
+    if (n < 6 || strcmp(name + n - 5, ".json")) return 0;
+    char base[128];
+    snprintf(base, sizeof base, "%.*s.json", (int)(n - 5 < 100 ? n - 5 : 100), name);
+    int64_t idx = record_index(base);
+    if (idx < 0) return 0;
+    char *text = malloc(len + 1);
+    if (!text) return sp_err_set(err, "out of memory");
+    memcpy(text, data, len);
+    text[len] = 0;
+    char where[4200];
+    snprintf(where, sizeof where, "%s:%s", t->tar, name);
+    int rc = t->fn(t->user, idx, text, len, where, err);
+    free(text);
+    return rc;
+}
+
+static int each_annotation(const char *dir, int wds, ann_fn fn, void *user, sp_err *err)
+{
+    if (wds) {
+        char d[4096];
+        sp_pathf(d, sizeof d, "%s/shards", dir);
+        DIR *dh = opendir(d);
+        if (!dh) return 0;
+        /* shard names in order, so exports list samples by index */
+        char **names = NULL;
+        size_t n = 0, cap = 0;
+        struct dirent *e;
+        int rc = 0;
+        while ((e = readdir(dh)) && !rc) {
+            size_t l = strlen(e->d_name);
+            if (strncmp(e->d_name, "shard-", 6) || l < 5 || strcmp(e->d_name + l - 4, ".tar")) continue;
+            if (n == cap) {
+                cap = cap ? 2 * cap : 64;
+                char **nn = realloc(names, cap * sizeof *nn);
+                if (!nn) { rc = sp_err_set(err, "out of memory"); break; }
+                names = nn;
+            }
+            if (!(names[n] = strdup(e->d_name))) rc = sp_err_set(err, "out of memory");
+            else n++;
+        }
+        closedir(dh);
+        for (size_t i = 1; i < n; i++) /* insertion sort: a few hundred shards */
+            for (size_t j = i; j > 0 && strcmp(names[j - 1], names[j]) > 0; j--) {
+                char *t = names[j];
+                names[j] = names[j - 1];
+                names[j - 1] = t;
+            }
+        for (size_t i = 0; i < n && !rc; i++) {
+            char tp[8192];
+            sp_pathf(tp, sizeof tp, "%s/%s", d, names[i]);
+            tar_ann t = {fn, user, tp};
+            rc = tarw_read_each(tp, tar_member, &t, err);
+        }
+        for (size_t i = 0; i < n; i++) free(names[i]);
+        free(names);
+        return rc;
+    }
     int64_t *idx = NULL;
     size_t n = 0;
     if (list_records(dir, &idx, &n, err)) return -1;
+    int rc = 0;
+    for (size_t k = 0; k < n && !rc; k++) {
+        char path[4096], *text = NULL;
+        size_t len = 0;
+        sp_pathf(path, sizeof path, "%s/annotations/%06lld.json", dir, (long long)idx[k]);
+        if (!sp_path_exists(path)) continue;
+        if (sp_file_read_all(path, &text, &len, err)) { rc = -1; break; }
+        rc = fn(user, idx[k], text, len, path, err);
+        free(text);
+    }
+    free(idx);
+    return rc;
+}
+
+typedef struct coco_ctx {
+    jw images, anns;
+} coco_ctx;
+
+/* One annotation into COCO's images and annotations arrays (ids from 1: pycocotools treats 0
+ * as "no match"). */
+static int coco_one(void *user, int64_t i, const char *text, size_t len, const char *where, sp_err *err)
+{
+    (void)len;
+    coco_ctx *c = user;
+    cJSON *j = cJSON_Parse(text);
+    const cJSON *img = cJSON_GetObjectItemCaseSensitive(j, "image");
+    const cJSON *wd = cJSON_GetObjectItemCaseSensitive(j, "width");
+    const cJSON *ht = cJSON_GetObjectItemCaseSensitive(j, "height");
+    const cJSON *lm = cJSON_GetObjectItemCaseSensitive(j, "landmarks_2d");
+    const cJSON *vis = cJSON_GetObjectItemCaseSensitive(j, "visibility");
+    const cJSON *box = cJSON_GetObjectItemCaseSensitive(j, "face_box");
+    const cJSON *fm = cJSON_GetObjectItemCaseSensitive(j, "face_mask");
+    const cJSON *fa = cJSON_GetObjectItemCaseSensitive(j, "face_mask_area");
+    int ok = cJSON_IsString(img) && cJSON_IsNumber(wd) && cJSON_IsNumber(ht) &&
+             cJSON_IsArray(lm) && cJSON_IsArray(vis) && cJSON_IsArray(box) &&
+             cJSON_GetArraySize(lm) == HM_N_LANDMARKS && cJSON_GetArraySize(vis) == HM_N_LANDMARKS &&
+             cJSON_GetArraySize(box) == 4;
+    for (int k = 0; ok && k < 4; k++) ok = cJSON_IsNumber(cJSON_GetArrayItem(box, k));
+    for (int k = 0; ok && k < HM_N_LANDMARKS; k++) {
+        const cJSON *pt = cJSON_GetArrayItem(lm, k);
+        ok = cJSON_IsNumber(cJSON_GetArrayItem(vis, k)) && cJSON_IsArray(pt) &&
+             cJSON_GetArraySize(pt) >= 2 && cJSON_IsNumber(cJSON_GetArrayItem(pt, 0)) &&
+             cJSON_IsNumber(cJSON_GetArrayItem(pt, 1));
+    }
+    const cJSON *counts = cJSON_GetObjectItemCaseSensitive(fm, "counts");
+    if (ok && fm) ok = cJSON_IsArray(counts) && cJSON_IsNumber(fa);
+    if (!ok) {
+        cJSON_Delete(j);
+        return sp_err_input(err, "%s: not a sphear-gen annotation (a field of image, width, "
+                            "height, landmarks_2d, visibility, face_box or face_mask is missing "
+                            "or of the wrong type); remove its record to have it made again", where);
+    }
+    double W = wd->valuedouble, H = ht->valuedouble;
+    jw *w = &c->images;
+    jw_obj_begin(w);
+    jw_key(w, "id");
+    jw_int(w, i + 1);
+    jw_key(w, "file_name");
+    jw_str(w, img->valuestring);
+    jw_key(w, "width");
+    jw_int(w, (int64_t)W);
+    jw_key(w, "height");
+    jw_int(w, (int64_t)H);
+    jw_obj_end(w);
+    w = &c->anns;
+    jw_obj_begin(w);
+    jw_key(w, "id");
+    jw_int(w, i + 1);
+    jw_key(w, "image_id");
+    jw_int(w, i + 1);
+    jw_key(w, "category_id");
+    jw_int(w, 1);
+    jw_key(w, "iscrowd");
+    jw_int(w, 0);
+    float b[4];
+    for (int k = 0; k < 4; k++) {
+        double v = cJSON_GetArrayItem(box, k)->valuedouble, lim = k % 2 ? H : W;
+        b[k] = (float)(v < 0 ? 0 : v > lim ? lim : v); /* clipped to the image */
+    }
+    float bb[4] = {b[0], b[1], b[2] - b[0] > 0 ? b[2] - b[0] : 0, b[3] - b[1] > 0 ? b[3] - b[1] : 0};
+    jw_key(w, "bbox");
+    jw_num_array(w, bb, 4, 3);
+    if (fm) {
+        jw_key(w, "segmentation");
+        jw_obj_begin(w);
+        jw_key(w, "size");
+        jw_arr_begin(w);
+        jw_int(w, (int64_t)H);
+        jw_int(w, (int64_t)W);
+        jw_arr_end(w);
+        jw_key(w, "counts");
+        jw_arr_begin(w);
+        const cJSON *it;
+        cJSON_ArrayForEach(it, counts) jw_int(w, (int64_t)it->valuedouble);
+        jw_arr_end(w);
+        jw_obj_end(w);
+        jw_key(w, "area");
+        jw_int(w, (int64_t)fa->valuedouble);
+    } else {
+        jw_key(w, "area");
+        jw_num(w, bb[2] * bb[3], 3);
+    }
+    jw_key(w, "keypoints");
+    jw_arr_begin(w);
+    int nvis = 0;
+    for (int k = 0; k < HM_N_LANDMARKS; k++) {
+        const cJSON *pt = cJSON_GetArrayItem(lm, k);
+        int v = (int)cJSON_GetArrayItem(vis, k)->valuedouble;
+        int cv = v == 0 ? 2 : v == 3 ? 0 : 1;
+        nvis += cv > 0;
+        /* the spec: an unlabelled point (v = 0) has x = y = 0 */
+        jw_num(w, cv ? cJSON_GetArrayItem(pt, 0)->valuedouble : 0, 3);
+        jw_num(w, cv ? cJSON_GetArrayItem(pt, 1)->valuedouble : 0, 3);
+        jw_int(w, cv);
+    }
+    jw_arr_end(w);
+    jw_key(w, "num_keypoints");
+    jw_int(w, nvis);
+    jw_obj_end(w);
+    cJSON_Delete(j);
+    return 0;
+}
+
+/* coco_keypoints.json: FaceMesh's 478 points as one "face" category (v = 2 visible, 1 labelled
+ * but occluded, 0 outside the image), the skeleton from the landmark contours, the face region
+ * as RLE segmentation; for both layouts. */
+static int write_coco(const char *dir, int wds, sp_err *err)
+{
     jw w;
     jw_init(&w);
     jw_obj_begin(&w);
@@ -426,7 +628,12 @@ static int write_coco(const char *dir, sp_err *err)
     jw_obj_begin(&w);
     jw_key(&w, "description");
     jw_str(&w, "sphear-gen synthetic faces, 478 MediaPipe FaceMesh keypoints");
+    jw_key(&w, "version");
+    jw_str(&w, SPHEAR_VERSION);
     jw_obj_end(&w);
+    jw_key(&w, "licenses");
+    jw_arr_begin(&w);
+    jw_arr_end(&w);
     jw_key(&w, "categories");
     jw_arr_begin(&w);
     jw_obj_begin(&w);
@@ -444,110 +651,41 @@ static int write_coco(const char *dir, sp_err *err)
         jw_str(&w, b);
     }
     jw_arr_end(&w);
-    jw_key(&w, "skeleton");
+    jw_key(&w, "skeleton"); /* 1-based keypoint pairs along every landmark contour */
     jw_arr_begin(&w);
+    for (const lmk_group *g = lmk_groups(); g->name; g++)
+        for (int k = 0; k + 1 < g->count + (g->closed && g->count > 2); k++) {
+            jw_arr_begin(&w);
+            jw_int(&w, g->index[k] + 1);
+            jw_int(&w, g->index[(k + 1) % g->count] + 1);
+            jw_arr_end(&w);
+        }
     jw_arr_end(&w);
     jw_obj_end(&w);
     jw_arr_end(&w);
-    jw_key(&w, "images");
-    jw_arr_begin(&w);
-    jw w2; /* the annotations array, filled in the same pass */
-    jw_init(&w2);
-    jw_arr_begin(&w2);
-    for (size_t k = 0; k < n; k++) {
-        int64_t i = idx[k];
-        char path[4096], *text = NULL;
-        sp_err e;
-        sp_pathf(path, sizeof path, "%s/annotations/%06lld.json", dir, (long long)i);
-        if (!sp_path_exists(path) || sp_file_read_all(path, &text, NULL, &e)) continue;
-        cJSON *j = cJSON_Parse(text);
-        free(text);
-        if (!j) continue;
-        const cJSON *img = cJSON_GetObjectItemCaseSensitive(j, "image");
-        const cJSON *wd = cJSON_GetObjectItemCaseSensitive(j, "width");
-        const cJSON *ht = cJSON_GetObjectItemCaseSensitive(j, "height");
-        const cJSON *lm = cJSON_GetObjectItemCaseSensitive(j, "landmarks_2d");
-        const cJSON *vis = cJSON_GetObjectItemCaseSensitive(j, "visibility");
-        const cJSON *box = cJSON_GetObjectItemCaseSensitive(j, "face_box");
-        int ok = cJSON_IsString(img) && cJSON_IsNumber(wd) && cJSON_IsNumber(ht) &&
-                 cJSON_IsArray(lm) && cJSON_IsArray(vis) && cJSON_IsArray(box) &&
-                 cJSON_GetArraySize(lm) == HM_N_LANDMARKS && cJSON_GetArraySize(vis) == HM_N_LANDMARKS &&
-                 cJSON_GetArraySize(box) == 4;
-        for (int k = 0; ok && k < 4; k++) ok = cJSON_IsNumber(cJSON_GetArrayItem(box, k));
-        for (int k = 0; ok && k < HM_N_LANDMARKS; k++) {
-            const cJSON *pt = cJSON_GetArrayItem(lm, k);
-            ok = cJSON_IsNumber(cJSON_GetArrayItem(vis, k)) && cJSON_IsArray(pt) &&
-                 cJSON_GetArraySize(pt) >= 2 && cJSON_IsNumber(cJSON_GetArrayItem(pt, 0)) &&
-                 cJSON_IsNumber(cJSON_GetArrayItem(pt, 1));
-        }
-        if (!ok) {
-            cJSON_Delete(j);
-            jw_free(&w);
-            jw_free(&w2);
-            free(idx);
-            return sp_err_input(err, "%s: not a sphear-gen annotation (a field of image, width, "
-                                "height, landmarks_2d, visibility or face_box is missing or of "
-                                "the wrong type); remove its record to have it made again", path);
-        }
-        {
-            jw_obj_begin(&w);
-            jw_key(&w, "id");
-            jw_int(&w, i);
-            jw_key(&w, "file_name");
-            jw_str(&w, img->valuestring);
-            jw_key(&w, "width");
-            jw_int(&w, (int64_t)wd->valuedouble);
-            jw_key(&w, "height");
-            jw_int(&w, (int64_t)ht->valuedouble);
-            jw_obj_end(&w);
-            jw_obj_begin(&w2);
-            jw_key(&w2, "id");
-            jw_int(&w2, i);
-            jw_key(&w2, "image_id");
-            jw_int(&w2, i);
-            jw_key(&w2, "category_id");
-            jw_int(&w2, 1);
-            jw_key(&w2, "iscrowd");
-            jw_int(&w2, 0);
-            float b[4];
-            for (int k = 0; k < 4; k++) b[k] = (float)cJSON_GetArrayItem(box, k)->valuedouble;
-            float bb[4] = {b[0], b[1], b[2] - b[0], b[3] - b[1]};
-            jw_key(&w2, "bbox");
-            jw_num_array(&w2, bb, 4, 3);
-            jw_key(&w2, "area");
-            jw_num(&w2, bb[2] * bb[3], 3);
-            jw_key(&w2, "keypoints");
-            jw_arr_begin(&w2);
-            int nvis = 0;
-            for (int k = 0; k < HM_N_LANDMARKS; k++) {
-                const cJSON *pt = cJSON_GetArrayItem(lm, k);
-                int v = (int)cJSON_GetArrayItem(vis, k)->valuedouble;
-                int cv = v == 0 ? 2 : v == 3 ? 0 : 1;
-                nvis += cv > 0;
-                jw_num(&w2, cJSON_GetArrayItem(pt, 0)->valuedouble, 3);
-                jw_num(&w2, cJSON_GetArrayItem(pt, 1)->valuedouble, 3);
-                jw_int(&w2, cv);
-            }
-            jw_arr_end(&w2);
-            jw_key(&w2, "num_keypoints");
-            jw_int(&w2, nvis);
-            jw_obj_end(&w2);
-        }
-        cJSON_Delete(j);
+    coco_ctx c;
+    jw_init(&c.images);
+    jw_init(&c.anns);
+    jw_arr_begin(&c.images);
+    jw_arr_begin(&c.anns);
+    int rc = each_annotation(dir, wds, coco_one, &c, err);
+    jw_arr_end(&c.images);
+    jw_arr_end(&c.anns);
+    if (!rc && (!jw_ok(&c.images) || !jw_ok(&c.anns))) rc = sp_err_set(err, "out of memory");
+    if (!rc) {
+        jw_key(&w, "images");
+        jw_raw(&w, c.images.buf);
+        jw_key(&w, "annotations");
+        jw_raw(&w, c.anns.buf);
+        jw_obj_end(&w);
+        jw_newline(&w);
+        char path[4096];
+        sp_pathf(path, sizeof path, "%s/coco_keypoints.json", dir);
+        rc = jw_ok(&w) ? sp_file_write_atomic(path, w.buf, w.len, err) : sp_err_set(err, "out of memory");
     }
-    free(idx);
-    jw_arr_end(&w);
-    jw_arr_end(&w2);
-    jw_key(&w, "annotations");
-    jw_raw(&w, w2.buf ? w2.buf : "[]");
-    jw_obj_end(&w);
-    jw_newline(&w);
-    char path[4096];
-    sp_pathf(path, sizeof path, "%s/coco_keypoints.json", dir);
-    int rc = jw_ok(&w) && jw_ok(&w2) ? sp_file_write_atomic(path, w.buf, w.len, err)
-                                     : sp_err_set(err, "out of memory");
     jw_free(&w);
-    jw_free(&w2);
+    jw_free(&c.images);
+    jw_free(&c.anns);
     return rc;
 }
 
@@ -578,10 +716,18 @@ static int put(run_ctx *c, const char *name, const void *data, size_t len, rec_f
 /* Renders sample s and writes its files: image, masks, annotation (each encoded and checked in
  * memory first). files[] receives names and CRCs (of the members for a shard). Nothing of a
  * sample counts until its record is written after these. */
-static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, sp_err *err)
+static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, char **summary,
+                       sp_err *err)
 {
     const pl_result *res;
     if (pl_run(c->pl, s, &res, err)) return -1;
+    jw sw;
+    jw_init(&sw);
+    wr_summary(&sw, res);
+    free(*summary);
+    *summary = jw_ok(&sw) ? strdup(sw.buf) : NULL;
+    jw_free(&sw);
+    if (!*summary) return sp_err_set(err, "out of memory");
     int nf = 0, rc = 0;
     char id[32], name[64];
     snprintf(id, sizeof id, "%06llu", (unsigned long long)s->index);
@@ -756,7 +902,8 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     pl_set_progress(c.pl, on_tiles, &pr);
     rec_file (*files)[4] = calloc((size_t)per, sizeof *files);
     int *nfiles = calloc((size_t)per, sizeof *nfiles);
-    if (!files || !nfiles) rc = sp_err_set(err, "out of memory");
+    char **summ = calloc((size_t)per, sizeof *summ);
+    if (!files || !nfiles || !summ) rc = sp_err_set(err, "out of memory");
     for (int64_t u = u0; u < nunits && rc == 0; u += ustep) {
         int64_t i0 = u * per, i1 = i0 + per < n ? i0 + per : n;
         int done = o->only < 0;
@@ -775,12 +922,12 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         }
         for (int64_t i = i0; i < i1 && rc == 0; i++) {
             if (smp_draw(&s, seed, (uint64_t)i, err) ||
-                make_sample(&c, &s, files[i - i0], &nfiles[i - i0], err)) {
+                make_sample(&c, &s, files[i - i0], &nfiles[i - i0], &summ[i - i0], err)) {
                 sp_err_prefix(err, "sample %lld", (long long)i);
                 rc = -1;
                 break;
             }
-            if (!wds) rc = write_record(dir, hash, &s, files[0], nfiles[0], NULL, 0, err);
+            if (!wds) rc = write_record(dir, hash, &s, summ[0], files[0], nfiles[0], NULL, 0, err);
             progress_step(&pr, 0);
         }
         if (wds) {
@@ -796,12 +943,15 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
                 for (int64_t i = i0; i < i1 && rc == 0; i++) {
                     s.index = (uint64_t)i;
                     s.seed = sp_hash2(seed, (uint64_t)i);
-                    rc = write_record(dir, hash, &s, &shard, 1, files[i - i0], nfiles[i - i0], err);
+                    rc = write_record(dir, hash, &s, summ[i - i0], &shard, 1, files[i - i0],
+                                      nfiles[i - i0], err);
                 }
             }
             c.tar = NULL;
         }
     }
+    for (int64_t k = 0; summ && k < per; k++) free(summ[k]);
+    free(summ);
     free(files);
     free(nfiles);
     progress_finish(&pr);
@@ -811,7 +961,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         if (rc == 0 && listed < n && sn > 1)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)listed, (long long)n);
-        if (rc == 0 && !wds && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, err);
+        if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
     }
     smp_free(&s);
     pl_free(c.pl);

@@ -585,7 +585,7 @@ int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, enum rt_curv
 
 static int is_hair_label(int l)
 {
-    return l == SP_LABEL_HAIR || l == SP_LABEL_EYEBROW_LEFT || l == SP_LABEL_EYEBROW_RIGHT ||
+    return l == SP_LABEL_HAIR || l == SP_LABEL_EYEBROW_HAIR_LEFT || l == SP_LABEL_EYEBROW_HAIR_RIGHT ||
            l == SP_LABEL_EYELASHES || l == SP_LABEL_FACIAL_HAIR;
 }
 

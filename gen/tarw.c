@@ -88,3 +88,48 @@ void tarw_abort(tarw *t)
     remove(t->tmp);
     free(t);
 }
+
+static unsigned long long parse_octal(const unsigned char *p, size_t n)
+{
+    unsigned long long v = 0;
+    for (size_t i = 0; i < n && p[i]; i++) {
+        if (p[i] == ' ') continue;
+        if (p[i] < '0' || p[i] > '7') return ~0ull;
+        v = v * 8 + (unsigned long long)(p[i] - '0');
+    }
+    return v;
+}
+
+int tarw_read_each(const char *path, int (*fn)(void *user, const char *name, const void *data,
+                                                size_t len, sp_err *err),
+                   void *user, sp_err *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return sp_err_input(err, "%s: cannot open: %s", path, strerror(errno));
+    unsigned char h[512];
+    char *buf = NULL;
+    int rc = 0;
+    for (;;) {
+        if (fread(h, 1, 512, f) != 512) { rc = sp_err_input(err, "%s: truncated tar (no end blocks)", path); break; }
+        int zero = 1;
+        for (int i = 0; i < 512 && zero; i++) zero = h[i] == 0;
+        if (zero) break; /* end of archive */
+        unsigned long long len = parse_octal(h + 124, 12);
+        if (len == ~0ull || len > (1ull << 34)) { rc = sp_err_input(err, "%s: malformed tar header", path); break; }
+        char name[101];
+        memcpy(name, h, 100);
+        name[100] = 0;
+        size_t padded = (size_t)((len + 511) / 512 * 512);
+        char *nb = realloc(buf, padded ? padded : 1);
+        if (!nb) { rc = sp_err_set(err, "%s: out of memory", path); break; }
+        buf = nb;
+        if (padded && fread(buf, 1, padded, f) != padded) { rc = sp_err_input(err, "%s: truncated tar member %s", path, name); break; }
+        if (h[156] == '0' || h[156] == 0) {
+            rc = fn(user, name, buf, (size_t)len, err);
+            if (rc) break;
+        }
+    }
+    free(buf);
+    fclose(f);
+    return rc;
+}

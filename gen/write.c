@@ -1,6 +1,8 @@
 /* write: annotation JSON, image and mask files of a sample; see write.h. */
 #include "write.h"
 
+#include "sp_labels.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,6 +60,77 @@ static void cam_apply(const rt_camera *c, const float v[3], float out[3], int tr
     for (int r = 0; r < 3; r++)
         out[r] = c->R[r][0] * v[0] + c->R[r][1] * v[1] + c->R[r][2] * v[2] +
                  (translate ? c->t[r] : 0.0f);
+}
+
+/* "face_mask": the face region (sp_label_is_face at the pixel centre) as COCO's uncompressed
+ * RLE (column-major runs, starting with a run of 0s), and "face_mask_area" in pixels. */
+static void face_mask(jw *w, const rt_frame *f)
+{
+    jw_key(w, "face_mask");
+    jw_obj_begin(w);
+    jw_key(w, "size");
+    jw_arr_begin(w);
+    jw_int(w, f->height);
+    jw_int(w, f->width);
+    jw_arr_end(w);
+    jw_key(w, "counts");
+    jw_arr_begin(w);
+    int cur = 0;
+    int64_t run = 0, area = 0;
+    for (int x = 0; x < f->width; x++)
+        for (int y = 0; y < f->height; y++) {
+            int v = sp_label_is_face(f->label[(size_t)y * (size_t)f->width + (size_t)x]);
+            area += v;
+            if (v != cur) {
+                jw_int(w, run);
+                run = 0;
+                cur = v;
+            }
+            run++;
+        }
+    jw_int(w, run);
+    jw_arr_end(w);
+    jw_obj_end(w);
+    jw_key(w, "face_mask_area");
+    jw_int(w, area);
+}
+
+/* Head-model axes to camera axes (Rhc), and yaw/pitch/roll of diag(1,-1,-1) Rhc. */
+static void head_pose(const pl_result *res, float Rhc[9], float angles[3])
+{
+    const rt_camera *c = &res->cam;
+    float M[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            float s = 0;
+            for (int k = 0; k < 3; k++) s += c->R[i][k] * res->head->head_R[3 * k + j];
+            Rhc[3 * i + j] = s;
+        }
+    for (int j = 0; j < 9; j++) M[j] = (j < 3 ? 1.0f : -1.0f) * Rhc[j];
+    ypr(M, angles);
+}
+
+void wr_summary(jw *w, const pl_result *res)
+{
+    float Rhc[9], a[3];
+    head_pose(res, Rhc, a);
+    const char *base = strrchr(res->hdri_path, '/');
+    jw_obj_begin(w);
+    jw_key(w, "yaw_deg");
+    jw_num(w, a[0], 2);
+    jw_key(w, "pitch_deg");
+    jw_num(w, a[1], 2);
+    jw_key(w, "roll_deg");
+    jw_num(w, a[2], 2);
+    jw_key(w, "fitzpatrick");
+    jw_str(w, smp_choice(res->sample, "appearance.fitzpatrick"));
+    jw_key(w, "hair_style");
+    jw_str(w, smp_choice(res->sample, "hair.style"));
+    jw_key(w, "expression");
+    jw_str(w, smp_choice(res->sample, "head.expression"));
+    jw_key(w, "hdri");
+    jw_str(w, base ? base + 1 : res->hdri_path);
+    jw_obj_end(w);
 }
 
 void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char *image_name)
@@ -130,17 +203,11 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
     }
     jw_key(w, "face_box");
     jw_num_array(w, res->face_box, 4, 3);
+    face_mask(w, res->frame);
 
     /* head pose relative to the camera */
-    float Rhc[9], M[9], angles[3], tc[3];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            float s = 0;
-            for (int k = 0; k < 3; k++) s += c->R[i][k] * h->head_R[3 * k + j];
-            Rhc[3 * i + j] = s;
-        }
-    for (int j = 0; j < 9; j++) M[j] = (j < 3 ? 1.0f : -1.0f) * Rhc[j];
-    ypr(M, angles);
+    float Rhc[9], angles[3], tc[3];
+    head_pose(res, Rhc, angles);
     float pivot_w[3];
     for (int r2 = 0; r2 < 3; r2++)
         pivot_w[r2] = h->head_R[3 * r2] * h->neck_pivot[0] + h->head_R[3 * r2 + 1] * h->neck_pivot[1] +
@@ -270,7 +337,7 @@ int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, siz
     ch[k++] = (exr_channel){"tmpl.X", EXR_T_FLOAT, tx};
     ch[k++] = (exr_channel){"tmpl.Y", EXR_T_FLOAT, ty};
     ch[k++] = (exr_channel){"tmpl.Z", EXR_T_FLOAT, tz};
-    if (rcp_bool(r, "outputs.depth")) ch[k++] = (exr_channel){"depth.Z", EXR_T_FLOAT, f->depth};
+    if (rcp_bool(r, "outputs.depth")) ch[k++] = (exr_channel){"Z", EXR_T_FLOAT, f->depth};
     if (rcp_bool(r, "outputs.normals")) {
         ch[k++] = (exr_channel){"N.X", EXR_T_HALF, nx};
         ch[k++] = (exr_channel){"N.Y", EXR_T_HALF, ny};

@@ -16,6 +16,11 @@
  * relative to the dataset root. */
 void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char *image_name);
 
+/* The sample's summary object (head yaw/pitch/roll in degrees as in the annotation's head_pose,
+ * Fitzpatrick type, hairstyle, expression, HDRI file name) into w: the record carries it, so the
+ * dataset card's histograms need no annotation parsing. */
+void wr_summary(jw *w, const pl_result *res);
+
 /* The RGB image encoded in memory, ext "png", "jpg" or "exr" (decoded back and checked by the
  * encoder); rgb8 is the display-transformed image (ignored for EXR, which gets the linear
  * frame). *bytes is malloc'd, the caller's to free. */
@@ -23,7 +28,7 @@ int wr_image_encode(const char *ext, const pl_result *res, const uint8_t *rgb8, 
                     void **bytes, size_t *len, sp_err *err);
 
 /* The masks EXR in memory: tmpl.X/Y/Z (float, m), label (uint), A (half), and by recipe
- * depth.Z (float, m), N.X/Y/Z (half, camera space), albedo.R/G/B (half), behind_hair.label and
+ * Z (float, m: the standard EXR depth channel), N.X/Y/Z (half, camera space), albedo.R/G/B (half), behind_hair.label and
  * behind_hair.tmpl.X/Y/Z (the head surface under the strands, outputs.mask_behind_hair).
  * *bytes is malloc'd, the caller's to free. */
 int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, size_t *len,

@@ -108,7 +108,7 @@ static void check_decodes(const char *dir)
         free(lab);
         /* depth at visible landmarks agrees with their camera-space z */
         void *dep;
-        REQUIRE(exr_read(ip, "depth.Z", &w, &h, &ty, &dep, &err) == 0, "%s", err.msg);
+        REQUIRE(exr_read(ip, "Z", &w, &h, &ty, &dep, &err) == 0, "%s", err.msg);
         int agree = 0, tested = 0;
         for (int k = 0; k < 468; k++) {
             if (cJSON_GetArrayItem(vis, k)->valueint != 0) continue;
