@@ -104,7 +104,12 @@ int write_all(ImageOutput &out, const std::string &name, const ImageSpec &spec, 
         return sp_err_set(err, "%s encoder: write failed: %s", what, m.c_str());
     }
     if (!out.close()) return sp_err_set(err, "%s encoder: close failed: %s", what, errtext(out).c_str());
-    if (out.has_error()) return sp_err_set(err, "%s encoder: %s", what, errtext(out).c_str());
+    /* An error recorded without a failed call is still an error, with one known exception:
+     * OIIO 2.4.7's TIFF writer always records this one for an image without Exif metadata
+     * and writes a complete file regardless (the decode check below would catch it if not). */
+    std::string late = out.geterror();
+    if (!late.empty() && late != "failed TIFFWriteCustomDirectory() of the Exif data")
+        return sp_err_set(err, "%s encoder: %s", what, late.c_str());
     return 0;
 }
 

@@ -2,7 +2,8 @@
  * Every channel type must decode to what was written (float and uint exactly, half to the
  * nearest half), the half conversion must round to nearest even on every tie, a truncated
  * file must give an error naming the file, and a real third-party EXR (a Blender HDRI) must
- * be readable by channel name. */
+ * be readable by channel name (when it is not installed: exit code 77, a ctest skip, after the
+ * other cases). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -141,10 +142,14 @@ static void test_roundtrip(const char *dir)
     free(r); free(g); free(a); free(tx); free(z); free(lab);
 }
 
-static void test_blender_hdri(void)
+/* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
+static int test_blender_hdri(void)
 {
     const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
-    if (!sp_path_exists(p)) { fprintf(stderr, "skip: %s missing\n", p); return; }
+    if (!sp_path_exists(p)) {
+        printf("SKIP the Blender HDRI case: %s is missing (install blender-data)\n", p);
+        return 0;
+    }
     sp_err err = {{0}, SP_ERR_RUNTIME};
     int w, h, n;
     char **names;
@@ -160,7 +165,7 @@ static void test_blender_hdri(void)
          * error must say so (img_read_float reads them; see test_img). */
         printf("forest.exr through the core: %s\n", err.msg);
         CHECK(strstr(err.msg, "forest.exr") && strstr(err.msg, "DWAB"), "%s", err.msg);
-        return;
+        return 1;
     }
     double sum = 0, mx = 0;
     size_t bad = 0;
@@ -175,6 +180,7 @@ static void test_blender_hdri(void)
     CHECK(mx > 1.0, "an HDRI has values above 1 (max %g)", mx);
     CHECK(w == 2 * h, "lat-long is 2:1 (%dx%d)", w, h);
     free(data);
+    return 1;
 }
 
 int main(void)
@@ -184,6 +190,11 @@ int main(void)
     REQUIRE(sp_mkdirs(dir, &err) == 0, "%s", err.msg);
     test_half_conversion();
     test_roundtrip(dir);
-    test_blender_hdri();
-    return sp_test_result();
+    int ran = test_blender_hdri();
+    int rc = sp_test_result();
+    if (rc == 0 && !ran) {
+        printf("SKIP: all other cases passed, the HDRI case did not run (see above)\n");
+        return 77;
+    }
+    return rc;
 }

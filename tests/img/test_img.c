@@ -2,7 +2,8 @@
  * PNG must round-trip exactly and be byte-deterministic with no time or text chunks; JPEG must
  * round-trip within a small error; EXR/HDR float files within their precision; our OpenEXR-core
  * files must be readable by OpenImageIO; missing, truncated and corrupt files must give errors
- * naming the file; the Blender HDRIs (DWAB EXR) must read as finite HDR values. */
+ * naming the file; the Blender HDRIs (DWAB EXR) must read as finite HDR values (when they are
+ * not installed the test ends with exit code 77, a ctest skip, after the other cases). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -207,10 +208,14 @@ static void test_errors(void)
     }
 }
 
-static void test_hdri(void)
+/* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
+static int test_hdri(void)
 {
     const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
-    if (!sp_path_exists(p)) { fprintf(stderr, "skip: %s missing\n", p); return; }
+    if (!sp_path_exists(p)) {
+        printf("SKIP the Blender HDRI case: %s is missing (install blender-data)\n", p);
+        return 0;
+    }
     sp_err err = {{0}, SP_ERR_RUNTIME};
     int w, h, c;
     float *f;
@@ -233,6 +238,7 @@ static void test_hdri(void)
     CHECK(mx > 1.0, "HDR values above 1 expected (max %g)", mx);
     CHECK(mean[1] > mean[0] * 0.9, "a forest is not red (means %g %g)", mean[0], mean[1]);
     free(f);
+    return 1;
 }
 
 int main(void)
@@ -243,6 +249,11 @@ int main(void)
     test_jpeg();
     test_float();
     test_errors();
-    test_hdri();
-    return sp_test_result();
+    int ran = test_hdri();
+    int rc = sp_test_result();
+    if (rc == 0 && !ran) {
+        printf("SKIP: all other cases passed, the HDRI case did not run (see above)\n");
+        return 77;
+    }
+    return rc;
 }
