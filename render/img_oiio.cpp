@@ -127,7 +127,9 @@ int encode(const char *type, const ImageSpec &spec, TypeDesc t, const void *data
         OIIO::Filesystem::IOProxy *proxy = &vec;
         ImageSpec s = spec;
         s.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
-        return write_all(*out, name, s, t, data, what.c_str(), err);
+        int rc = write_all(*out, name, s, t, data, what.c_str(), err);
+        out.reset(); /* its destructor may still touch the proxy: before vec goes */
+        return rc;
     }
     const char *tdir = std::getenv("TMPDIR");
     std::string tmpl = std::string(tdir && *tdir ? tdir : "/tmp") + "/sphear-img-XXXXXX." + type;
@@ -149,11 +151,11 @@ int decode(const char *type, const void *bytes, size_t len, TypeDesc fmt, int *w
            int *channels, std::vector<unsigned char> &pixels, sp_err *err)
 {
     std::string what = upper(type);
+    OIIO::Filesystem::IOMemReader mem(bytes, len); /* declared first: outlives the reader */
+    OIIO::Filesystem::IOProxy *proxy = &mem;
     auto in = ImageInput::create(type);
     if (!in) return sp_err_set(err, "no %s decoder: %s", what.c_str(), OIIO::geterror().c_str());
     if (!in->supports("ioproxy")) return sp_err_set(err, "the %s decoder cannot read from memory", what.c_str());
-    OIIO::Filesystem::IOMemReader mem(bytes, len);
-    OIIO::Filesystem::IOProxy *proxy = &mem;
     ImageSpec config, spec;
     config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
     config.attribute("oiio:UnassociatedAlpha", 1); /* pixels as stored (see img_read_float) */
