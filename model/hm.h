@@ -17,6 +17,7 @@
 #ifndef HM_H
 #define HM_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "sp_err.h"
@@ -26,7 +27,7 @@
 #define HM_N_EXPRESSION 53
 #define HM_N_LANDMARKS 478     /* 468 FaceMesh face points + 10 iris points */
 #define HM_N_TEETH 32
-#define HM_FORMAT_VERSION 1
+#define HM_FORMAT_VERSION 2 /* 2: CRC-32 of every tensor and of the header */
 #define HM_ICT_COMMIT "da5f95a607f5e6b37755b38d3385d7f2853732e5"
 
 /* Parts (per-triangle part id). Teeth are parts HM_PART_TOOTH0 + k, k in ICT's order
@@ -95,10 +96,15 @@ enum { HM_EYE_RIGHT = 0, HM_EYE_LEFT = 1 };
 
 typedef struct hm_model hm_model; /* opaque, read-only after load */
 
-/* Loads a model file written by hm_model_build. Errors name the file and what is wrong
- * (missing, truncated, bad header, wrong format version, missing tensor).
- * On success *out is the caller's to free with hm_model_free. */
+/* Loads a model file written by hm_model_build. Every failure is bad input (sp_err_input)
+ * naming the file and what is wrong: missing, truncated (with the real and the expected
+ * size), a header field out of range, wrong format version (files before version 2 carry no
+ * checksums and are refused), a checksum mismatch (naming the tensor), a missing tensor, a
+ * non-finite or implausible value. On success *out is the caller's to free with hm_model_free. */
 int hm_model_load(const char *path, hm_model **out, sp_err *err);
+/* As hm_model_load on a model file's bytes in memory (name is used in messages). buf stays
+ * the caller's; nothing points into it after the call. */
+int hm_model_load_mem(const char *name, const void *buf, size_t len, hm_model **out, sp_err *err);
 void hm_model_free(hm_model *m);
 
 /* The output vertex holding ICT vertex ict_index (0..26718; the first copy where a UV seam
@@ -203,7 +209,9 @@ void hm_head_free(hm_head *h);
  * The identity part is cached: consecutive calls with the same identity skip it.
  * Gaze turns both eye shells (cornea and eyeball) about the eye centre and drives the eyeLook*
  * shapes at 30 degrees per unit weight so the lids follow; the tear line follows the lids.
- * Fails (without touching the head's constant arrays) on non-finite parameters. */
+ * Fails (without touching the head's constant arrays) on non-finite parameters, and (as bad
+ * input, without writing pos/nrm/lm3d) if any evaluated vertex is non-finite or farther than
+ * 1 km from the origin, so NaN never reaches the renderer. */
 int hm_eval(const hm_model *m, const hm_params *p, hm_head *head, sp_err *err);
 
 #endif

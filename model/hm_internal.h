@@ -92,16 +92,45 @@ int hm_st_meta(hm_st_writer *w, const char *key, const char *value, sp_err *err)
 int hm_st_write(hm_st_writer *w, const char *path, sp_err *err);
 void hm_st_free(hm_st_writer *w);
 
+/* One tensor entry of a file's header, validated at open: dtype known, shape of non-negative
+ * integers, byte range inside the data section and exactly as long as dtype x shape. */
+typedef struct hm_st_entry {
+    char name[64];
+    char dtype[8];
+    int ndim;
+    int64_t shape[4];
+    size_t begin, end;      /* byte range relative to the data section */
+} hm_st_entry;
+
 typedef struct hm_st_file {
-    char *buf;              /* whole file */
+    char *buf;              /* whole file (owned by the file unless opened from memory) */
     size_t len;
+    int own;
     const char *data;       /* start of the byte buffer */
     size_t data_len;
+    size_t header_len;      /* N of the 8-byte prefix */
     struct cJSON *header;
+    hm_st_entry *e;         /* every tensor of the header, in header order */
+    int ne;
+    int header_crc;         /* 1: the header carries header_crc32 and it matched */
     char path[1024];
 } hm_st_file;
 
+/* Integrity (format version 2): the writer stores in __metadata__ one "crc32.<tensor>" per
+ * tensor (zlib CRC-32 of its bytes, 8 lower-case hex digits) and "header_crc32", the CRC-32 of
+ * the 8-byte prefix, the header JSON and its padding as written with that value's own 8
+ * digits set to '0'. hm_st_open checks the header CRC where present and validates every
+ * entry; hm_st_verify checks the tensor CRCs. All errors are sp_err_input naming the file. */
 int hm_st_open(const char *path, hm_st_file *f, sp_err *err);
+/* As hm_st_open on bytes in memory; buf stays the caller's and must outlive f. name is used
+ * in messages. */
+int hm_st_open_mem(const char *name, const void *buf, size_t len, hm_st_file *f, sp_err *err);
+/* Checks every tensor's CRC-32 against its "crc32.<name>" metadata (missing -> error). */
+int hm_st_verify(const hm_st_file *f, sp_err *err);
+/* Rewrites, in place, every "crc32.<name>" and the header_crc32 of a file's bytes so they
+ * match its current contents (for tests and fuzzing: a deliberately changed value then passes
+ * the integrity check and reaches the value checks). */
+int hm_st_reseal(char *buf, size_t len, sp_err *err);
 /* Finds a tensor; checks dtype and, where expect_shape[i] >= 0, the shape. */
 int hm_st_get(const hm_st_file *f, const char *name, const char *dtype, int ndim,
               const int64_t *expect_shape, hm_st_tensor *out, sp_err *err);

@@ -147,6 +147,30 @@ done:
 
 /* ------------------------------------------------------------------ loading */
 
+/* Float tensors must be finite and of a plausible size (metres for geometry): a NaN or an
+ * exponent flip that got past the checksums (a file resealed by hand, a broken writer) is
+ * caught here, before any of it reaches evaluation or Embree. One pass, ~12 ms for the
+ * 12.6 M floats of the model (the CRCs take ~37 ms). */
+static int check_floats(const char *path, const char *name, const float *v, size_t n, float lo, float hi, sp_err *err)
+{
+    size_t i = 0;
+    for (; i + 1024 <= n; i += 1024) { /* branch-free blocks: ~1 ns per value */
+        int ok = 1;
+        for (size_t k = 0; k < 1024; k++) ok &= (v[i + k] >= lo) & (v[i + k] <= hi);
+        if (!ok) break;
+    }
+    for (; i < n; i++)
+        if (!(v[i] >= lo && v[i] <= hi)) {
+            if (!isfinite(v[i]))
+                return sp_err_input(err, "%s: model file is corrupt: tensor '%s' element %zu is %s; rebuild it with "
+                                    "'sphear-gen model build'", path, name, i, isnan(v[i]) ? "NaN" : "infinite");
+            return sp_err_input(err, "%s: model file is corrupt: tensor '%s' element %zu is %g, outside the plausible "
+                                "range [%g, %g]; rebuild it with 'sphear-gen model build'", path, name, i, (double)v[i],
+                                (double)lo, (double)hi);
+        }
+    return 0;
+}
+
 static int get_copy(const hm_st_file *f, const char *name, const char *dtype, int ndim,
                     const int64_t *shape, void **dst, hm_st_tensor *t, sp_err *err)
 {
@@ -156,6 +180,27 @@ static int get_copy(const hm_st_file *f, const char *name, const char *dtype, in
     memcpy(*dst, t->data, t->nbytes);
     return 0;
 }
+
+/* get_copy for an F32 tensor whose every value must lie in [lo, hi]. */
+static int get_floats(const hm_st_file *f, const char *name, int ndim, const int64_t *shape, float lo, float hi,
+                      float **dst, hm_st_tensor *t, sp_err *err)
+{
+    if (get_copy(f, name, "F32", ndim, shape, (void **)dst, t, err)) return -1;
+    return check_floats(f->path, name, *dst, t->nbytes / sizeof(float), lo, hi, err);
+}
+
+/* Reads a small F32 tensor of exactly n values into dst, checking them. */
+static int get_small(const hm_st_file *f, const char *name, int ndim, const int64_t *shape, float lo, float hi,
+                     float *dst, size_t n, sp_err *err)
+{
+    hm_st_tensor t;
+    if (hm_st_get(f, name, "F32", ndim, shape, &t, err)) return -1;
+    memcpy(dst, t.data, n * sizeof(float));
+    return check_floats(f->path, name, dst, n, lo, hi, err);
+}
+
+#define HM_MAX_DELTA_M 1.0f    /* ICT's largest delta is 3.8 cm */
+#define HM_MAX_COORD_M 10.0f   /* template coordinates: a head is 0.3 m */
 
 static int get_deltas(const hm_st_file *f, const char *name, int f16, int n, int nv0, float **dst,
                       sp_err *err)
@@ -171,7 +216,7 @@ static int get_deltas(const hm_st_file *f, const char *name, int f16, int n, int
         for (size_t i = 0; i < cnt; i++) (*dst)[i] = hm_f16_to_f32((uint16_t)(b[2 * i] | (b[2 * i + 1] << 8)));
     } else
         memcpy(*dst, t.data, cnt * sizeof(float));
-    return 0;
+    return check_floats(f->path, name, *dst, cnt, -HM_MAX_DELTA_M, HM_MAX_DELTA_M, err);
 }
 
 /* Welded range [lo, hi) where a shape's deltas are non-zero. */
@@ -184,23 +229,28 @@ static void nonzero_range(const float *d, int nv0, int *lo, int *hi)
     *hi = b;
 }
 
-int hm_model_load(const char *path, hm_model **out, sp_err *err)
+/* Everything after the container: format version, checksums, tensors, value checks. */
+static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
 {
-    *out = NULL;
-    hm_st_file f;
-    if (hm_st_open(path, &f, err)) return -1;
+    const char *path = f->path;
     hm_model *m = calloc(1, sizeof *m);
-    if (!m) { hm_st_close(&f); return sp_err_set(err, "out of memory"); }
+    if (!m) return sp_err_set(err, "out of memory");
     hm_st_tensor t;
-    const char *fv = hm_st_meta_get(&f, "format_version");
+    const char *fv = hm_st_meta_get(f, "format_version");
     if (!fv || atoi(fv) != HM_FORMAT_VERSION) {
-        sp_err_set(err, "%s: model format version %s, this build reads version %d (rebuild it with "
-                   "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION, path);
+        sp_err_input(err, "%s: model format version %s, this build reads version %d%s (rebuild it with "
+                     "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION,
+                     fv && atoi(fv) < HM_FORMAT_VERSION ? "; older files carry no checksums" : "", path);
         goto fail;
     }
-    const char *dd = hm_st_meta_get(&f, "deltas_dtype");
+    if (!f->header_crc) {
+        sp_err_input(err, "%s: model file is corrupt (its header checksum is missing); rebuild it with 'sphear-gen model build'", path);
+        goto fail;
+    }
+    if (hm_st_verify(f, err)) goto fail;
+    const char *dd = hm_st_meta_get(f, "deltas_dtype");
     m->deltas_f16 = dd && strcmp(dd, "F16") == 0;
-    const char *names = hm_st_meta_get(&f, "expression_names");
+    const char *names = hm_st_meta_get(f, "expression_names");
     {
         cJSON *a = names ? cJSON_Parse(names) : NULL;
         int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
@@ -209,45 +259,52 @@ int hm_model_load(const char *path, hm_model **out, sp_err *err)
             ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
         }
         cJSON_Delete(a);
-        if (!ok) { sp_err_set(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path); goto fail; }
+        if (!ok) { sp_err_input(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path); goto fail; }
     }
-    if (hm_st_get(&f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    if (hm_st_get(f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
     m->nv0 = (int)t.shape[0];
-    if (hm_st_get(&f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) goto fail;
+    if (hm_st_get(f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) goto fail;
     m->nv = (int)t.shape[0];
-    if (hm_st_get(&f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    if (hm_st_get(f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
     m->nt = (int)t.shape[0];
+    if (m->nv0 < 3 || m->nv < 3 || m->nt < 1) {
+        sp_err_input(err, "%s: model file is corrupt: %d welded vertices, %d vertices, %d triangles (expected at least "
+                     "3, 3 and 1)", path, m->nv0, m->nv, m->nt);
+        goto fail;
+    }
     int64_t s_v0[2] = {m->nv0, 3}, s_v[1] = {m->nv}, s_uv[2] = {m->nv, 2}, s_t[2] = {m->nt, 3},
             s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3}, s_pr[2] = {HM_PART_COUNT, 2};
-    if (get_copy(&f, "template", "F32", 2, s_v0, (void **)&m->tmpl0, &t, err) ||
-        get_copy(&f, "vertex_source", "I32", 1, s_v, (void **)&m->out_src, &t, err) ||
-        get_copy(&f, "uv", "F32", 2, s_uv, (void **)&m->uv, &t, err) ||
-        get_copy(&f, "triangles", "I32", 2, s_t, (void **)&m->tris, &t, err) ||
-        get_copy(&f, "triangle_part", "U8", 1, s_t1, (void **)&m->tri_part, &t, err) ||
-        get_copy(&f, "triangle_label", "U8", 1, s_t1, (void **)&m->tri_label, &t, err) ||
-        get_copy(&f, "triangle_region", "U8", 1, s_t1, (void **)&m->tri_region, &t, err) ||
-        get_copy(&f, "landmark_vertices", "I32", 2, s_lm, (void **)&m->lm_vid, &t, err) ||
-        get_copy(&f, "landmark_weights", "F32", 2, s_lm, (void **)&m->lm_w, &t, err) ||
-        get_deltas(&f, "identity_deltas", m->deltas_f16, HM_N_IDENTITY, m->nv0, &m->id_d, err) ||
-        get_deltas(&f, "expression_deltas", m->deltas_f16, HM_N_EXPRESSION, m->nv0, &m->ex_d, err) ||
-        get_deltas(&f, "pupil_deltas", m->deltas_f16, HM_N_PUPIL, m->nv0, &m->pu_d, err))
+    if (get_floats(f, "template", 2, s_v0, -HM_MAX_COORD_M, HM_MAX_COORD_M, &m->tmpl0, &t, err) ||
+        get_copy(f, "vertex_source", "I32", 1, s_v, (void **)&m->out_src, &t, err) ||
+        get_floats(f, "uv", 2, s_uv, -1000.f, 1000.f, &m->uv, &t, err) ||
+        get_copy(f, "triangles", "I32", 2, s_t, (void **)&m->tris, &t, err) ||
+        get_copy(f, "triangle_part", "U8", 1, s_t1, (void **)&m->tri_part, &t, err) ||
+        get_copy(f, "triangle_label", "U8", 1, s_t1, (void **)&m->tri_label, &t, err) ||
+        get_copy(f, "triangle_region", "U8", 1, s_t1, (void **)&m->tri_region, &t, err) ||
+        get_copy(f, "landmark_vertices", "I32", 2, s_lm, (void **)&m->lm_vid, &t, err) ||
+        get_floats(f, "landmark_weights", 2, s_lm, -1.f, 2.f, &m->lm_w, &t, err) ||
+        get_deltas(f, "identity_deltas", m->deltas_f16, HM_N_IDENTITY, m->nv0, &m->id_d, err) ||
+        get_deltas(f, "expression_deltas", m->deltas_f16, HM_N_EXPRESSION, m->nv0, &m->ex_d, err) ||
+        get_deltas(f, "pupil_deltas", m->deltas_f16, HM_N_PUPIL, m->nv0, &m->pu_d, err))
         goto fail;
     {
         int32_t pr[2 * HM_PART_COUNT], er[4];
         float eo[6], ea[6], el[8], nk[5];
-        if (hm_st_get(&f, "part_ranges", "I32", 2, s_pr, &t, err)) goto fail;
+        if (hm_st_get(f, "part_ranges", "I32", 2, s_pr, &t, err)) goto fail;
         memcpy(pr, t.data, sizeof pr);
-        if (hm_st_get(&f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) goto fail;
+        if (hm_st_get(f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) goto fail;
         memcpy(er, t.data, sizeof er);
-        if (hm_st_get(&f, "eye_centre_offset", "F32", 2, (int64_t[]){2, 3}, &t, err)) goto fail;
-        memcpy(eo, t.data, sizeof eo);
-        if (hm_st_get(&f, "eye_axis", "F32", 2, (int64_t[]){2, 3}, &t, err)) goto fail;
-        memcpy(ea, t.data, sizeof ea);
-        if (hm_st_get(&f, "eye_look_deg", "F32", 2, (int64_t[]){2, 4}, &t, err)) goto fail;
-        memcpy(el, t.data, sizeof el);
-        if (hm_st_get(&f, "neck_pivot_blend", "F32", 1, (int64_t[]){5}, &t, err)) goto fail;
-        memcpy(nk, t.data, sizeof nk);
-        if (hm_st_get(&f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) goto fail;
+        if (get_small(f, "eye_centre_offset", 2, (int64_t[]){2, 3}, -1.f, 1.f, eo, 6, err) ||
+            get_small(f, "eye_axis", 2, (int64_t[]){2, 3}, -1.01f, 1.01f, ea, 6, err) ||
+            get_small(f, "eye_look_deg", 2, (int64_t[]){2, 4}, -360.f, 360.f, el, 8, err) ||
+            get_small(f, "neck_pivot_blend", 1, (int64_t[]){5}, -HM_MAX_COORD_M, HM_MAX_COORD_M, nk, 5, err))
+            goto fail;
+        if (!(nk[4] > nk[3])) {
+            sp_err_input(err, "%s: model file is corrupt: neck blend starts at y = %g m and ends at y = %g m (expected "
+                         "start < end)", path, (double)nk[3], (double)nk[4]);
+            goto fail;
+        }
+        if (hm_st_get(f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) goto fail;
         memcpy(m->ict68, t.data, sizeof m->ict68);
         for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
         for (int e = 0; e < 2; e++) {
@@ -261,35 +318,42 @@ int hm_model_load(const char *path, hm_model **out, sp_err *err)
         m->neck_y1 = nk[4];
         for (int e = 0; e < 2; e++)
             for (int k = 0; k < 2; k++) {
-                if (get_copy(&f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) goto fail;
+                if (get_copy(f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) goto fail;
                 m->lid_n[e][k] = (int)t.shape[0];
             }
     }
     /* validate indices: a corrupt file must give an error, not a crash */
     for (int i = 0; i < m->nv; i++)
-        if (m->out_src[i] >= (uint32_t)m->nv0) { sp_err_set(err, "%s: vertex_source[%d] out of range", path, i); goto fail; }
+        if (m->out_src[i] >= (uint32_t)m->nv0) { sp_err_input(err, "%s: model file is corrupt: vertex_source[%d] = %u, expected < %d", path, i, m->out_src[i], m->nv0); goto fail; }
     for (int i = 0; i < 3 * m->nt; i++)
-        if (m->tris[i] >= (uint32_t)m->nv) { sp_err_set(err, "%s: triangles[%d] out of range", path, i / 3); goto fail; }
+        if (m->tris[i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: triangles[%d] has vertex %u, expected < %d", path, i / 3, m->tris[i], m->nv); goto fail; }
     for (int i = 0; i < m->nt; i++)
-        if (m->tri_part[i] >= HM_PART_COUNT) { sp_err_set(err, "%s: triangle_part[%d] out of range", path, i); goto fail; }
-    for (int i = 0; i < 3 * HM_N_LANDMARKS; i++)
-        if (m->lm_vid[i] < -1 || m->lm_vid[i] >= m->nv0) { sp_err_set(err, "%s: landmark_vertices out of range", path); goto fail; }
+        if (m->tri_part[i] >= HM_PART_COUNT) { sp_err_input(err, "%s: model file is corrupt: triangle_part[%d] = %d, expected < %d", path, i, m->tri_part[i], HM_PART_COUNT); goto fail; }
+    for (int l = 0; l < HM_N_LANDMARKS; l++) {
+        /* a landmark is three vertices, or (iris centres) none */
+        const int32_t *v = m->lm_vid + 3 * l;
+        int none = v[0] == -1 && v[1] == -1 && v[2] == -1, centre = l == 468 || l == 473;
+        int ok = (none && centre) || (v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < m->nv0 && v[1] < m->nv0 && v[2] < m->nv0);
+        if (!ok) { sp_err_input(err, "%s: model file is corrupt: landmark_vertices[%d] = (%d, %d, %d) out of range", path, l, v[0], v[1], v[2]); goto fail; }
+    }
     for (int p = 0; p < HM_PART_COUNT; p++)
-        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] + m->part_count[p] > m->nt) {
-            sp_err_set(err, "%s: part_ranges[%d] out of range", path, p);
+        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] > m->nt - m->part_count[p]) {
+            sp_err_input(err, "%s: model file is corrupt: part_ranges[%d] = (%d, %d) outside the %d triangles", path, p,
+                         m->part_first[p], m->part_count[p], m->nt);
             goto fail;
         }
     for (int e = 0; e < 2; e++) {
         if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi) {
-            sp_err_set(err, "%s: eye_rotated_range out of range", path);
+            sp_err_input(err, "%s: model file is corrupt: eye_rotated_range[%d] = [%d, %d) outside the %d welded vertices", path, e,
+                         m->eye[e].rot_lo, m->eye[e].rot_hi, m->nv0);
             goto fail;
         }
         for (int k = 0; k < 2; k++)
             for (int i = 0; i < m->lid_n[e][k]; i++)
-                if (m->lid[e][k][i] >= (uint32_t)m->nv) { sp_err_set(err, "%s: %s out of range", path, lid_tensor[e][k]); goto fail; }
+                if (m->lid[e][k][i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: %s[%d] out of range", path, lid_tensor[e][k], i); goto fail; }
     }
     for (int i = 0; i < 68; i++)
-        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) { sp_err_set(err, "%s: ict68_vertices out of range", path); goto fail; }
+        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) { sp_err_input(err, "%s: model file is corrupt: ict68_vertices[%d] out of range", path, i); goto fail; }
     /* derived arrays */
     m->tmpl = malloc(sizeof(float) * 3 * (size_t)m->nv);
     m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)m->nt);
@@ -305,13 +369,31 @@ int hm_model_load(const char *path, hm_model **out, sp_err *err)
     }
     for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
     for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
-    hm_st_close(&f);
     *out = m;
     return 0;
 fail:
-    hm_st_close(&f);
     hm_model_free(m);
     return -1;
+}
+
+int hm_model_load(const char *path, hm_model **out, sp_err *err)
+{
+    *out = NULL;
+    hm_st_file f;
+    if (hm_st_open(path, &f, err)) return -1;
+    int rc = load_model(&f, out, err);
+    hm_st_close(&f);
+    return rc;
+}
+
+int hm_model_load_mem(const char *name, const void *buf, size_t len, hm_model **out, sp_err *err)
+{
+    *out = NULL;
+    hm_st_file f;
+    if (hm_st_open_mem(name, buf, len, &f, err)) return -1;
+    int rc = load_model(&f, out, err);
+    hm_st_close(&f);
+    return rc;
 }
 
 /* ------------------------------------------------------------------ heads */
@@ -384,12 +466,32 @@ hm_head *hm_head_new(const hm_model *m)
     return h;
 }
 
+#define HM_EVAL_MAX_M 1000.0f /* no evaluated vertex is farther from the origin (per axis) */
+
 static float clamp01(float x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
 
 /* Rotation taking +z to the gaze direction (yaw about +y towards +x, pitch up). */
 static sp_m3 gaze_rot(float yaw_deg, float pitch_deg)
 {
     return sp_m3_mul(sp_m3_rot_y(yaw_deg * SP_DEG2RAD), sp_m3_rot_x(-pitch_deg * SP_DEG2RAD));
+}
+
+/* The error for welded vertex w evaluated to v: names its part and output vertex. */
+static int eval_fail(const hm_model *m, int w, const float *v, sp_err *err)
+{
+    int part = -1, o = -1;
+    for (int t = 0; t < m->nt && part < 0; t++)
+        for (int k = 0; k < 3; k++)
+            if (m->wtris[3 * t + k] == (uint32_t)w) { part = m->tri_part[t]; break; }
+    for (int i = 0; i < m->nv && o < 0; i++)
+        if (m->out_src[i] == (uint32_t)w) o = i;
+    const char *pn = part >= 0 ? hm_part_name(part) : "none";
+    if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]))
+        return sp_err_input(err, "model evaluation produced a non-finite vertex (part %s, vertex %d): the model file "
+                            "or parameters are corrupt", pn, o);
+    return sp_err_input(err, "model evaluation produced a vertex %g m from the origin (part %s, vertex %d; at most "
+                        "%g m expected): the model file or parameters are corrupt",
+                        sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]), pn, o, (double)HM_EVAL_MAX_M);
 }
 
 int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
@@ -516,6 +618,15 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
         else { v[0] = 0; v[1] = 0; v[2] = 1; }
+    }
+    /* Nothing non-finite or absurd leaves the evaluator: it would reach Embree (whose ray
+     * validity assertion aborts the process) and the annotations. Bounded positions imply
+     * finite normals, landmarks (weights checked at load) and eye centres, so one pass over
+     * the welded positions suffices (~0.05 ms); it runs before the head's arrays are written. */
+    for (int i = 0; i < m->nv0; i++) {
+        const float *v = x + 3 * i;
+        if (!(fabsf(v[0]) <= HM_EVAL_MAX_M && fabsf(v[1]) <= HM_EVAL_MAX_M && fabsf(v[2]) <= HM_EVAL_MAX_M))
+            return eval_fail(m, i, v, err);
     }
     for (int i = 0; i < m->nv; i++) {
         const uint32_t s = m->out_src[i];
