@@ -180,7 +180,8 @@ static int json_uint(const cJSON *n, double max, uint64_t *out)
     return 0;
 }
 
-static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, sp_err *err)
+/* lenient (hm_st_reseal): only the byte range must be well-formed. */
+static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, int lenient, sp_err *err)
 {
     const char *path = f->path, *name = o->string;
     if (strlen(name) >= sizeof e->name)
@@ -194,11 +195,13 @@ static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, sp_err *er
         return sp_err_input(err, "%s: model file is corrupt: tensor '%s' needs \"dtype\" (string), \"shape\" and "
                             "\"data_offsets\" (arrays)", path, name);
     size_t ds = dtype_size(dt->valuestring);
+    if (lenient && !ds) ds = 1;
     if (!ds || strlen(dt->valuestring) >= sizeof e->dtype)
         return sp_err_input(err, "%s: model file is corrupt: tensor '%s' has dtype \"%.16s\", expected one of "
                             "F32 F16 F64 I8 I16 I32 I64 U8 U32", path, name, dt->valuestring);
     snprintf(e->dtype, sizeof e->dtype, "%s", dt->valuestring);
     int nd = cJSON_GetArraySize(sh);
+    if (lenient && nd > 4) nd = 0;
     if (nd > 4)
         return sp_err_input(err, "%s: model file is corrupt: tensor '%s' has %d dimensions, at most 4 expected", path, name, nd);
     e->ndim = nd;
@@ -206,9 +209,12 @@ static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, sp_err *er
     int zero = 0, over = 0;
     for (int i = 0; i < nd; i++) {
         uint64_t d;
-        if (json_uint(cJSON_GetArrayItem(sh, i), 9007199254740992.0, &d))
-            return sp_err_input(err, "%s: model file is corrupt: tensor '%s' shape[%d] is not a non-negative integer",
-                                path, name, i);
+        if (json_uint(cJSON_GetArrayItem(sh, i), 9007199254740992.0, &d)) {
+            if (!lenient)
+                return sp_err_input(err, "%s: model file is corrupt: tensor '%s' shape[%d] is not a non-negative integer",
+                                    path, name, i);
+            d = 0;
+        }
         e->shape[i] = (int64_t)d;
         if (d == 0) zero = 1;
         else if (n > UINT64_MAX / d) over = 1;
@@ -220,7 +226,7 @@ static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, sp_err *er
         return sp_err_input(err, "%s: model file is corrupt: tensor '%s' data_offsets must be two integers "
                             "[begin, end] with 0 <= begin <= end", path, name);
     if (zero) n = 0;
-    if (over || n != en - b)
+    if (!lenient && (over || n != en - b))
         return sp_err_input(err, "%s: model file is corrupt: tensor '%s' (%s, %d dimensions) needs %s%" PRIu64 " bytes, its "
                             "data_offsets [%" PRIu64 ", %" PRIu64 ") hold %" PRIu64, path, name, e->dtype, nd,
                             over ? "more than " : "", over ? UINT64_MAX : n, b, en, en - b);
@@ -229,8 +235,9 @@ static int parse_entry(hm_st_file *f, const cJSON *o, hm_st_entry *e, sp_err *er
     return 0;
 }
 
-/* Parses and validates f->buf[0, f->len) (path, buf, len, own already set). */
-static int parse_file(hm_st_file *f, int check_header_crc, sp_err *err)
+/* Parses and validates f->buf[0, f->len) (path, buf, len, own already set). strict = 0 (for
+ * hm_st_reseal) skips the header CRC and checks only the entries' byte ranges. */
+static int parse_file(hm_st_file *f, int strict, sp_err *err)
 {
     const char *path = f->path;
     if (f->len < 8)
@@ -258,7 +265,7 @@ static int parse_file(hm_st_file *f, int check_header_crc, sp_err *err)
             return sp_err_input(err, "%s: model file is corrupt: __metadata__ value \"%.60s\" is not a string (%s)", path,
                                 m->string ? m->string : "", REBUILD);
     const char *hc = hm_st_meta_get(f, HDR_CRC_KEY);
-    if (hc && check_header_crc) {
+    if (hc && strict) {
         const char *pat = "\"" HDR_CRC_KEY "\":\"";
         long at = find_once(f->buf + 8, (size_t)hl, pat);
         uint32_t want;
@@ -281,7 +288,7 @@ static int parse_file(hm_st_file *f, int check_header_crc, sp_err *err)
             if (!strcmp(f->e[i].name, o->string))
                 return sp_err_input(err, "%s: model file is corrupt: tensor '%.63s' appears twice in the header", path, o->string);
         hm_st_entry *e = &f->e[f->ne];
-        if (parse_entry(f, o, e, err)) return -1;
+        if (parse_entry(f, o, e, !strict, err)) return -1;
         f->ne++;
         if (e->end > last_end) { last_end = e->end; last = e->name; }
     }

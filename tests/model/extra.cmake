@@ -10,3 +10,6 @@ set_tests_properties(model.build PROPERTIES FIXTURES_SETUP sphear_model LABELS m
 add_test(NAME model.fetch_ict
   COMMAND bash ${CMAKE_SOURCE_DIR}/tests/model/test_fetch_ict.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_fetch_ict)
 set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHEAR_TEST_ENV}")
+
+# model.test_corrupt exits 77 (skipped) when the model file is missing.
+set_tests_properties(model.test_corrupt PROPERTIES SKIP_RETURN_CODE 77)
