@@ -1119,6 +1119,22 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
     return 0;
 }
 
+/* Nothing non-finite leaves hair generation for the renderer (Embree aborts on it): hm_eval
+ * guarantees a finite head, but a degenerate triangle or an extreme parameter can still make
+ * a zero-length frame. One pass over the points, ~1 ns each. */
+static int check_strands(const hr_strands *s, sp_err *err)
+{
+    for (int i = 0; i < s->nstrands; i++)
+        for (int j = 0; j < s->count[i]; j++) {
+            long q = s->first[i] + j;
+            const float *x = s->xyz + 3 * q;
+            if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2]) || !isfinite(s->radius[q]))
+                return sp_err_input(err, "hair generation produced a non-finite point (strand %d, point %d): the head "
+                                    "mesh or hair parameters are corrupt", i, j);
+        }
+    return 0;
+}
+
 int hr_generate(const hr_params *p, const hr_scalp *s, const hr_face *face, const hr_mesh *m, hr_strands *out,
                 sp_err *err)
 {
@@ -1135,6 +1151,7 @@ int hr_generate(const hr_params *p, const hr_scalp *s, const hr_face *face, cons
         }
     }
     if (!rc && face) rc = hr_face_evaluate(face, p, posed, out, err);
+    if (!rc) rc = check_strands(out, err);
     hr_posed_free(posed);
     if (rc) hr_strands_free(out);
     return rc;

@@ -125,7 +125,8 @@ void hr_face_free(hr_face *f);
 int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed, hr_strands *out, sp_err *err);
 
 /* All of it: style generated for p, evaluated on the posed head, plus face hair (face may be
- * NULL). out is zeroed here; free with hr_strands_free. */
+ * NULL). out is zeroed here; free with hr_strands_free. Fails (bad input) rather than return
+ * a non-finite point or radius. */
 int hr_generate(const hr_params *p, const hr_scalp *s, const hr_face *face, const hr_mesh *m, hr_strands *out,
                 sp_err *err);
 
