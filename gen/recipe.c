@@ -10,7 +10,12 @@
  * Choices made here (documented in docs/recipes.md):
  *  - a normal's mean must lie in the key's range; its samples are clamped to the range;
  *  - a uniform's or truncnormal's bounds must lie inside the key's range (else an error);
- *  - choice weights are non-negative with at least one positive; omitted means equal;
+ *  - choice weights are finite, non-negative, with at least one positive; omitted means
+ *    equal. They are divided by the largest before summing, so weights near the overflow or
+ *    subnormal limits draw with the same frequencies as their ratios say;
+ *  - dataset.name (a row flagged RCP_F_NAME) is a plain folder name, never a path;
+ *  - loading reports every error of the file and of the --set overrides (one line each, each
+ *    naming file:line:col or --set), not only the first;
  *  - file paths (lighting.hdri) are resolved to absolute paths at load time, relative to the
  *    recipe's directory (to the current directory for --set), and must exist.
  *
@@ -43,7 +48,8 @@ struct rcp_dist {
     double *values;   /* numeric choice */
     char **names;     /* named choice */
     double *weights;  /* as given (NULL: equal weights) */
-    double *cdf;      /* cumulative weights, cdf[n-1] = total */
+    double wmax;      /* largest weight (1 for equal weights) */
+    double *cdf;      /* cumulative weights / wmax, cdf[n-1] = total of those (>= 1, <= n) */
 };
 
 typedef struct rvalue {
@@ -142,6 +148,32 @@ static const char *leaf(const char *path)
     return d ? d + 1 : path;
 }
 
+static const char *num(double v, char *buf, size_t n);
+
+int rcp_plain_name(const char *s)
+{
+    size_t n = strlen(s);
+    if (n == 0 || n > 255 || !strcmp(s, ".") || !strcmp(s, "..")) return 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char ch = (unsigned char)s[i]; /* ASCII only: no locale decides what a name is */
+        int ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+                 ch == '.' || ch == '_' || ch == '-';
+        if (!ok) return 0;
+    }
+    return 1;
+}
+
+int rcp_check_int(const char *key, int64_t v, sp_err *err)
+{
+    const rcp_key *k = rcp_schema_find(key);
+    assert(k && k->kind == RCP_INT && "rcp_check_int on a key that is not an integer row");
+    char a[32], b[32];
+    if ((double)v < k->lo || (double)v > k->hi)
+        return sp_err_input(err, "%s: %" PRId64 " is outside the valid range [%s, %s]", key, v,
+                            num(k->lo, a, sizeof a), num(k->hi, b, sizeof b));
+    return 0;
+}
+
 /* Nearest key path (or section name) to path, or NULL if nothing is close. */
 static const char *suggest_key(const char *path)
 {
@@ -218,12 +250,59 @@ static const char *num(double v, char *buf, size_t n)
 /* ------------------------------------------------------------------------------------ */
 /* Error context                                                                         */
 
+/* Every error of one load, one line each, into one sp_err (kind input). Lines that no longer
+ * fit are counted and summarised at the end. */
+typedef struct errs {
+    sp_err *err;
+    int n, dropped;
+} errs;
+
+#define ERRS_RESERVE 48 /* room kept for the "... and N more errors" line */
+
+static void errs_addv(errs *e, const char *fmt, va_list ap)
+{
+    char line[SP_ERR_MSG];
+    vsnprintf(line, sizeof line, fmt, ap);
+    if (e->n++ == 0) {
+        sp_err_input(e->err, "%s", line);
+        return;
+    }
+    size_t used = strlen(e->err->msg), ll = strlen(line);
+    if (e->dropped || used + 1 + ll + ERRS_RESERVE >= SP_ERR_MSG) {
+        e->dropped++;
+        return;
+    }
+    e->err->msg[used] = '\n';
+    memcpy(e->err->msg + used + 1, line, ll + 1);
+}
+
+static int errs_add(errs *e, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static int errs_add(errs *e, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    errs_addv(e, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+static void errs_finish(errs *e)
+{
+    if (!e->dropped) return;
+    size_t used = strlen(e->err->msg);
+    snprintf(e->err->msg + used, SP_ERR_MSG - used, "\n... and %d more error%s", e->dropped, e->dropped > 1 ? "s" : "");
+}
+
 typedef struct ctx {
     const char *file; /* name for messages */
     int is_set;       /* messages read "--set key: ..." */
     const char *base_dir;
     const tml_doc *doc;
-    sp_err *err;
+    errs *e;
 } ctx;
 
 static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...)
@@ -238,9 +317,9 @@ static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (c->is_set) return sp_err_set(c->err, "--set %s: %s", key, msg);
+    if (c->is_set) return errs_add(c->e, "--set %s: %s", key, msg);
     tml_pos p = at != TML_NONE ? tml_node_pos(c->doc, at) : (tml_pos){0, 0};
-    return sp_err_set(c->err, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
+    return errs_add(c->e, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
 }
 
 static int verr_pos(const ctx *c, tml_pos p, const char *key, const char *fmt, ...)
@@ -255,8 +334,8 @@ static int verr_pos(const ctx *c, tml_pos p, const char *key, const char *fmt, .
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (c->is_set) return sp_err_set(c->err, "--set %s: %s", key, msg);
-    return sp_err_set(c->err, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
+    if (c->is_set) return errs_add(c->e, "--set %s: %s", key, msg);
+    return errs_add(c->e, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
 }
 
 static const char *tname(const ctx *c, tml_node n) { return tml_type_name(tml_node_type(c->doc, n)); }
@@ -384,9 +463,19 @@ static int set_cdf(const ctx *c, tml_node at, const rcp_key *k, rcp_dist *d)
 {
     d->cdf = malloc((size_t)d->n * sizeof *d->cdf);
     if (!d->cdf) return verr(c, at, k->path, "out of memory");
+    /* Dividing by the largest weight first keeps every term in [0, 1] and the total in
+     * [1, n]: 1e308-sized weights cannot overflow the sum, subnormal ones are not lost to
+     * rounding when a uniform is scaled by the total. */
+    d->wmax = 1.0;
+    if (d->weights) {
+        d->wmax = 0;
+        for (int i = 0; i < d->n; i++)
+            if (d->weights[i] > d->wmax) d->wmax = d->weights[i];
+        assert(d->wmax > 0 && isfinite(d->wmax)); /* get_weights checked */
+    }
     double t = 0;
     for (int i = 0; i < d->n; i++) {
-        t += d->weights ? d->weights[i] : 1.0;
+        t += d->weights ? d->weights[i] / d->wmax : 1.0;
         d->cdf[i] = t;
     }
     return 0;
@@ -403,14 +492,14 @@ static int get_weights(const ctx *c, tml_node wn, const rcp_key *k, rcp_dist *d)
     if (get_num_array(c, wn, &any, "weights", 0, 0, &d->weights, &cnt)) return -1;
     if (cnt != d->n)
         return verr(c, wn, k->path, "weights has %d items but choice has %d (expected the same number)", cnt, d->n);
-    double sum = 0;
-    for (int i = 0; i < cnt; i++) {
+    int positive = 0;
+    for (int i = 0; i < cnt; i++) { /* get_num_array refused NaN and infinities */
         if (d->weights[i] < 0)
             return verr(c, tml_array_item(c->doc, wn, (size_t)i), k->path,
                         "weights must not be negative (item %d is %g)", i + 1, d->weights[i]);
-        sum += d->weights[i];
+        positive += d->weights[i] > 0;
     }
-    if (!(sum > 0)) return verr(c, wn, k->path, "weights are all zero (expected at least one positive weight)");
+    if (!positive) return verr(c, wn, k->path, "weights are all zero (expected at least one positive weight)");
     return 0;
 }
 
@@ -625,6 +714,10 @@ static int parse_row(const ctx *c, const rcp_key *k, tml_node n, rvalue *v)
     case RCP_STRING: {
         const char *s;
         if (get_str(c, n, k, "the value", &s)) return -1;
+        if ((k->flags & RCP_F_NAME) && !rcp_plain_name(s))
+            return verr(c, n, k->path,
+                        "\"%s\" is not a plain folder name (expected letters, digits, '.', '_' or '-', "
+                        "at most 255 of them, not \".\" or \"..\")", s);
         v->s = xstrdup(s);
         return v->s ? 0 : verr(c, n, k->path, "out of memory");
     }
@@ -700,6 +793,7 @@ static int assign(const ctx *c, rcp_recipe *r, int i, tml_node n, int how)
 
 static int walk(const ctx *c, rcp_recipe *r, tml_node table, const char *prefix)
 {
+    int rc = 0; /* every entry is checked, so one load reports all the file's errors */
     for (size_t i = 0; i < tml_table_len(c->doc, table); i++) {
         size_t klen;
         const char *key = tml_table_key(c->doc, table, i, &klen);
@@ -710,17 +804,20 @@ static int walk(const ctx *c, rcp_recipe *r, tml_node table, const char *prefix)
         int bad = w < 0 || (size_t)w >= sizeof path || strlen(key) != klen || strchr(key, '.') || !klen;
         int row = bad ? -1 : row_index(path);
         if (row >= 0) {
-            if (assign(c, r, row, v, 1)) return -1;
+            if (assign(c, r, row, v, 1)) rc = -1;
             continue;
         }
         if (!bad && is_prefix(path)) {
             if (tml_node_type(c->doc, v) != TML_TABLE)
-                return verr_pos(c, kp, path, "expected a table (the section [%s]), found %s", path, tname(c, v));
-            if (walk(c, r, v, path)) return -1;
+                rc = verr_pos(c, kp, path, "expected a table (the section [%s]), found %s", path, tname(c, v));
+            else if (walk(c, r, v, path)) rc = -1;
             continue;
         }
         const char *sug = bad ? NULL : suggest_key(path);
-        if (sug) return verr_pos(c, kp, bad ? key : path, "unknown key (did you mean '%s'?)", sug);
+        if (sug) {
+            rc = verr_pos(c, kp, bad ? key : path, "unknown key (did you mean '%s'?)", sug);
+            continue;
+        }
         if (prefix) {
             char keys[700];
             size_t o = 0, pl = strlen(prefix);
@@ -730,7 +827,8 @@ static int walk(const ctx *c, rcp_recipe *r, tml_node table, const char *prefix)
                     int ww = snprintf(keys + o, sizeof keys - o, "%s%s", o ? ", " : "", rcp_schema[k].path + pl + 1);
                     if (ww > 0) o += (size_t)ww;
                 }
-            return verr_pos(c, kp, bad ? key : path, "unknown key (the keys of [%s] are: %s)", prefix, keys);
+            rc = verr_pos(c, kp, bad ? key : path, "unknown key (the keys of [%s] are: %s)", prefix, keys);
+            continue;
         }
         char secs[300];
         size_t o = 0;
@@ -739,21 +837,21 @@ static int walk(const ctx *c, rcp_recipe *r, tml_node table, const char *prefix)
             int ww = snprintf(secs + o, sizeof secs - o, "%s%s", k ? ", " : "", rcp_sections[k].name);
             if (ww > 0 && (size_t)ww < sizeof secs - o) o += (size_t)ww;
         }
-        return verr_pos(c, kp, bad ? key : path, "unknown key (expected one of the sections %s)", secs);
+        rc = verr_pos(c, kp, bad ? key : path, "unknown key (expected one of the sections %s)", secs);
     }
-    return 0;
+    return rc;
 }
 
 static int is_stringy(rcp_kind k) { return k == RCP_STRING || k == RCP_ENUM || k == RCP_CHOICE; }
 
 /* Parses value text as the TOML value of row i ("v = <text>"), assigns it. name/is_set
  * choose the message form. */
-static int assign_text(rcp_recipe *r, int i, const char *text, const char *base_dir, int how, sp_err *err)
+static int assign_text(rcp_recipe *r, int i, const char *text, const char *base_dir, int how, errs *e)
 {
     const rcp_key *k = &rcp_schema[i];
     size_t tl = strlen(text);
     char *doc_text = malloc(tl + 8);
-    if (!doc_text) return sp_err_set(err, "out of memory");
+    if (!doc_text) return errs_add(e, "out of memory");
     memcpy(doc_text, "v = ", 4);
     memcpy(doc_text + 4, text, tl);
     memcpy(doc_text + 4 + tl, "\n", 2);
@@ -769,7 +867,7 @@ static int assign_text(rcp_recipe *r, int i, const char *text, const char *base_
     if (rc && is_stringy(k->kind) && !strpbrk(text, "\"'{}[]=\n\r")) {
         /* a bare word for a string-like key: --set hair.style=curly */
         char *q = malloc(2 * tl + 16);
-        if (!q) { free(doc_text); return sp_err_set(err, "out of memory"); }
+        if (!q) { free(doc_text); return errs_add(e, "out of memory"); }
         size_t o = 0;
         memcpy(q, "v = \"", 5);
         o = 5;
@@ -789,40 +887,40 @@ static int assign_text(rcp_recipe *r, int i, const char *text, const char *base_
         for (int colons = 0; *m && colons < 3; m++)
             if (*m == ':') colons++;
         while (*m == ' ') m++;
-        return sp_err_set(err, "--set %s: invalid value '%s': %s", k->path, text, m);
+        return errs_add(e, "--set %s: invalid value '%s': %s", k->path, text, m);
     }
-    ctx c = {"--set", how == 2, base_dir, doc, err};
+    ctx c = {"--set", how == 2, base_dir, doc, e};
     rc = assign(&c, r, i, tml_table_get(doc, tml_root(doc), "v"), how);
     tml_free(doc);
     return rc;
 }
 
-static int apply_set(rcp_recipe *r, const char *arg, sp_err *err)
+static int apply_set(rcp_recipe *r, const char *arg, errs *e)
 {
     const char *eq = strchr(arg, '=');
-    if (!eq) return sp_err_set(err, "--set '%s': expected key.path=value", arg);
+    if (!eq) return errs_add(e, "--set '%s': expected key.path=value", arg);
     char key[256];
     const char *ks = arg, *ke = eq;
     while (ks < ke && (*ks == ' ' || *ks == '\t')) ks++;
     while (ke > ks && (ke[-1] == ' ' || ke[-1] == '\t')) ke--;
-    if ((size_t)(ke - ks) >= sizeof key || ke == ks) return sp_err_set(err, "--set '%s': expected key.path=value", arg);
+    if ((size_t)(ke - ks) >= sizeof key || ke == ks) return errs_add(e, "--set '%s': expected key.path=value", arg);
     memcpy(key, ks, (size_t)(ke - ks));
     key[ke - ks] = 0;
     int i = row_index(key);
     if (i < 0) {
         const char *sug = suggest_key(key);
-        if (sug) return sp_err_set(err, "--set %s: unknown key (did you mean '%s'?)", key, sug);
-        return sp_err_set(err, "--set %s: unknown key (see docs/recipes.md or `sphear-gen check --doc`)", key);
+        if (sug) return errs_add(e, "--set %s: unknown key (did you mean '%s'?)", key, sug);
+        return errs_add(e, "--set %s: unknown key (see docs/recipes.md or `sphear-gen check --doc`)", key);
     }
     const char *v = eq + 1;
     while (*v == ' ' || *v == '\t') v++;
     size_t vl = strlen(v);
     while (vl && (v[vl - 1] == ' ' || v[vl - 1] == '\t')) vl--;
     char *val = malloc(vl + 1);
-    if (!val) return sp_err_set(err, "out of memory");
+    if (!val) return errs_add(e, "out of memory");
     memcpy(val, v, vl);
     val[vl] = 0;
-    int rc = assign_text(r, i, val, NULL, 2, err);
+    int rc = assign_text(r, i, val, NULL, 2, e);
     free(val);
     return rc;
 }
@@ -836,7 +934,9 @@ static rcp_recipe *alloc_defaults(sp_err *err)
         return NULL;
     }
     for (int i = 0; i < rcp_schema_len; i++) {
-        if (assign_text(r, i, rcp_schema[i].def, NULL, 0, err)) {
+        errs e = {err, 0, 0};
+        if (assign_text(r, i, rcp_schema[i].def, NULL, 0, &e)) {
+            err->kind = SP_ERR_RUNTIME; /* a bug of the schema table, not of the user's input */
             sp_err_prefix(err, "internal: default of %s in gen/recipe_schema.c", rcp_schema[i].path);
             rcp_free(r);
             return NULL;
@@ -862,15 +962,21 @@ int rcp_load_string(const char *text, size_t len, const char *name, const char *
     if (!r) return -1;
     r->path = xstrdup(name);
     tml_doc *doc;
-    if (!r->path || tml_parse(text, len, name, &doc, err)) {
+    if (!r->path) {
         rcp_free(r);
-        return -1;
+        return sp_err_set(err, "out of memory");
     }
-    ctx c = {name, 0, base_dir, doc, err};
-    int rc = walk(&c, r, tml_root(doc), NULL);
+    if (tml_parse(text, len, name, &doc, err)) {
+        rcp_free(r);
+        return sp_err_mark_input(err);
+    }
+    errs e = {err, 0, 0};
+    ctx c = {name, 0, base_dir, doc, &e};
+    walk(&c, r, tml_root(doc), NULL);
     tml_free(doc);
-    for (int i = 0; rc == 0 && i < nsets; i++) rc = apply_set(r, sets[i], err);
-    if (rc) {
+    for (int i = 0; i < nsets; i++) apply_set(r, sets[i], &e);
+    errs_finish(&e);
+    if (e.n) {
         rcp_free(r);
         return -1;
     }
@@ -1076,7 +1182,7 @@ double rcp_dist_mean(const rcp_dist *d)
     case RCP_D_CHOICE: {
         assert(d->values);
         double m = 0;
-        for (int i = 0; i < d->n; i++) m += (d->weights ? d->weights[i] : 1.0) * d->values[i];
+        for (int i = 0; i < d->n; i++) m += (d->weights ? d->weights[i] / d->wmax : 1.0) * d->values[i];
         return m / d->cdf[d->n - 1];
     }
     case RCP_D_BERNOULLI: return d->p[0];
@@ -1111,7 +1217,7 @@ void rcp_dist_support(const rcp_dist *d, double *lo, double *hi)
 int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err)
 {
     if (strchr(item, '/')) {
-        if (snprintf(buf, bufsize, "%s", item) >= (int)bufsize) return sp_err_set(err, "lighting.hdri: path too long");
+        if (snprintf(buf, bufsize, "%s", item) >= (int)bufsize) return sp_err_input(err, "lighting.hdri: path too long");
         return 0;
     }
     const rvalue *sp = get(r, "lighting.search_path", RCP_STRINGS);
@@ -1126,7 +1232,7 @@ int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bu
         if (w < 0 || (size_t)w >= sizeof dirs - o) break;
         o += (size_t)w;
     }
-    return sp_err_set(err, "lighting.hdri: no %s.exr in lighting.search_path (%s)%s", item, dirs,
+    return sp_err_input(err, "lighting.hdri: no %s.exr in lighting.search_path (%s)%s", item, dirs,
                       sp->nlist ? "; is the blender-data package installed?" : "");
 }
 

@@ -56,7 +56,9 @@ typedef enum rcp_dist_kind {
 /* Loads path and applies the nsets overrides ("key.path=value", value a TOML value; for
  * string-like keys a bare word is taken as a string). On success *out is the caller's to free
  * with rcp_free. On failure fills err with "file:line:col: key.path: message" (or
- * "--set key.path: message") and returns -1. */
+ * "--set key.path: message") and returns -1. Every error of the file and of the overrides is
+ * reported, one line each (lines that do not fit end in "... and N more errors"); err's kind
+ * is SP_ERR_INPUT for anything wrong with the recipe or the overrides. */
 int rcp_load(const char *path, const char *const *sets, int nsets, rcp_recipe **out, sp_err *err);
 /* The same from text in memory; name stands for the file in messages; relative paths in the
  * recipe are resolved against base_dir (NULL: the current directory). */
@@ -131,8 +133,18 @@ typedef struct rcp_key {
 enum {
     RCP_F_PATHS = 1u, /* RCP_CHOICE / RCP_STRINGS: items may also be file paths (.exr/.hdr for
                          choices), which must exist; relative ones resolve from the recipe */
-    RCP_F_DIRS = 2u   /* RCP_STRINGS: items are directories */
+    RCP_F_DIRS = 2u,  /* RCP_STRINGS: items are directories */
+    RCP_F_NAME = 4u   /* RCP_STRING: a plain folder name (see rcp_plain_name), never a path */
 };
+
+/* 1 if s is a plain folder name: 1..255 ASCII letters, digits, '.', '_' or '-', and not "."
+ * or "..". So out/<dataset.name> always stays inside out/. */
+int rcp_plain_name(const char *s);
+
+/* Checks v against the range of the integer row key, for a command-line option that stands
+ * for that key (-n for dataset.count): 0, or -1 with err (kind input) reading
+ * "key: V is outside the valid range [lo, hi]", the recipe file's wording. */
+int rcp_check_int(const char *key, int64_t v, sp_err *err);
 
 extern const rcp_key rcp_schema[];
 extern const int rcp_schema_len;

@@ -51,8 +51,9 @@ const int rcp_sections_len = (int)(sizeof rcp_sections / sizeof rcp_sections[0])
 
 const rcp_key rcp_schema[] = {
     /* path, kind, default, lo, hi, allowed, count, flags, doc */
-    {"dataset.name", RCP_STRING, "\"quickstart\"", 0, 0, NULL, 0, 0,
-     "dataset name; the default output directory is out/<name>"},
+    {"dataset.name", RCP_STRING, "\"quickstart\"", 0, 0, NULL, 0, RCP_F_NAME,
+     "dataset name, a plain folder name (letters, digits, '.', '_', '-'); the default output "
+     "directory is out/<name>"},
     {"dataset.count", RCP_INT, "8", 1, 1e9, NULL, 0, 0, "number of samples (-n overrides)"},
     {"dataset.seed", RCP_INT, "0", 0, BIG, NULL, 0, 0,
      "recipe seed; sample i is generated from (seed, i) alone (--seed overrides)"},
