@@ -4,7 +4,10 @@
  * return what the file says; the resolved recipe reads back to an equal recipe (and writing it
  * again gives the same text); each kind of mistake is rejected with "file:line:col: key.path:"
  * pointing at the offending key or value, and with a suggestion for typos; --set overrides with
- * the same checks and "--set key:" messages. */
+ * the same checks and "--set key:" messages; a recipe with several mistakes gets every one,
+ * a line each (file and --set alike), with a summary line when they do not all fit; choice
+ * weights must be finite, non-negative, not all zero; dataset.name must be a plain folder
+ * name (file and --set); rcp_check_int holds a command-line number to a key's range. */
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
@@ -34,6 +37,16 @@ static void bad(const char *text, const char *want, const char *also)
     if (r) { rcp_free(r); return; }
     CHECK(!strncmp(err.msg, want, strlen(want)), "for %s\n   got  '%s'\n   want '%s...'", text, err.msg, want);
     if (also) CHECK(strstr(err.msg, also), "for %s\n   got '%s'\n   missing '%s'", text, err.msg, also);
+    CHECK(err.kind == SP_ERR_INPUT, "for %s: a recipe mistake must be kind input (exit 3)", text);
+}
+
+/* Number of lines of s that start with prefix. */
+static int lines_starting(const char *s, const char *prefix)
+{
+    int n = 0;
+    for (const char *l = s; l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : NULL)
+        n += !strncmp(l, prefix, strlen(prefix));
+    return n;
 }
 
 static void bad_set(const char *set, const char *want, const char *also)
@@ -236,6 +249,105 @@ int main(void)
     bad_set("image.width=wide", "--set image.width: invalid value 'wide'", NULL);
     bad_set("noequals", "--set 'noequals': expected key.path=value", NULL);
     bad_set("image.width=1\nimage.height = 2", "--set image.width:", NULL);
+
+    /* choice weights: finite, non-negative, not all zero; any finite size is fine */
+    bad("[head]\nexpression = { choice = [\"smile\", \"fear\"], weights = [1, nan] }\n", "t.toml:2:58: head.expression:",
+        "finite");
+    bad("[head]\nexpression = { choice = [\"smile\", \"fear\"], weights = [inf, 1] }\n", "t.toml:2:55: head.expression:",
+        "finite");
+    bad("[head]\nexpression = { choice = [\"smile\", \"fear\"], weights = [1, -inf] }\n", "t.toml:2:58: head.expression:",
+        "finite");
+    bad("[head]\nexpression = { choice = [\"smile\", \"fear\"], weights = [1e309, 1] }\n", "t.toml:2:55: head.expression:",
+        "finite"); /* overflows to inf while parsing */
+    bad("[head]\nexpression = { choice = [\"smile\", \"fear\"], weights = [0, 0.0] }\n", "t.toml:2:54: head.expression:",
+        "all zero");
+    bad("[camera]\nfov_deg = { choice = [20, 30], weights = [-0.5, 1] }\n", "t.toml:2:43: camera.fov_deg:",
+        "must not be negative");
+    bad_set("head.expression={ choice = [\"smile\", \"fear\"], weights = [1, -2] }", "--set head.expression:",
+            "must not be negative");
+    {
+        const char *ok[] = {"[1e308, 1e308]", "[5e-324, 5e-324]", "[1.7976931348623157e308, 5e-324]"};
+        for (int i = 0; i < 3; i++) {
+            char text[200];
+            snprintf(text, sizeof text, "[camera]\nfov_deg = { choice = [20, 40], weights = %s }\n", ok[i]);
+            rcp_recipe *r = load_text(text, NULL, 0, &err);
+            CHECK(r, "weights %s refused: %s", ok[i], r ? "" : err.msg);
+            if (!r) continue;
+            double m = rcp_dist_mean(rcp_dist_get(r, "camera.fov_deg"));
+            double want = i < 2 ? 30 : 20; /* equal weights, or the second one ~1e-632 of the first */
+            CHECK(fabs(m - want) < 1e-9, "weights %s: mean %g, want %g", ok[i], m, want);
+            round_trip(r, ok[i]);
+            rcp_free(r);
+        }
+    }
+
+    /* dataset.name: a plain folder name, so out/<name> stays inside out/ */
+    {
+        const char *badn[] = {"../../esc", "..", ".", "", "a/b", "/abs", "sp ace", "tab\\there", "caf\u00e9"};
+        for (size_t i = 0; i < sizeof badn / sizeof badn[0]; i++) {
+            char text[200];
+            snprintf(text, sizeof text, "[dataset]\nname = \"%s\"\n", badn[i]);
+            bad(text, "t.toml:2:8: dataset.name:", "not a plain folder name");
+        }
+        bad_set("dataset.name=../../esc", "--set dataset.name:", "not a plain folder name");
+        bad_set("dataset.name=\"..\"", "--set dataset.name:", "not a plain folder name");
+        const char *goodn[] = {"my-set_v1.2", "A", "..a", "x.."};
+        for (size_t i = 0; i < sizeof goodn / sizeof goodn[0]; i++) {
+            char text[200];
+            snprintf(text, sizeof text, "[dataset]\nname = \"%s\"\n", goodn[i]);
+            rcp_recipe *r = load_text(text, NULL, 0, &err);
+            CHECK(r && !strcmp(rcp_string(r, "dataset.name"), goodn[i]), "name %s refused: %s", goodn[i], r ? "" : err.msg);
+            rcp_free(r);
+        }
+        char longn[300];
+        memset(longn, 'a', 256);
+        longn[256] = 0;
+        CHECK(!rcp_plain_name(longn), "a 256-character name is not a folder name");
+        longn[255] = 0;
+        CHECK(rcp_plain_name(longn), "255 characters are");
+    }
+
+    /* every mistake of a recipe is reported, each with its position, then the --set ones */
+    {
+        const char *text = "[image]\nwidth = 1\nheight = \"x\"\n[camera]\nyaw_dge = 3\n[dataset]\nname = \"a/b\"\n";
+        const char *sets[] = {"image.spp=0", "image.width=512", "nosuch.key=1"};
+        rcp_recipe *r = load_text(text, sets, 3, &err);
+        CHECK(!r, "a recipe with five mistakes loaded");
+        rcp_free(r);
+        printf("five mistakes:\n%s\n", err.msg);
+        CHECK(!strncmp(err.msg, "t.toml:2:9: image.width:", 24), "first line: %s", err.msg);
+        CHECK(strstr(err.msg, "\nt.toml:3:10: image.height: expected an integer"), "second error missing");
+        CHECK(strstr(err.msg, "\nt.toml:5:1: camera.yaw_dge: unknown key"), "third error missing");
+        CHECK(strstr(err.msg, "\nt.toml:7:8: dataset.name:"), "fourth error missing");
+        CHECK(strstr(err.msg, "\n--set image.spp:"), "--set error missing");
+        CHECK(strstr(err.msg, "\n--set nosuch.key: unknown key"), "second --set error missing");
+        CHECK(lines_starting(err.msg, "t.toml:") == 4 && lines_starting(err.msg, "--set ") == 2,
+              "want 4 file lines and 2 --set lines");
+        CHECK(err.kind == SP_ERR_INPUT, "kind");
+        /* more mistakes than fit in one message: the last line counts the rest */
+        char *many = malloc(200 * 32);
+        REQUIRE(many, "malloc");
+        size_t o = 0;
+        for (int i = 0; i < 200; i++) o += (size_t)sprintf(many + o, "bogus_key_%03d = %d\n", i, i);
+        r = load_text(many, NULL, 0, &err);
+        CHECK(!r, "200 unknown keys loaded");
+        rcp_free(r);
+        int shown = lines_starting(err.msg, "t.toml:");
+        const char *last = strrchr(err.msg, '\n');
+        int more = 0;
+        CHECK(last && sscanf(last, "\n... and %d more errors", &more) == 1 && shown + more == 200,
+              "%d lines shown, last line '%s'", shown, last ? last : "");
+        CHECK(shown >= 5 && strlen(err.msg) < SP_ERR_MSG, "only %d errors shown", shown);
+        free(many);
+    }
+
+    /* command-line numbers held to a key's range, in the recipe's words */
+    CHECK(rcp_check_int("dataset.count", 1, &err) == 0 && rcp_check_int("dataset.count", 1000000000, &err) == 0,
+          "count bounds");
+    CHECK(rcp_check_int("dataset.count", 0, &err) == -1 &&
+              !strcmp(err.msg, "dataset.count: 0 is outside the valid range [1, 1000000000]"), "count 0: %s", err.msg);
+    CHECK(rcp_check_int("dataset.seed", -1, &err) == -1 && strstr(err.msg, "dataset.seed: -1 is outside"), "seed -1");
+    CHECK(rcp_check_int("dataset.seed", 1000000000000001LL, &err) == -1, "seed above 1e15");
 
     return sp_test_result();
 }

@@ -6,13 +6,16 @@
  * value for p = 0.001); weighted choices by chi-square (p = 0.001); bernoulli by the
  * proportion. Also: samples stay in the support, zero weights are never chosen, equal
  * streams give equal samples (sampling uses only the rng it is given), and every kind draws
- * the same amount of randomness. */
+ * the same amount of randomness. Weights at the limits of double (1e308, subnormal 5e-324) draw
+ * every item with the frequency their ratios say, through rcp_dist_sample_choice and through
+ * whole samples (smp_draw), as a run draws them. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "recipe.h"
+#include "sample.h"
 #include "sp_rng.h"
 #include "sp_test.h"
 
@@ -118,15 +121,16 @@ static void chi_square(const char *set, const char *key, const double *w, int k)
         REQUIRE(c >= 0 && c < k, "index %d", c);
         cnt[c]++;
     }
-    double W = 0, chi = 0;
+    double W = 0, chi = 0, wmax = 0;
     int dof = -1;
-    for (int i = 0; i < k; i++) W += w[i];
+    for (int i = 0; i < k; i++) wmax = w[i] > wmax ? w[i] : wmax;
+    for (int i = 0; i < k; i++) W += w[i] / wmax; /* w may be near overflow or subnormal */
     for (int i = 0; i < k; i++) {
         if (w[i] == 0) {
             CHECK(cnt[i] == 0, "%s: zero-weight item %d chosen %d times", set, i, cnt[i]);
             continue;
         }
-        double e = N * w[i] / W;
+        double e = N * (w[i] / wmax) / W;
         chi += (cnt[i] - e) * (cnt[i] - e) / e;
         dof++;
     }
@@ -176,6 +180,53 @@ int main(void)
         chi_square("hair.style={ choice = [\"bald\", \"buzz\", \"short\", \"crew\", \"side_part\", \"bob\", \"shoulder\", "
                    "\"long_straight\", \"long_wavy\", \"curly\", \"afro\", \"ponytail\", \"bun\", \"receding\"] }",
                    "hair.style", e, 14);
+    }
+    /* weights near the limits of double: the ratios decide, not the rounding of a sum */
+    {
+        double big[] = {1e308, 1e308}, huge3[] = {1.7976931348623157e308, 1.7976931348623157e308, 8.988465674311579e307},
+               tiny[] = {5e-324, 5e-324}, tiny3[] = {5e-324, 1e-323, 1.5e-323};
+        chi_square("head.expression={ choice = [\"smile\", \"fear\"], weights = [1e308, 1e308] }", "head.expression", big, 2);
+        chi_square("head.expression={ choice = [\"smile\", \"fear\", \"kiss\"], weights = [1.7976931348623157e308, "
+                   "1.7976931348623157e308, 8.988465674311579e307] }", "head.expression", huge3, 3);
+        chi_square("head.expression={ choice = [\"smile\", \"fear\"], weights = [5e-324, 5e-324] }", "head.expression", tiny, 2);
+        chi_square("head.expression={ choice = [\"smile\", \"fear\", \"kiss\"], weights = [5e-324, 1e-323, 1.5e-323] }",
+                   "head.expression", tiny3, 3);
+        double mixed[] = {1, 3, 0, 2};
+        chi_square("hair.style={ choice = [\"bob\", \"afro\", \"bun\", \"buzz\"], weights = [1e-310, 3e-310, 0, 2e-310] }",
+                   "hair.style", mixed, 4);
+        /* a numeric choice: values and mean */
+        double p[3] = {0.4, 0.4, 0.2};
+        moments("camera.fov_deg={ choice = [20, 30, 40], weights = [1e308, 1e308, 5e307] }", "camera.fov_deg",
+                28, p[0] * 64 + p[1] * 4 + p[2] * 144, NULL, NULL, 20, 40);
+    }
+    /* the same through whole samples, as a run draws them: sample i's hair.style over many i */
+    {
+        const char *sets[] = {"hair.style={ choice = [\"bob\", \"afro\", \"curly\"], weights = [5e-324, 1e-323, 5e-324] }",
+                              "lighting.hdri={ choice = [\"city\", \"night\"], weights = [1e308, 1e308] }"};
+        sp_err err;
+        rcp_recipe *r = NULL;
+        REQUIRE(rcp_load_string("", 0, "t.toml", NULL, sets, 2, &r, &err) == 0, "%s", err.msg);
+        smp_sample s;
+        REQUIRE(smp_init(&s, r, &err) == 0, "%s", err.msg);
+        enum { M = 20000 };
+        int style[3] = {0}, hdri[2] = {0};
+        for (int i = 0; i < M; i++) {
+            REQUIRE(smp_draw(&s, 42, (uint64_t)i, &err) == 0, "sample %d: %s", i, err.msg);
+            const char *st = smp_choice(&s, "hair.style"), *h = smp_choice(&s, "lighting.hdri");
+            style[!strcmp(st, "bob") ? 0 : !strcmp(st, "afro") ? 1 : 2]++;
+            hdri[!strcmp(h, "night")]++;
+        }
+        double es[3] = {M * 0.25, M * 0.5, M * 0.25}, chi_s = 0, chi_h = 0;
+        for (int k = 0; k < 3; k++) chi_s += (style[k] - es[k]) * (style[k] - es[k]) / es[k];
+        for (int k = 0; k < 2; k++) chi_h += (hdri[k] - M * 0.5) * (hdri[k] - M * 0.5) / (M * 0.5);
+        printf("%-45s bob %d afro %d curly %d: chi2 %.2f (critical 13.82)\n", "smp_draw hair.style [w, 2w, w], w=5e-324",
+               style[0], style[1], style[2], chi_s);
+        printf("%-45s city %d night %d: chi2 %.2f (critical 10.83)\n", "smp_draw lighting.hdri [1e308, 1e308]", hdri[0],
+               hdri[1], chi_h);
+        CHECK(chi_s < 13.82, "subnormal weights through smp_draw: chi-square %g", chi_s);
+        CHECK(chi_h < 10.83, "1e308 weights through smp_draw: chi-square %g", chi_h);
+        smp_free(&s);
+        rcp_free(r);
     }
     /* bernoulli */
     {
