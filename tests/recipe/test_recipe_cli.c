@@ -4,6 +4,9 @@
  * recipes with a typo'd key, a wrong type, an out-of-range value or an impossible distribution
  * exit 3 with "file:line:col: key.path: ..." on stderr; a bad --set exits 3 naming "--set";
  * bad usage exits 2; `check --doc` lists every schema key and docs/recipes.md carries it.
+ * `--set=k=v` is `--set k=v`, any number of --set are taken (a run parses them with the same
+ * code: tests/gen/test_cli_input.c), a recipe with several mistakes gets them all on stderr,
+ * and `check --help` prints its usage and exits 0.
  * (Each start of the binary costs ~0.5 s of dynamic linking, so the finer cases of each
  * mistake are tested through the API in test_recipe.c.) */
 #include <stdio.h>
@@ -20,8 +23,9 @@ static const char *bin;
 /* Runs "bin check args" with stdout to out_path and stderr to err_path; returns exit code. */
 static int run(const char *args, const char *out_path, const char *err_path)
 {
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "'%s' check %s >'%s' 2>'%s'", bin, args, out_path, err_path);
+    static char cmd[20000];
+    int w = snprintf(cmd, sizeof cmd, "'%s' check %s >'%s' 2>'%s'", bin, args, out_path, err_path);
+    REQUIRE(w > 0 && (size_t)w < sizeof cmd, "command line too long for the test's buffer");
     int st = system(cmd);
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
@@ -114,6 +118,55 @@ int main(void)
     e = slurp(outp);
     CHECK(rc == 0 && strstr(e, "\nwidth = 512\n") && strstr(e, "\nstyle = \"afro\"\n"), "good --set: exit %d", rc);
     free(e);
+
+    /* --set=k=v is --set k=v */
+    snprintf(args, sizeof args, "'%s/recipes/quickstart.toml' --set=image.width=9999", src);
+    rc = run(args, outp, errp);
+    e = slurp(errp);
+    CHECK(rc == 3 && !strncmp(e, "--set image.width:", 18), "bad --set=: exit %d: %s", rc, e);
+    free(e);
+    /* 300 overrides (more than the 256 a run used to take), the last one winning */
+    {
+        size_t o = (size_t)snprintf(args, sizeof args, "'%s/recipes/quickstart.toml'", src);
+        static char many[16384];
+        memcpy(many, args, o + 1);
+        for (int i = 0; i < 300; i++)
+            o += (size_t)snprintf(many + o, sizeof many - o, i % 2 ? " --set image.width=%d" : " --set=image.width=%d", 16 + i);
+        snprintf(many + o, sizeof many - o, " --set=image.height=128");
+        rc = run(many, outp, errp);
+        e = slurp(outp);
+        char *ee = slurp(errp);
+        CHECK(rc == 0 && strstr(e, "\nwidth = 315\n") && strstr(e, "\nheight = 128\n"), "300 --set: exit %d: %s", rc, ee);
+        printf("%-22s exit %d\n", "301 --set", rc);
+        free(e);
+        free(ee);
+    }
+
+    /* every mistake, each on its own line with its position */
+    {
+        char path[256];
+        snprintf(path, sizeof path, "%s/two.toml", tmpd);
+        FILE *f = fopen(path, "w");
+        REQUIRE(f, "%s", path);
+        fputs("[image]\nwidth = 8\n[camera]\nfov_dge = 30\n", f);
+        fclose(f);
+        snprintf(args, sizeof args, "'%s' --set image.spp=0", path);
+        rc = run(args, outp, errp);
+        e = slurp(errp);
+        char l1[400], l2[400];
+        snprintf(l1, sizeof l1, "%s:2:9: image.width: 8 is outside the valid range", path);
+        snprintf(l2, sizeof l2, "\n%s:4:1: camera.fov_dge: unknown key", path);
+        CHECK(rc == 3 && !strncmp(e, l1, strlen(l1)) && strstr(e, l2) && strstr(e, "\n--set image.spp: 0 is outside"),
+              "three mistakes: exit %d: %s", rc, e);
+        printf("%-22s exit %d:\n%s", "three mistakes", rc, e);
+        free(e);
+    }
+
+    CHECK(run("--help", outp, errp) == 0, "check --help: exit 0");
+    e = slurp(outp);
+    CHECK(!strncmp(e, "usage: sphear-gen check", 23), "check --help prints the usage: %s", e);
+    free(e);
+    CHECK(run("-n 3 x.toml", outp, errp) == 2, "a run option is not a check option: exit 2");
 
     CHECK(run("", outp, errp) == 2, "no recipe: exit 2");
     CHECK(run("--bogus x.toml", outp, errp) == 2, "unknown option: exit 2");
