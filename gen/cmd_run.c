@@ -240,6 +240,10 @@ int cmd_check(int argc, char **argv)
         rcp_free(r);
         return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
     }
+    char est[512];
+    int64_t n = a.o.count >= 0 ? a.o.count : rcp_int(r, "dataset.count");
+    ds_estimate(r, n, a.o.threads, est, sizeof est);
+    fprintf(stderr, "%s: %s\n", rcp_path(r), est);
     rc = rcp_write_resolved(r, stdout);
     rcp_free(r);
     return rc ? CMD_EXIT_FAIL : CMD_EXIT_OK;

@@ -17,9 +17,11 @@
 #include <zlib.h>
 
 #include "hm.h"
+#include "img.h"
 #include "jw.h"
 #include "lmk.h"
 #include "pipeline.h"
+#include "pipeline_inputs.h"
 #include "progress.h"
 #include "sample.h"
 #include "sp_file.h"
@@ -188,11 +190,77 @@ static int open_lock(const char *dir, const char *text, size_t len, const char *
     return sp_err_set(err, "%s: cannot open the dataset lock", path);
 }
 
-static int write_labels(const char *dir, sp_err *err)
+/* The mirror partner of every landmark (horizontal flip: the subject's left and right swap),
+ * from the neutral head: the point nearest to each point's reflection about the face's plane of
+ * symmetry. FaceMesh's canonical mesh is symmetric (0.03 mm here), so this is a permutation and
+ * its own inverse; anything else is an error. */
+static int landmark_flips(const hm_model *m, int flip[HM_N_LANDMARKS], sp_err *err)
 {
+    hm_head *h = hm_head_new(m);
+    if (!h) return sp_err_set(err, "out of memory");
+    hm_params p;
+    hm_params_neutral(&p);
+    if (hm_eval(m, &p, h, err)) { hm_head_free(h); return -1; }
+    const float *L = h->lm3d;
+    double cx = 0;
+    for (int i = 0; i < 468; i++) cx += L[3 * i];
+    cx /= 468;
+    for (int i = 0; i < HM_N_LANDMARKS; i++) {
+        /* face points pair with face points, iris points with iris points */
+        int lo = i < 468 ? 0 : 468, hi = i < 468 ? 468 : HM_N_LANDMARKS;
+        double mx = 2 * cx - L[3 * i], best = 1e30;
+        for (int j = lo; j < hi; j++) {
+            double dx = L[3 * j] - mx, dy = L[3 * j + 1] - L[3 * i + 1], dz = L[3 * j + 2] - L[3 * i + 2];
+            double d = dx * dx + dy * dy + dz * dz;
+            if (d < best) { best = d; flip[i] = j; }
+        }
+    }
+    hm_head_free(h);
+    for (int i = 0; i < HM_N_LANDMARKS; i++)
+        if (flip[flip[i]] != i) return sp_err_set(err, "landmark %d: its mirror partner %d does not pair back", i, flip[i]);
+    return 0;
+}
+
+static int write_labels(const char *dir, const hm_model *m, sp_err *err)
+{
+    int flip[HM_N_LANDMARKS];
+    if (landmark_flips(m, flip, err)) return -1;
     jw w;
     jw_init(&w);
     jw_obj_begin(&w);
+    jw_key(&w, "ignore_id");
+    jw_int(&w, SP_LABEL_IGNORE);
+    jw_key(&w, "colours");
+    jw_obj_begin(&w);
+    for (int i = 0; i < SP_LABEL_COUNT; i++) {
+        char k[8];
+        unsigned char c[3];
+        snprintf(k, sizeof k, "%d", i);
+        sp_label_colour(i, c);
+        jw_key(&w, k);
+        jw_arr_begin(&w);
+        for (int q = 0; q < 3; q++) jw_int(&w, c[q]);
+        jw_arr_end(&w);
+    }
+    jw_obj_end(&w);
+    jw_key(&w, "flip_478");
+    jw_arr_begin(&w);
+    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(&w, flip[i]);
+    jw_arr_end(&w);
+    jw_key(&w, "flip_68");
+    jw_arr_begin(&w);
+    for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
+        int f = flip[lmk_ibug68(k)], q = -1;
+        for (int j = 0; j < LMK_IBUG68_COUNT && q < 0; j++)
+            if (lmk_ibug68(j) == f) q = j;
+        if (q < 0) { jw_free(&w); return sp_err_set(err, "iBUG point %d has no mirror in the 68 subset", k); }
+        jw_int(&w, q);
+    }
+    jw_arr_end(&w);
+    jw_key(&w, "flip_segmentation");
+    jw_arr_begin(&w);
+    for (int i = 0; i < SP_LABEL_COUNT; i++) jw_int(&w, sp_label_mirror(i));
+    jw_arr_end(&w);
     jw_key(&w, "segmentation");
     jw_obj_begin(&w);
     for (int i = 0; i < SP_LABEL_COUNT; i++) {
@@ -243,12 +311,15 @@ typedef struct verified {
     char path[4096], crc[9];
 } verified;
 
+/* Most files one sample writes: image, masks, label PNG, annotation. */
+#define DS_MAX_FILES 4
+
 /* What a record must say for its sample to count as done in this run. */
 typedef struct expect {
     const char *hash;      /* the run's recipe hash */
     uint64_t seed;         /* the run seed */
     const char *ext;       /* image extension */
-    int masks, wds;
+    int masks, label_png, wds;
 } expect;
 
 /* 1 if sample idx is complete: its record parses, was made by this run's recipe and seed, lists
@@ -283,15 +354,17 @@ static int sample_done(const char *dir, uint64_t idx, const expect *x, verified 
         return -1;
     }
     /* the files this run writes for the sample */
-    char want[4][64];
+    char want[DS_MAX_FILES][64];
     int nwant = 0;
     if (x->wds) {
         snprintf(want[nwant++], 64, "%s.%s", id, x->ext);
         if (x->masks) snprintf(want[nwant++], 64, "%s.exr", id);
+        if (x->label_png) snprintf(want[nwant++], 64, "%s.label.png", id);
         snprintf(want[nwant++], 64, "%s.json", id);
     } else {
         snprintf(want[nwant++], 64, "images/%s.%s", id, x->ext);
         if (x->masks) snprintf(want[nwant++], 64, "masks/%s.exr", id);
+        if (x->label_png) snprintf(want[nwant++], 64, "labels/%s.png", id);
         snprintf(want[nwant++], 64, "annotations/%s.json", id);
     }
     const cJSON *crcs = cJSON_GetObjectItemCaseSensitive(j, "crc32");
@@ -382,37 +455,248 @@ static int write_record(const char *dir, const char *hash, const smp_sample *s,
     return rc;
 }
 
-/* manifest.jsonl: every record in records/, in index order. It holds nothing that the records
- * do not, so it is rebuilt whole from them at the end of every run (never appended to) and a
- * lost or damaged manifest is repaired by running again. *count receives the records listed. */
-static int write_manifest(const char *dir, int64_t *count, sp_err *err)
+/* ---- the dataset's own files ---------------------------------------------------------- */
+
+/* Counts of one categorical or binned quantity, for the dataset card. */
+#define HIST_MAX 48
+typedef struct hist {
+    const char *title;
+    int nbins;
+    char name[HIST_MAX][48];
+    int64_t count[HIST_MAX];
+} hist;
+
+static void hist_add(hist *h, const char *name)
+{
+    int i = 0;
+    while (i < h->nbins && strcmp(h->name[i], name)) i++;
+    if (i == h->nbins) {
+        if (h->nbins == HIST_MAX) {
+            i = HIST_MAX - 1;
+            snprintf(h->name[i], sizeof h->name[i], "(other)");
+        } else {
+            snprintf(h->name[h->nbins++], sizeof h->name[0], "%.47s", name);
+        }
+    }
+    h->count[i]++;
+}
+
+static void hist_add_binned(hist *h, double v, double lo, double hi, double step)
+{
+    if (v < lo) v = lo;
+    if (v >= hi) v = hi - step / 2;
+    double b = lo + step * (double)(int)((v - lo) / step);
+    char name[48];
+    snprintf(name, sizeof name, "%+4.0f .. %+4.0f", b, b + step);
+    hist_add(h, name);
+}
+
+static int cmp_bin(const void *a, const void *b) { return strcmp(a, b); }
+
+static void hist_print(FILE *f, hist *h, int sorted_names)
+{
+    if (sorted_names) { /* bins of numbers print in order: their names sort as numbers do */
+        for (int i = 1; i < h->nbins; i++)
+            for (int j = i; j > 0; j--) {
+                double a = strtod(h->name[j - 1], NULL), b = strtod(h->name[j], NULL);
+                if (a <= b) break;
+                char t[48];
+                int64_t c = h->count[j];
+                memcpy(t, h->name[j], sizeof t);
+                memcpy(h->name[j], h->name[j - 1], sizeof t);
+                memcpy(h->name[j - 1], t, sizeof t);
+                h->count[j] = h->count[j - 1];
+                h->count[j - 1] = c;
+            }
+    } else {
+        (void)cmp_bin;
+    }
+    int64_t max = 1, tot = 0;
+    for (int i = 0; i < h->nbins; i++) {
+        if (h->count[i] > max) max = h->count[i];
+        tot += h->count[i];
+    }
+    fprintf(f, "%s (%lld samples):\n\n```\n", h->title, (long long)tot);
+    for (int i = 0; i < h->nbins; i++) {
+        int bar = (int)(40 * h->count[i] / max);
+        fprintf(f, "%-22s %7lld  ", h->name[i], (long long)h->count[i]);
+        for (int k = 0; k < bar; k++) fputc('#', f);
+        fputc('\n', f);
+    }
+    fprintf(f, "```\n\n");
+}
+
+/* The split of a sample, drawn from its seed alone (so shards and resumes agree). */
+static const char *split_of(uint64_t sample_seed, double val, double test)
+{
+    double u = (double)(sp_hash2(sample_seed, 0x73706c6974ull) >> 11) * 0x1.0p-53;
+    return u < val ? "val" : u < val + test ? "test" : "train";
+}
+
+static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, int64_t count,
+                       int64_t n_split[3], hist *hs, int nh)
+{
+    fprintf(f, "# %s\n\n", rcp_string(r, "dataset.name"));
+    fprintf(f, "A synthetic face dataset made by sphear-gen %s from the recipe `%s` (resolved in "
+            "`recipe.lock.toml`). This folder holds **%lld samples** (layout `%s`) at %lldx%lld "
+            "pixels, %lld samples per pixel. This card is rewritten at the end of every run.\n\n",
+            SPHEAR_VERSION, rcp_path(r), (long long)count, wds ? "webdataset" : "files",
+            (long long)rcp_int(r, "image.width"), (long long)rcp_int(r, "image.height"),
+            (long long)rcp_int(r, "image.spp"));
+    fprintf(f, "## Files\n\n");
+    if (wds)
+        fprintf(f, "- `shards/shard-NNNNNN.tar`: %lld samples each, members `NNNNNN.png` (image), "
+                "`NNNNNN.json` (annotation)%s%s\n", (long long)rcp_int(r, "dataset.shard_size"),
+                rcp_bool(r, "outputs.masks") ? ", `NNNNNN.exr` (masks)" : "",
+                rcp_bool(r, "outputs.label_png") ? ", `NNNNNN.label.png` (segmentation ids)" : "");
+    else
+        fprintf(f, "- `images/`: RGB images; `annotations/`: labels per sample (JSON)%s%s\n"
+                "- `metadata.jsonl`: one line per image with its `file_name` (Hugging Face "
+                "`datasets` ImageFolder reads it)\n",
+                rcp_bool(r, "outputs.masks") ? "; `masks/`: EXR (template XYZ, segmentation id, "
+                "depth Z, normals, alpha)" : "",
+                rcp_bool(r, "outputs.label_png") ? "; `labels/`: segmentation ids as 8-bit PNG" : "");
+    fprintf(f, "- `records/`, `manifest.jsonl`: every sample's files and CRC-32s\n"
+            "- `labels.json`: segmentation ids, names and colours, landmark groups, visibility "
+            "codes, flip permutations (`flip_478`, `flip_68`, `flip_segmentation`)\n"
+            "- `splits/train.txt`, `val.txt`, `test.txt`: %lld / %lld / %lld sample ids\n%s\n",
+            (long long)n_split[0], (long long)n_split[1], (long long)n_split[2],
+            rcp_bool(r, "outputs.coco") ? "- `coco_keypoints.json`: COCO keypoints (478 points)\n" : "");
+    fprintf(f, "Every field is described in sphear-gen's `docs/dataset.md`.\n\n");
+    fprintf(f, "## What was drawn\n\nHead pose relative to the camera (degrees; yaw > 0 turns the "
+            "face towards image right), and the sampled categories:\n\n");
+    for (int i = 0; i < nh; i++) hist_print(f, &hs[i], i < 2);
+    fprintf(f, "## Labels\n\nSegmentation ids (masks `label` channel, `labels/` PNGs; %d is "
+            "reserved as an ignore id and never written):\n\n| id | name |\n|---|---|\n",
+            SP_LABEL_IGNORE);
+    for (int i = 0; i < SP_LABEL_COUNT; i++) fprintf(f, "| %d | %s |\n", i, sp_label_name(i));
+    fprintf(f, "\nLandmark visibility: 0 visible, 1 hidden by the head itself, 2 hidden by hair, "
+            "3 outside the image or behind the camera. Landmarks are MediaPipe FaceMesh's 478 "
+            "(468 face + 10 iris), in pixels with pixel centres at +0.5.\n\n");
+    fprintf(f, "## How to load\n\n```python\nimport sphear_data                      # pip install "
+            "./python from the sphear-gen checkout\nds = sphear_data.open(\"%s\", split=\"train\")\n"
+            "s = ds[0]                               # dict: image, landmarks_2d, visibility, label, ...\n"
+            "```\n\n", dir);
+    fprintf(f, "## Licences and attributions\n\n"
+            "- Made with sphear-gen (Apache License 2.0).\n"
+            "- The head model derives from ICT-FaceKit Light, MIT License, Copyright (c) 2020 USC "
+            "Institute for Creative Technologies (the full notice travels in the model file's "
+            "metadata, `ict_license`).\n"
+            "- The landmark definition derives from the MediaPipe FaceMesh canonical geometry, "
+            "Apache License 2.0, Copyright Google LLC (npm `@mediapipe/face_mesh`).\n"
+            "- Environment maps: each sample's file is named in its annotation (`lighting.hdri`). "
+            "Blender's bundled studio worlds come from Poly Haven (CC0); any other map carries "
+            "its own licence, which applies to images lit by it.\n");
+}
+
+/* manifest.jsonl, splits/, metadata.jsonl (files layout) and README.md (the dataset card),
+ * all from the records: they hold nothing the records do not, so they are rebuilt whole at
+ * the end of every run (never appended to) and a lost or damaged one is repaired by running
+ * again. *count receives the records listed. */
+static int write_dataset_files(const rcp_recipe *r, const char *dir, int wds, const char *ext,
+                               int64_t *count, sp_err *err)
 {
     int64_t *idx = NULL;
     size_t n = 0;
     if (list_records(dir, &idx, &n, err)) return -1;
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
-    if (!f) { free(idx); return sp_err_set(err, "out of memory"); }
+    char *man = NULL, *sp[3] = {NULL, NULL, NULL}, *meta = NULL;
+    size_t manlen = 0, splen[3] = {0, 0, 0}, metalen = 0;
+    FILE *fm = open_memstream(&man, &manlen), *fmeta = open_memstream(&meta, &metalen);
+    FILE *fs[3] = {open_memstream(&sp[0], &splen[0]), open_memstream(&sp[1], &splen[1]),
+                   open_memstream(&sp[2], &splen[2])};
+    static const char *const split_names[3] = {"train", "val", "test"};
+    int64_t n_split[3] = {0, 0, 0};
+    hist hs[6];
+    memset(hs, 0, sizeof hs);
+    hs[0].title = "Head yaw";
+    hs[1].title = "Head pitch";
+    hs[2].title = "Fitzpatrick skin type";
+    hs[3].title = "Hairstyle";
+    hs[4].title = "Expression";
+    hs[5].title = "HDRI";
+    double val = rcp_float(r, "dataset.split_val"), test = rcp_float(r, "dataset.split_test");
     *count = 0;
-    for (size_t k = 0; k < n; k++) {
+    int rc = 0;
+    if (!fm || !fmeta || !fs[0] || !fs[1] || !fs[2]) rc = sp_err_set(err, "out of memory");
+    for (size_t k = 0; k < n && !rc; k++) {
         char path[4096], *rec = NULL;
         size_t rl = 0;
         sp_err e;
         sp_pathf(path, sizeof path, "%s/records/%06lld.json", dir, (long long)idx[k]);
         if (sp_file_read_all(path, &rec, &rl, &e)) continue;
-        fwrite(rec, 1, rl, f);
+        cJSON *j = cJSON_Parse(rec);
+        const cJSON *seed = cJSON_GetObjectItemCaseSensitive(j, "seed");
+        if (!cJSON_IsString(seed)) { /* damaged: the next run makes the sample again */
+            cJSON_Delete(j);
+            free(rec);
+            continue;
+        }
+        fwrite(rec, 1, rl, fm);
         free(rec);
         (*count)++;
+        int si = 0;
+        const char *sn = split_of(strtoull(seed->valuestring, NULL, 16), val, test);
+        while (strcmp(split_names[si], sn)) si++;
+        fprintf(fs[si], "%06lld\n", (long long)idx[k]);
+        n_split[si]++;
+        if (!wds)
+            fprintf(fmeta, "{\"file_name\": \"images/%06lld.%s\", \"id\": \"%06lld\", \"annotation\": "
+                    "\"annotations/%06lld.json\", \"split\": \"%s\"}\n", (long long)idx[k], ext,
+                    (long long)idx[k], (long long)idx[k], sn);
+        const cJSON *sm = cJSON_GetObjectItemCaseSensitive(j, "summary");
+        if (cJSON_IsObject(sm)) {
+            const cJSON *v;
+            if (cJSON_IsNumber(v = cJSON_GetObjectItemCaseSensitive(sm, "yaw_deg"))) hist_add_binned(&hs[0], v->valuedouble, -90, 90, 15);
+            if (cJSON_IsNumber(v = cJSON_GetObjectItemCaseSensitive(sm, "pitch_deg"))) hist_add_binned(&hs[1], v->valuedouble, -60, 60, 10);
+            static const char *const keys[4] = {"fitzpatrick", "hair_style", "expression", "hdri"};
+            for (int q = 0; q < 4; q++)
+                if (cJSON_IsString(v = cJSON_GetObjectItemCaseSensitive(sm, keys[q]))) hist_add(&hs[2 + q], v->valuestring);
+        }
+        cJSON_Delete(j);
     }
     free(idx);
-    int bad = fclose(f) != 0;
+    int bad = 0;
+    if (fm) bad |= fclose(fm) != 0;
+    if (fmeta) bad |= fclose(fmeta) != 0;
+    for (int q = 0; q < 3; q++)
+        if (fs[q]) bad |= fclose(fs[q]) != 0;
+    if (!rc && bad) rc = sp_err_set(err, "out of memory");
     char path[4096];
-    sp_pathf(path, sizeof path, "%s/manifest.jsonl", dir);
-    int rc = bad ? sp_err_set(err, "out of memory") : sp_file_write_atomic(path, text ? text : "", len, err);
-    free(text);
-    if (rc) sp_err_prefix(err, "manifest not written (every sample is kept in records/; the next "
-                          "run rebuilds manifest.jsonl from them)");
+    if (!rc) {
+        sp_pathf(path, sizeof path, "%s/manifest.jsonl", dir);
+        rc = sp_file_write_atomic(path, man ? man : "", manlen, err);
+    }
+    if (!rc) {
+        sp_pathf(path, sizeof path, "%s/splits", dir);
+        rc = sp_mkdirs(path, err);
+    }
+    for (int q = 0; q < 3 && !rc; q++) {
+        sp_pathf(path, sizeof path, "%s/splits/%s.txt", dir, split_names[q]);
+        rc = sp_file_write_atomic(path, sp[q] ? sp[q] : "", splen[q], err);
+    }
+    if (!rc && !wds) {
+        sp_pathf(path, sizeof path, "%s/metadata.jsonl", dir);
+        rc = sp_file_write_atomic(path, meta ? meta : "", metalen, err);
+    }
+    if (!rc) {
+        char *card = NULL;
+        size_t cardlen = 0;
+        FILE *fc = open_memstream(&card, &cardlen);
+        if (!fc) {
+            rc = sp_err_set(err, "out of memory");
+        } else {
+            write_card(fc, r, dir, wds, *count, n_split, hs, 6);
+            rc = fclose(fc) != 0 ? sp_err_set(err, "out of memory") : 0;
+            sp_pathf(path, sizeof path, "%s/README.md", dir);
+            if (!rc) rc = sp_file_write_atomic(path, card, cardlen, err);
+        }
+        free(card);
+    }
+    free(man);
+    free(meta);
+    for (int q = 0; q < 3; q++) free(sp[q]);
+    if (rc) sp_err_prefix(err, "dataset files not written (every sample is kept in records/; the "
+                          "next run rebuilds manifest.jsonl, splits/ and README.md from them)");
     return rc;
 }
 
@@ -697,7 +981,8 @@ typedef struct run_ctx {
     pl_pipeline *pl;
     uint8_t *rgb8;
     const char *ext;
-    int masks;
+    int masks, label_png;
+    uint8_t *lab8;          /* label_png: the 8-bit label plane */
     tarw *tar;              /* webdataset: the shard being written */
     char tar_name[64];      /* "shards/shard-000000.tar" */
 } run_ctx;
@@ -748,6 +1033,16 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
         rc = wr_masks_encode(res, c->r, &bytes, &len, err);
         if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
         free(bytes);
+        bytes = NULL;
+    }
+    if (!rc && c->label_png) {
+        const rt_frame *f = res->frame;
+        size_t np = (size_t)f->width * (size_t)f->height;
+        for (size_t i = 0; i < np; i++) c->lab8[i] = (uint8_t)(f->label[i] < 255 ? f->label[i] : 254);
+        snprintf(name, sizeof name, c->tar ? "%s.label.png" : "labels/%s.png", id);
+        rc = img_encode_u8("png", f->width, f->height, 1, c->lab8, 0, &bytes, &len, err);
+        if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
+        free(bytes);
     }
     if (!rc) {
         char img_name[64];
@@ -766,7 +1061,8 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
 /* Removes temporary files left by killed runs (see sp_file.h for which count as stale). */
 static void remove_stale_temps(const char *dir)
 {
-    static const char *const subs[] = {"", "images", "annotations", "masks", "records", "shards"};
+    static const char *const subs[] = {"", "images", "annotations", "masks", "labels", "records",
+                                       "shards", "splits"};
     for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
         char d[4096];
         sp_pathf(d, sizeof d, "%s/%s", dir, subs[i]);
@@ -846,6 +1142,8 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         return sp_err_input(err, "--only rebuilds one sample as plain files: use it with "
                             "--set dataset.layout=files");
 
+    /* every input is checked before anything is written */
+    if (pl_check_inputs(r, err)) return -1;
     if (ds_find_model(o->model_path, model_path, sizeof model_path, err)) return -1;
     hm_model *m = NULL;
     if (hm_model_load(model_path, &m, err)) return -1;
@@ -856,34 +1154,37 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     snprintf(hash, sizeof hash, "%08x", (unsigned)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)lock, (uInt)locklen));
 
     char sub[4096];
-    int masks = rcp_bool(r, "outputs.masks");
-    const char *subs[] = {"", "/records", wds ? "/shards" : "/images", "/annotations", "/masks"};
-    int nsubs = wds ? 3 : (masks ? 5 : 4);
+    int masks = rcp_bool(r, "outputs.masks"), label_png = rcp_bool(r, "outputs.label_png");
+    const char *subs[] = {"", "/records", wds ? "/shards" : "/images", "/annotations", "/masks", "/labels"};
+    int nsubs = wds ? 3 : 6;
     for (int i = 0; i < nsubs; i++) {
+        if ((i == 4 && !masks) || (i == 5 && !label_png)) continue;
         sp_pathf(sub, sizeof sub, "%s%s", dir, subs[i]);
         if (sp_mkdirs(sub, err)) { hm_model_free(m); free(lock); return -1; }
     }
     int lrc = open_lock(dir, lock, locklen, hash, err);
     free(lock);
-    if (lrc || write_labels(dir, err)) {
+    if (lrc || write_labels(dir, m, err)) {
         hm_model_free(m);
         return -1;
     }
     remove_stale_temps(dir);
 
-    run_ctx c = {r, dir, NULL, NULL, NULL, masks, NULL, ""};
+    run_ctx c = {r, dir, NULL, NULL, NULL, masks, label_png, NULL, NULL, ""};
     const char *fmt = rcp_string(r, "image.format");
     c.ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
-    expect x = {hash, seed, c.ext, masks, wds};
+    expect x = {hash, seed, c.ext, masks, label_png, wds};
     c.pl = pl_new(r, m, o->threads, err);
     int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
     c.rgb8 = malloc((size_t)w * (size_t)h * 4);
+    c.lab8 = malloc((size_t)w * (size_t)h);
     smp_sample s;
     int rc = 0;
-    if (!c.pl || !c.rgb8 || smp_init(&s, r, err)) {
-        if (c.pl && !c.rgb8) sp_err_set(err, "out of memory");
+    if (!c.pl || !c.rgb8 || !c.lab8 || smp_init(&s, r, err)) {
+        if (c.pl && (!c.rgb8 || !c.lab8)) sp_err_set(err, "out of memory");
         pl_free(c.pl);
         free(c.rgb8);
+        free(c.lab8);
         hm_model_free(m);
         return -1;
     }
@@ -900,7 +1201,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     progress pr;
     progress_start(&pr, "sphear-gen", todo);
     pl_set_progress(c.pl, on_tiles, &pr);
-    rec_file (*files)[4] = calloc((size_t)per, sizeof *files);
+    rec_file (*files)[DS_MAX_FILES] = calloc((size_t)per, sizeof *files);
     int *nfiles = calloc((size_t)per, sizeof *nfiles);
     char **summ = calloc((size_t)per, sizeof *summ);
     if (!files || !nfiles || !summ) rc = sp_err_set(err, "out of memory");
@@ -957,7 +1258,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     progress_finish(&pr);
     if (rc == 0) {
         int64_t listed = 0;
-        rc = write_manifest(dir, &listed, err);
+        rc = write_dataset_files(r, dir, wds, c.ext, &listed, err);
         if (rc == 0 && listed < n && sn > 1)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)listed, (long long)n);
@@ -966,6 +1267,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     smp_free(&s);
     pl_free(c.pl);
     free(c.rgb8);
+    free(c.lab8);
     hm_model_free(m);
     return rc;
 }

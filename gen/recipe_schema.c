@@ -61,6 +61,10 @@ const rcp_key rcp_schema[] = {
      "\"files\": images/, annotations/, masks/ folders; \"webdataset\": tar shards"},
     {"dataset.shard_size", RCP_INT, "1000", 1, 1e7, NULL, 0, 0,
      "samples per tar shard (layout = \"webdataset\")"},
+    {"dataset.split_val", RCP_FLOAT, "0.05", 0, 1, NULL, 0, 0,
+     "fraction of samples in splits/val.txt (each sample's split is drawn from its seed)"},
+    {"dataset.split_test", RCP_FLOAT, "0.05", 0, 1, NULL, 0, 0,
+     "fraction of samples in splits/test.txt; the rest is splits/train.txt"},
 
     {"image.width", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image width in pixels"},
     {"image.height", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image height in pixels"},
@@ -83,7 +87,10 @@ const rcp_key rcp_schema[] = {
     {"outputs.normals", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "camera-space normals (masks EXR)"},
     {"outputs.albedo", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "first-hit albedo (masks EXR)"},
     {"outputs.coco", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
-     "also a COCO-style keypoints JSON for the whole dataset"},
+     "also a COCO keypoints JSON (coco_keypoints.json) for the whole dataset"},
+    {"outputs.label_png", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "also the segmentation ids as an 8-bit PNG per sample (labels/000123.png; a tenth of the "
+     "masks EXR's size)"},
     {"outputs.landmarks_68", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "also the 68 Multi-PIE landmarks in the annotation"},
 

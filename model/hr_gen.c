@@ -1068,7 +1068,7 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             r0 = 45e-6f;
             lift = 0.35f;
             bend = 0.12f;
-            label = gi == G_BROW_R ? SP_LABEL_EYEBROW_RIGHT : SP_LABEL_EYEBROW_LEFT;
+            label = gi == G_BROW_R ? SP_LABEL_EYEBROW_HAIR_RIGHT : SP_LABEL_EYEBROW_HAIR_LEFT;
             eu *= 1.15f;
         } else if (gi >= G_LASH_UR && gi <= G_LASH_LL) {
             keep = p->lash_length > 0.f ? 1.f : 0.f;

@@ -89,7 +89,7 @@ typedef struct hr_strands {
     long *first;           /* nstrands: index of its first point (the root) */
     float *xyz;            /* npoints*3 */
     float *radius;         /* npoints */
-    unsigned char *label;  /* nstrands: SP_LABEL_HAIR, EYEBROW_LEFT/RIGHT, EYELASHES, FACIAL_HAIR */
+    unsigned char *label;  /* nstrands: SP_LABEL_HAIR, EYEBROW_HAIR_LEFT/RIGHT, EYELASHES, FACIAL_HAIR */
     float *melanin;        /* nstrands*2: eumelanin, pheomelanin (grey strands ~0) */
     long cap_strands, cap_points; /* allocation (internal) */
 } hr_strands;

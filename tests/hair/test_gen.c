@@ -148,16 +148,16 @@ static void test_styles(world *w)
                     len += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
                 }
         printf("style %-14s: %5ld scalp strands, mean length %5.1f cm; brows %ld+%ld, lashes %ld\n", hr_style_name(st), nh,
-               nh ? len / nh * 100 : 0.0, count_label(&s, SP_LABEL_EYEBROW_RIGHT), count_label(&s, SP_LABEL_EYEBROW_LEFT),
+               nh ? len / nh * 100 : 0.0, count_label(&s, SP_LABEL_EYEBROW_HAIR_RIGHT), count_label(&s, SP_LABEL_EYEBROW_HAIR_LEFT),
                count_label(&s, SP_LABEL_EYELASHES));
         if (st == HR_STYLE_BALD) CHECK(nh == 0, "bald has %ld scalp strands", nh);
         else CHECK(fabs(nh - 4000.0) < 0.06 * 4000, "%s: %ld strands for 4000 requested", hr_style_name(st), nh);
-        CHECK(count_label(&s, SP_LABEL_EYEBROW_LEFT) > 100 && count_label(&s, SP_LABEL_EYEBROW_RIGHT) > 100, "eyebrows missing");
+        CHECK(count_label(&s, SP_LABEL_EYEBROW_HAIR_LEFT) > 100 && count_label(&s, SP_LABEL_EYEBROW_HAIR_RIGHT) > 100, "eyebrows missing");
         CHECK(count_label(&s, SP_LABEL_EYELASHES) > 150, "eyelashes missing");
         for (int i = 0; i < s.nstrands; i++) {
             const float *r = s.xyz + s.first[i] * 3;
-            if (s.label[i] == SP_LABEL_EYEBROW_LEFT && r[0] <= 0) { CHECK(0, "left brow strand on the right"); break; }
-            if (s.label[i] == SP_LABEL_EYEBROW_RIGHT && r[0] >= 0) { CHECK(0, "right brow strand on the left"); break; }
+            if (s.label[i] == SP_LABEL_EYEBROW_HAIR_LEFT && r[0] <= 0) { CHECK(0, "left brow strand on the right"); break; }
+            if (s.label[i] == SP_LABEL_EYEBROW_HAIR_RIGHT && r[0] >= 0) { CHECK(0, "right brow strand on the left"); break; }
         }
         if (st == HR_STYLE_BUZZ) CHECK(len / nh < 0.01, "buzz strands too long");
         if (st == HR_STYLE_LONG_STRAIGHT) CHECK(len / nh > 0.25, "long hair too short: %g", len / nh);

@@ -86,7 +86,7 @@ int main(void)
         CHECK(fabs(nhair - 4000.0) < 0.06 * 4000, "%ld scalp strands for 4000", nhair);
         CHECK(nlash > 100, "only %ld lashes", nlash);
         long nbrow = 0;
-        for (int i = 0; i < s.nstrands; i++) nbrow += s.label[i] == SP_LABEL_EYEBROW_LEFT || s.label[i] == SP_LABEL_EYEBROW_RIGHT;
+        for (int i = 0; i < s.nstrands; i++) nbrow += s.label[i] == SP_LABEL_EYEBROW_HAIR_LEFT || s.label[i] == SP_LABEL_EYEBROW_HAIR_RIGHT;
         CHECK(nbrow > 200, "only %ld brow strands", nbrow);
         hr_strands_free(&s);
     }
