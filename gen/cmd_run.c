@@ -38,7 +38,8 @@ static const char preview_usage[] =
     "usage: sphear-gen preview RECIPE.toml [-n N] [-o SHEET.png] [--seed S] [--threads T]\n"
     "                  [--model FILE] [--set key.path=value]...\n"
     "Renders samples 0..N-1 (default 16, at most 1024) into one contact sheet with the\n"
-    "segmentation tinted and the landmarks drawn (visible green, hidden red).\n"
+    "segmentation tinted and the landmarks drawn (visible green, hidden red). The recipe's\n"
+    "HDRIs are checked first, as by 'sphear-gen check'.\n"
     "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input.\n";
 
 static const char check_usage[] =
@@ -311,7 +312,8 @@ int cmd_preview(int argc, char **argv)
     smp_sample s;
     int have_s = 0, rc = CMD_EXIT_FAIL;
     uint8_t *sheet = NULL, *tile = NULL;
-    if (ds_find_model(a.o.model_path, model_path, sizeof model_path, &err) ||
+    if (pl_check_inputs(r, &err) || /* a broken HDRI is bad input (3), found before any render */
+        ds_find_model(a.o.model_path, model_path, sizeof model_path, &err) ||
         hm_model_load(model_path, &m, &err) || !(pl = pl_new(r, m, a.o.threads, &err)) ||
         smp_init(&s, r, &err))
         goto done;

@@ -12,11 +12,13 @@
  *  - --help prints no literal "%%", `preview --help` and `RECIPE --help` print their usage;
  *  - `check` decodes every HDRI lighting.hdri can draw: a truncated copy of a Blender studio
  *    world (by path, and by name through lighting.search_path) and a missing one exit 3
- *    naming the file; the intact copy passes;
+ *    naming the file; the intact copy passes; `preview` refuses the truncated one the same way;
  *  - pl_check_inputs itself: the default recipe's eight Blender worlds pass; NaN, infinite,
  *    clearly negative values, one channel and a truncated file are errors of kind input
  *    naming the file and the pixel; slight negative ringing passes.
- * None of this needs the model: every refusal happens before the model is loaded. */
+ * None of this needs the model: every refusal happens before the model is loaded. Runs that
+ * must be refused name a model file that does not exist (NOMODEL), so a binary that fails to
+ * refuse them stops at the model instead of rendering (the test then fails on the exit code). */
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
 #include <limits.h>
 #include <math.h>
@@ -31,6 +33,8 @@
 #include "pipeline_inputs.h"
 #include "recipe.h"
 #include "sp_test.h"
+
+#define NOMODEL "--model /nonexistent/sphear-head.safetensors"
 
 static const char *bin, *src;
 static char tmpl[] = "/tmp/cli_input_XXXXXX", tmpd[1024];
@@ -127,13 +131,13 @@ static void cli_numbers(void)
     expect("-n 0", run("'%s' -n 0 -o '%s'", quick, dir), 2,
            "-n: dataset.count: 0 is outside the valid range [1, 1000000000]", "nothing to render", NULL);
     CHECK(!exists(dir), "-n 0 made the output folder %s", dir);
-    expect("-n 1000000001", run("'%s' -n 1000000001 -o '%s'", quick, dir), 2,
+    expect("-n 1000000001", run("'%s' -n 1000000001 -o '%s' " NOMODEL, quick, dir), 2,
            "dataset.count: 1000000001 is outside the valid range [1, 1000000000]", NULL);
-    expect("-n -3", run("'%s' -n -3 -o '%s'", quick, dir), 2, "dataset.count: -3 is outside", NULL);
-    expect("-n abc", run("'%s' -n abc -o '%s'", quick, dir), 2, "-n expects an integer", NULL);
-    expect("--seed 1000000000000001", run("'%s' --seed 1000000000000001 -o '%s'", quick, dir), 2,
+    expect("-n -3", run("'%s' -n -3 -o '%s' " NOMODEL, quick, dir), 2, "dataset.count: -3 is outside", NULL);
+    expect("-n abc", run("'%s' -n abc -o '%s' " NOMODEL, quick, dir), 2, "-n expects an integer", NULL);
+    expect("--seed 1000000000000001", run("'%s' --seed 1000000000000001 -o '%s' " NOMODEL, quick, dir), 2,
            "--seed: dataset.seed: 1000000000000001 is outside the valid range [0, 1000000000000000]", NULL);
-    expect("--seed=-1", run("'%s' --seed=-1 -o '%s'", quick, dir), 2, "dataset.seed: -1 is outside", NULL);
+    expect("--seed=-1", run("'%s' --seed=-1 -o '%s' " NOMODEL, quick, dir), 2, "dataset.seed: -1 is outside", NULL);
     CHECK(!exists(dir), "a refused command line made the output folder");
 
     /* a finished dataset: -n 0 used to rewrite its manifest empty */
@@ -148,23 +152,23 @@ static void cli_numbers(void)
     CHECK(!strcmp(after, lines), "-n 0 changed the manifest of a finished dataset to '%s'", after);
     free(after);
     /* preview: the same ranges */
-    expect("preview -n 0", run("preview '%s' -n 0 -o '%s/p.png'", quick, tmpd), 2, "dataset.count: 0 is outside", NULL);
-    expect("preview --seed -5", run("preview '%s' --seed -5 -o '%s/p.png'", quick, tmpd), 2, "dataset.seed: -5", NULL);
+    expect("preview -n 0", run("preview '%s' -n 0 -o '%s/p.png' " NOMODEL, quick, tmpd), 2, "dataset.count: 0 is outside", NULL);
+    expect("preview --seed -5", run("preview '%s' --seed -5 -o '%s/p.png' " NOMODEL, quick, tmpd), 2, "dataset.seed: -5", NULL);
 }
 
 static void cli_only(void)
 {
     char dir[PATH_MAX + 32];
     snprintf(dir, sizeof dir, "%s/only", tmpd);
-    expect("--only 2 -n 2", run("'%s' -n 2 --only 2 -o '%s'", quick, dir), 2, "--only 2", "0..1", "-n 2", NULL);
-    expect("--only 8 (dataset.count 8)", run("'%s' --only 8 -o '%s'", quick, dir), 2, "0..7", "dataset.count 8", NULL);
-    expect("--only=5 --set dataset.count=3", run("'%s' --only=5 --set dataset.count=3 -o '%s'", quick, dir), 2, "0..2",
+    expect("--only 2 -n 2", run("'%s' -n 2 --only 2 -o '%s' " NOMODEL, quick, dir), 2, "--only 2", "0..1", "-n 2", NULL);
+    expect("--only 8 (dataset.count 8)", run("'%s' --only 8 -o '%s' " NOMODEL, quick, dir), 2, "0..7", "dataset.count 8", NULL);
+    expect("--only=5 --set dataset.count=3", run("'%s' --only=5 --set dataset.count=3 -o '%s' " NOMODEL, quick, dir), 2, "0..2",
            NULL);
-    expect("--only 1 --shard 0/2", run("'%s' -n 4 --only 1 --shard 0/2 -o '%s'", quick, dir), 2, "not in --shard 0/2",
+    expect("--only 1 --shard 0/2", run("'%s' -n 4 --only 1 --shard 0/2 -o '%s' " NOMODEL, quick, dir), 2, "not in --shard 0/2",
            NULL);
-    expect("--only with webdataset", run("'%s' --only 0 --set dataset.layout=webdataset -o '%s'", quick, dir), 2,
+    expect("--only with webdataset", run("'%s' --only 0 --set dataset.layout=webdataset -o '%s' " NOMODEL, quick, dir), 2,
            "dataset.layout=files", NULL);
-    expect("--only -1", run("'%s' --only -1 -o '%s'", quick, dir), 2, "--only -1", NULL);
+    expect("--only -1", run("'%s' --only -1 -o '%s' " NOMODEL, quick, dir), 2, "--only -1", NULL);
     CHECK(!exists(dir), "a refused --only made the output folder");
 }
 
@@ -172,13 +176,13 @@ static void cli_sets_and_names(void)
 {
     char dir[PATH_MAX + 32];
     snprintf(dir, sizeof dir, "%s/sets", tmpd);
-    expect("run --set=image.width=9999", run("'%s' --set=image.width=9999 -o '%s'", quick, dir), 3,
+    expect("run --set=image.width=9999", run("'%s' --set=image.width=9999 -o '%s' " NOMODEL, quick, dir), 3,
            "--set image.width: 9999 is outside the valid range [16, 4096]", NULL);
     /* 300 overrides, then a bad one: the run reads all of them (it used to stop at 256) */
     static char many[16384];
     size_t o = 0;
     for (int i = 0; i < 300; i++) o += (size_t)snprintf(many + o, sizeof many - o, "--set image.width=64 ");
-    expect("run with 301 --set", run("'%s' %s--set=image.width=3 -o '%s'", quick, many, dir), 3,
+    expect("run with 301 --set", run("'%s' %s--set=image.width=3 -o '%s' " NOMODEL, quick, many, dir), 3,
            "--set image.width: 3 is outside", NULL);
     expect("run --doc", run("'%s' --doc", quick), 2, "unknown option '--doc'", NULL);
     CHECK(!exists(dir), "a refused recipe made the output folder");
@@ -190,11 +194,11 @@ static void cli_sets_and_names(void)
     snprintf(deep, sizeof deep, "%s/a/b", tmpd);
     REQUIRE(mkdir(deep, 0777) == 0, "mkdir");
     snprintf(esc, sizeof esc, "%s/a/esc", tmpd);
-    expect("--set dataset.name=../../esc", run_in(deep, "'%s' -n 1 --set dataset.name=../../esc", quick), 3,
+    expect("--set dataset.name=../../esc", run_in(deep, "'%s' -n 1 --set image.spp=1 --set dataset.name=../../esc", quick), 3,
            "--set dataset.name:", "not a plain folder name", NULL);
     char recipe[PATH_MAX + 32];
     snprintf(recipe, sizeof recipe, "%s/esc.toml", tmpd);
-    write_file(recipe, "[dataset]\ncount = 1\nname = \"../../esc\"\n");
+    write_file(recipe, "[dataset]\ncount = 1\nname = \"../../esc\"\n[image]\nspp = 1\n");
     expect("dataset.name = \"../../esc\"", run_in(deep, "'%s'", recipe), 3, "esc.toml:3:8: dataset.name:", NULL);
     CHECK(!exists(esc), "a run wrote %s, outside out/", esc);
 }
@@ -207,7 +211,7 @@ static void cli_help(void)
     CHECK(run("preview --help") == 0 && !strncmp(out_text, "usage: sphear-gen preview", 25),
           "preview --help: exit 0 and its usage (stdout: %s, stderr: %s)", out_text, err_text);
     CHECK(run("'%s' --help", quick) == 0 && !strncmp(out_text, "usage: sphear-gen RECIPE", 24), "RECIPE --help");
-    expect("preview --only", run("preview '%s' --only 3", quick), 2, "sphear-gen preview: unknown option '--only'", NULL);
+    expect("preview --only", run("preview '%s' --only 3 " NOMODEL, quick), 2, "sphear-gen preview: unknown option '--only'", NULL);
     printf("--help, preview --help, RECIPE --help: exit 0 with their usage\n");
 }
 
@@ -231,6 +235,9 @@ static void check_hdris(void)
     write_file(recipe, "[lighting]\nhdri = { choice = [\"good.exr\", \"trunc.exr\"] }\n");
     expect("check, truncated HDRI by path", run("check '%s'", recipe), 3, "lighting.hdri", trunc, NULL);
     CHECK(!strstr(err_text, "good.exr"), "blames the intact file: %s", err_text);
+
+    expect("preview, truncated HDRI", run("preview '%s' -n 1 -o '%s/p.png' " NOMODEL, recipe, tmpd), 3, "lighting.hdri",
+           trunc, NULL);
 
     snprintf(worlds, sizeof worlds, "%s/worlds", tmpd);
     REQUIRE(mkdir(worlds, 0777) == 0, "mkdir");
