@@ -337,7 +337,7 @@ int main(void)
     REQUIRE(mkdtemp(tmpl), "mkdtemp");
     char real[PATH_MAX];
     REQUIRE(realpath(tmpl, real) && strlen(real) < 1000, "realpath"); /* paths in messages are resolved ones */
-    snprintf(tmpd, sizeof tmpd, "%s", real);
+    memcpy(tmpd, real, strlen(real) + 1);
     snprintf(outp, sizeof outp, "%s/stdout", tmpd);
     snprintf(errp, sizeof errp, "%s/stderr", tmpd);
     snprintf(quick, sizeof quick, "%s/recipes/quickstart.toml", src);
