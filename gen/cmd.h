@@ -12,7 +12,7 @@ enum {
 };
 
 int cmd_run(int argc, char **argv);         /* gen/cmd_run.c:  RECIPE [-n N] ... */
-int cmd_check(int argc, char **argv);       /* gen/cmd_toml.c: check RECIPE */
+int cmd_check(int argc, char **argv);       /* gen/cmd_run.c:  check RECIPE (the run's parser) */
 int cmd_toml_decode(int argc, char **argv); /* gen/cmd_toml.c: toml-test decoder */
 int cmd_model(int argc, char **argv);       /* gen/cmd_model.c: model build|export */
 int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n 16 -o sheet.png */
