@@ -51,8 +51,9 @@ const int rcp_sections_len = (int)(sizeof rcp_sections / sizeof rcp_sections[0])
 
 const rcp_key rcp_schema[] = {
     /* path, kind, default, lo, hi, allowed, count, flags, doc */
-    {"dataset.name", RCP_STRING, "\"quickstart\"", 0, 0, NULL, 0, 0,
-     "dataset name; the default output directory is out/<name>"},
+    {"dataset.name", RCP_STRING, "\"quickstart\"", 0, 0, NULL, 0, RCP_F_NAME,
+     "dataset name, a plain folder name (letters, digits, '.', '_', '-'); the default output "
+     "directory is out/<name>"},
     {"dataset.count", RCP_INT, "8", 1, 1e9, NULL, 0, 0, "number of samples (-n overrides)"},
     {"dataset.seed", RCP_INT, "0", 0, BIG, NULL, 0, 0,
      "recipe seed; sample i is generated from (seed, i) alone (--seed overrides)"},
@@ -60,6 +61,10 @@ const rcp_key rcp_schema[] = {
      "\"files\": images/, annotations/, masks/ folders; \"webdataset\": tar shards"},
     {"dataset.shard_size", RCP_INT, "1000", 1, 1e7, NULL, 0, 0,
      "samples per tar shard (layout = \"webdataset\")"},
+    {"dataset.split_val", RCP_FLOAT, "0.05", 0, 1, NULL, 0, 0,
+     "fraction of samples in splits/val.txt (each sample's split is drawn from its seed)"},
+    {"dataset.split_test", RCP_FLOAT, "0.05", 0, 1, NULL, 0, 0,
+     "fraction of samples in splits/test.txt; the rest is splits/train.txt"},
 
     {"image.width", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image width in pixels"},
     {"image.height", RCP_INT, "256", 16, 4096, NULL, 0, 0, "image height in pixels"},
@@ -82,7 +87,10 @@ const rcp_key rcp_schema[] = {
     {"outputs.normals", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "camera-space normals (masks EXR)"},
     {"outputs.albedo", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "first-hit albedo (masks EXR)"},
     {"outputs.coco", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
-     "also a COCO-style keypoints JSON for the whole dataset"},
+     "also a COCO keypoints JSON (coco_keypoints.json) for the whole dataset"},
+    {"outputs.label_png", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
+     "also the segmentation ids as an 8-bit PNG per sample (labels/000123.png; a tenth of the "
+     "masks EXR's size)"},
     {"outputs.landmarks_68", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "also the 68 Multi-PIE landmarks in the annotation"},
 

@@ -89,7 +89,7 @@ typedef struct hr_strands {
     long *first;           /* nstrands: index of its first point (the root) */
     float *xyz;            /* npoints*3 */
     float *radius;         /* npoints */
-    unsigned char *label;  /* nstrands: SP_LABEL_HAIR, EYEBROW_LEFT/RIGHT, EYELASHES, FACIAL_HAIR */
+    unsigned char *label;  /* nstrands: SP_LABEL_HAIR, EYEBROW_HAIR_LEFT/RIGHT, EYELASHES, FACIAL_HAIR */
     float *melanin;        /* nstrands*2: eumelanin, pheomelanin (grey strands ~0) */
     long cap_strands, cap_points; /* allocation (internal) */
 } hr_strands;
@@ -125,7 +125,8 @@ void hr_face_free(hr_face *f);
 int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed, hr_strands *out, sp_err *err);
 
 /* All of it: style generated for p, evaluated on the posed head, plus face hair (face may be
- * NULL). out is zeroed here; free with hr_strands_free. */
+ * NULL). out is zeroed here; free with hr_strands_free. Fails (bad input) rather than return
+ * a non-finite point or radius. */
 int hr_generate(const hr_params *p, const hr_scalp *s, const hr_face *face, const hr_mesh *m, hr_strands *out,
                 sp_err *err);
 
