@@ -107,6 +107,8 @@ def main(argv=None):
     random.seed(a.seed)
     train, val = datasets(a.data, not a.no_flip)
     print("train %d samples, val %d samples" % (len(train), len(val)))
+    if len(train) == 0 or len(val) == 0:
+        raise SystemExit("%s: the train or val split is empty (dataset.split_val in the recipe)" % a.data)
     loader = torch.utils.data.DataLoader(
         train, batch_size=min(a.batch, len(train)), shuffle=True, drop_last=True,
         num_workers=a.workers, collate_fn=collate, persistent_workers=a.workers > 0)

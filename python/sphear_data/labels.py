@@ -19,6 +19,7 @@ class Labels:
 
     names        list of segmentation names, indexed by id ("background", "skin", ...)
     colors       (N, 3) uint8 display colours, or None when labels.json has none
+    ignore_id    the id reserved for "ignore" in losses (never written by sphear-gen), or None
     visibility   dict code -> meaning
     groups       dict name -> int array of FaceMesh indices ("eye_left", ...)
     ibug68       (68,) FaceMesh index of each iBUG-68 point
@@ -43,13 +44,15 @@ class Labels:
                     colors[int(k)] = v["color"]
             else:
                 self.names[int(k)] = v
-        if colors is None and isinstance(table.get("colors"), (list, dict)):
-            c = table["colors"]
+        c = table.get("colours", table.get("colors"))
+        if colors is None and isinstance(c, (list, dict)):
             items = c.items() if isinstance(c, dict) else enumerate(c)
             colors = np.zeros((n, 3), np.uint8)
             for k, v in items:
-                colors[int(k)] = v
+                if int(k) < n:
+                    colors[int(k)] = v
         self.colors = colors
+        self.ignore_id = table.get("ignore_id")
         self.visibility = {int(k): v for k, v in table.get("visibility", {}).items()}
         self.groups = {k: np.asarray(v, np.int64) for k, v in table.get("landmark_groups", {}).items()}
         ib = table.get("ibug68_from_facemesh")
@@ -137,10 +140,9 @@ def hflip(sample, labels):
     for k in ("label", "behind_hair_label"):
         if k in s and s[k] is not None:
             lab = s[k]
-            table = labels.flip_segmentation
-            if lab.size and int(lab.max()) >= len(table):
-                raise ValueError("%s has id %d, outside the label table" % (k, int(lab.max())))
-            s[k] = table[lab].astype(lab.dtype)
+            lut = np.arange(max(len(labels.flip_segmentation), int(lab.max(initial=0)) + 1))
+            lut[:len(labels.flip_segmentation)] = labels.flip_segmentation  # others (ignore) stay
+            s[k] = lut[lab].astype(lab.dtype)
     for k in ("tmpl", "behind_hair_tmpl", "normals"):
         if k in s and s[k] is not None:
             a = s[k].copy()

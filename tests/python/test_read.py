@@ -104,7 +104,8 @@ def test_masks(any_dir):
         assert s["alpha"][~bg].mean() > 0.8 and s["alpha"][bg].mean() < 0.2
         bh = s["behind_hair_label"]
         assert bh.shape == (64, 64) and bh.max() < len(names)
-        assert names.index("hair") not in np.unique(bh), "behind_hair_label shows hair"
+        strands = {names.index(n) for n in names if n == "hair" or n.startswith("eyebrow_hair")}
+        assert not strands & set(np.unique(bh).tolist()), "behind_hair_label shows strands"
         assert np.all(s["behind_hair_tmpl"][bh == 0] == 0)
 
 
@@ -158,7 +159,9 @@ def test_fields_select(any_dir, monkeypatch):
     assert set(s) == {"id", "index", "image", "landmarks_2d"}
     assert calls == [], "an EXR was decoded although no mask field was asked for"
     s = sphear_data.open(any_dir, fields=("label",))[0]
-    assert set(s) == {"id", "index", "label"} and calls == [1]
+    assert set(s) == {"id", "index", "label"} and calls == [], "label comes from the label PNG"
+    s = sphear_data.open(any_dir, fields=("label", "tmpl"))[0]
+    assert set(s) == {"id", "index", "label", "tmpl"} and calls == [1]
     with pytest.raises(ValueError, match="landmark_2d"):
         sphear_data.open(any_dir, fields=("landmark_2d",))
 
