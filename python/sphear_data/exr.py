@@ -169,16 +169,23 @@ def _read_oiio_path(path, want):
     try:
         spec = inp.spec()
         fmts = spec.channelformats or [spec.format] * spec.nchannels
+        # every channel as float in one read (one decompression); uint channels again as uint,
+        # since OIIO's conversion to float normalises integers to [0, 1]
+        a = inp.read_image(0, 0, 0, spec.nchannels, "float")
+        if a is None:
+            raise ExrError(inp.geterror() or "read failed")
+        a = np.asarray(a).reshape(spec.height, spec.width, spec.nchannels)
         out = {}
         for c, name in enumerate(spec.channelnames):
             if want is not None and name not in want:
                 continue
-            kind = "uint" if str(fmts[c]) == "uint" else "float"
-            a = inp.read_image(0, 0, c, c + 1, kind)
-            if a is None:
-                raise ExrError(inp.geterror() or "read failed")
-            a = np.asarray(a).reshape(spec.height, spec.width)
-            out[name] = a.astype(np.uint32) if kind == "uint" else a
+            if str(fmts[c]) == "uint":
+                u = inp.read_image(0, 0, c, c + 1, "uint")
+                if u is None:
+                    raise ExrError(inp.geterror() or "read failed")
+                out[name] = np.asarray(u).reshape(spec.height, spec.width).astype(np.uint32)
+            else:
+                out[name] = np.ascontiguousarray(a[..., c])
         return out
     finally:
         inp.close()

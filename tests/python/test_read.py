@@ -257,3 +257,27 @@ def test_split_files(files_dir, tmp_path):
     (d / "splits" / "bad.txt").write_text("000099\n")
     with pytest.raises(sphear_data.CorruptSample, match="000099"):
         sphear_data.open(str(d), split="bad")
+
+
+@pytest.mark.parametrize("compression", ["zip", "zips", "none", "piz"])
+def test_exr_other_writers_and_old_names(tmp_path, compression):
+    # an EXR written by another tool (OpenImageIO), with the older depth channel name
+    # "depth.Z"; PIZ is not built in and goes to OpenImageIO
+    import OpenImageIO as oiio
+    h, w = 37, 29  # not a multiple of ZIP's 16-line blocks
+    rng = np.random.default_rng(1)
+    a = rng.random((h, w, 5)).astype(np.float32)
+    spec = oiio.ImageSpec(w, h, 5, "float")
+    spec.channelnames = ("A", "depth.Z", "tmpl.X", "tmpl.Y", "tmpl.Z")
+    spec.attribute("compression", compression)
+    p = str(tmp_path / "old.exr")
+    out = oiio.ImageOutput.create(p)
+    assert out.open(p, spec) and out.write_image(a) and out.close()
+    m = sphear_data.decode_masks(p)
+    assert set(m) == {"alpha", "depth", "tmpl"}
+    assert np.array_equal(m["depth"], a[..., 1]) and np.array_equal(m["tmpl"], a[..., 2:])
+    if compression == "piz":
+        with pytest.raises(exr.ExrError, match="compression"):
+            exr.read_exr(p, backend="native")
+    else:
+        assert np.array_equal(exr.read_exr(p, backend="native")["A"], a[..., 0])
