@@ -17,7 +17,7 @@ import zlib
 import numpy as np
 from PIL import Image
 
-from .exr import read_exr
+from .exr import exr_channel_names, read_exr
 from .labels import load_labels
 
 ANNOTATION_FIELDS = ("landmarks_2d", "landmarks_3d", "visibility", "landmarks_68",
@@ -37,7 +37,10 @@ MASK_FIELDS = {
 ALL_FIELDS = ("image", "id", "index") + ANNOTATION_FIELDS + tuple(MASK_FIELDS)
 _ARRAYS = {"landmarks_2d": np.float32, "landmarks_3d": np.float32, "visibility": np.uint8,
            "landmarks_68": np.float32, "visibility_68": np.uint8, "face_box": np.float32}
-_IMAGE_EXT = ("png", "jpg", "jpeg", "exr")
+_ROLE_BY_FOLDER = {"images": "image", "annotations": "annotation", "masks": "masks",
+                   "labels": "label"}
+_ROLE_BY_SUFFIX = {"png": "image", "jpg": "image", "jpeg": "image", "image.exr": "image",
+                   "json": "annotation", "label.png": "label", "labels.png": "label"}
 
 
 class CorruptSample(ValueError):
@@ -124,19 +127,21 @@ class _Tar:
 
     def __init__(self, path):
         self.path = path
-        self.members = {}
+        self.members = {}  # name -> [(offset, size), ...] in tar order (a name may repeat)
+        self.order = []
         with tarfile.open(path, "r:") as t:
             for m in t:
                 if m.isfile():
-                    self.members[m.name] = (m.offset_data, m.size)
+                    self.order.append((m.name, len(self.members.get(m.name, ()))))
+                    self.members.setdefault(m.name, []).append((m.offset_data, m.size))
         self._f, self._pid = None, None
 
-    def read(self, name):
-        if name not in self.members:
+    def read(self, name, k=0):
+        if len(self.members.get(name, ())) <= k:
             raise CorruptSample("%s: no member %s" % (self.path, name))
         if self._f is None or self._pid != os.getpid():  # a forked worker opens its own
             self._f, self._pid = open(self.path, "rb"), os.getpid()
-        off, size = self.members[name]
+        off, size = self.members[name][k]
         self._f.seek(off)
         data = self._f.read(size)
         if len(data) != size:
@@ -182,7 +187,7 @@ class SphearDataset:
                 p = os.path.join(rdir, n)
                 with open(p, "r", encoding="utf-8") as f:
                     try:
-                        recs.append(json.load(f))
+                        recs.append(json.load(f, object_pairs_hook=_keep_dups))
                     except json.JSONDecodeError as e:
                         raise CorruptSample("%s: %s" % (p, e)) from None
         else:
@@ -194,7 +199,7 @@ class SphearDataset:
                 for line_no, line in enumerate(f, 1):
                     if line.strip():
                         try:
-                            recs.append(json.loads(line))
+                            recs.append(json.loads(line, object_pairs_hook=_keep_dups))
                         except json.JSONDecodeError as e:
                             raise CorruptSample("%s:%d: %s" % (p, line_no, e)) from None
         recs.sort(key=lambda r: r["index"])
@@ -287,27 +292,44 @@ class SphearDataset:
                 break
 
     def _members(self, rec):
-        """name-suffix -> (reader, crc, where) for the sample's files."""
+        """role ("annotation", "image", "masks", "label") -> (reader, crc, where)."""
         out = {}
         sid = rec["id"]
         if "members" in rec:
             shard = rec["files"][0]
-            for name, crc in rec["members"].items():
-                suffix = name[len(sid):].lstrip(".") if name.startswith(sid) else name
-                out[suffix] = (lambda n=name, s=shard: self._tar(s).read(n), crc,
-                               "%s/%s:%s" % (self.root, shard, name))
+            tar = self._tar(shard)
+            crcs = {n: (c if isinstance(c, list) else [c]) for n, c in rec["members"].items()}
+            exrs = []
+            for name, k in tar.order:
+                if not name.startswith(sid + "."):
+                    continue
+                suffix = name[len(sid) + 1:].lower()
+                c = crcs.get(name, [])
+                ent = (lambda n=name, k=k: tar.read(n, k), c[k] if k < len(c) else None,
+                       "%s/%s:%s" % (self.root, shard, name))
+                if suffix in ("exr", "masks.exr"):
+                    exrs.append(ent)
+                else:
+                    role = _ROLE_BY_SUFFIX.get(suffix)
+                    if role:
+                        out[role] = ent
+            # image.format = "exr" with masks: sphear-gen writes two members NNNNNN.exr, the
+            # image first; a lone .exr is the image only when it has R, G, B (read() checks)
+            if len(exrs) == 2 and "image" not in out:
+                out["image"], out["masks"] = exrs
+            elif exrs:
+                out["masks"] = exrs[-1]
         else:
             crcs = rec.get("crc32", {})
             for rel in rec.get("files", list(crcs)):
-                top, base = rel.split("/", 1) if "/" in rel else ("", rel)
-                ext = base.rsplit(".", 1)[-1]
-                key = {"images": ext, "annotations": "json", "masks": "exr",
-                       "labels": "label.png"}.get(top, rel)
-                path = os.path.join(self.root, rel)
-                out[key] = (lambda p=path: _read_file(p), crcs.get(rel), path)
+                top = rel.split("/", 1)[0] if "/" in rel else ""
+                role = _ROLE_BY_FOLDER.get(top)
+                if role:
+                    path = os.path.join(self.root, rel)
+                    out[role] = (lambda p=path: _read_file(p), crcs.get(rel), path)
             lp = os.path.join(self.root, "labels", sid + ".png")
-            if "label.png" not in out and os.path.exists(lp):
-                out["label.png"] = (lambda p=lp: _read_file(p), None, lp)
+            if "label" not in out and os.path.exists(lp):
+                out["label"] = (lambda p=lp: _read_file(p), None, lp)
         return out
 
     def read(self, rec):
@@ -324,30 +346,30 @@ class SphearDataset:
             self._check(key, data, crc, where)
             return data, where
 
-        if "json" not in m:
+        if "annotation" not in m:
             raise CorruptSample("record %s lists no annotation" % rec["id"])
-        data, where = get("json")
+        data, where = get("annotation")
         try:
             s.update(decode_annotation(data, self.fields))
         except (ValueError, KeyError) as e:
             raise CorruptSample("%s: %s" % (where, e)) from None
+        if "image" not in m and "masks" in m and _is_rgb_exr(m["masks"][0]()):
+            m["image"] = m.pop("masks")  # webdataset, image.format = "exr", no masks
         if self._want("image"):
-            key = next((e for e in _IMAGE_EXT if e in m), None)
-            if key is None:
+            if "image" not in m:
                 raise CorruptSample("record %s lists no image" % rec["id"])
-            data, where = get(key)
+            data, where = get("image")
             try:
                 s["image"] = decode_image(data)
             except Exception as e:  # PIL raises many kinds
                 raise CorruptSample("%s: %s" % (where, e)) from None
         mask_fields = [f for f in MASK_FIELDS if self._want(f)]
-        label_png = [k for k in ("label.png", "labels.png") if k in m]
-        if label_png and "label" in mask_fields:
-            data, where = get(label_png[0])
+        if "label" in m and "label" in mask_fields:
+            data, where = get("label")
             s["label"] = decode_label_png(data)
             mask_fields.remove("label")
-        if mask_fields and "exr" in m:
-            data, where = get("exr")
+        if mask_fields and "masks" in m:
+            data, where = get("masks")
             try:
                 s.update(decode_masks(data, mask_fields))
             except ValueError as e:
@@ -371,6 +393,28 @@ class SphearDataset:
         finally:
             self.verify = old
         return bad
+
+
+def _keep_dups(pairs):
+    """JSON object hook: a repeated key keeps all its values, as a list in order."""
+    d, rep = {}, set()
+    for k, v in pairs:
+        if k in d:
+            if k not in rep:
+                d[k] = [d[k]]
+                rep.add(k)
+            d[k].append(v)
+        else:
+            d[k] = v
+    return d
+
+
+def _is_rgb_exr(data):
+    try:
+        names = exr_channel_names(data)
+    except ValueError:
+        return False
+    return {"R", "G", "B"} <= names and "label" not in names
 
 
 def _read_file(path):

@@ -146,6 +146,14 @@ def _read_native(buf, want):
     return out
 
 
+def exr_channel_names(buf):
+    """The channel names of an EXR held in bytes (header only)."""
+    try:
+        return {n for n, _ in _header(bytes(buf[:65536]))[1]}
+    except (_Unsupported, struct.error, IndexError) as e:
+        raise ExrError("EXR header: %s" % e) from None
+
+
 _oiio_ready = False
 
 

@@ -45,7 +45,7 @@ def test_label_png_equals_exr(any_dir):
         assert "label" in s
         m = sphear_data.open(any_dir, fields=("tmpl",))
         rec = m.records[s["index"]]
-        data = m._members(rec)["exr"][0]()
+        data = m._members(rec)["masks"][0]()  # the EXR bytes, as stored
         assert np.array_equal(exr.read_exr(data, channels=["label"])["label"], s["label"])
     if not os.path.isdir(os.path.join(any_dir, "shards")):
         for p in sorted(glob.glob(os.path.join(any_dir, "labels", "*.png"))):

@@ -281,3 +281,21 @@ def test_exr_other_writers_and_old_names(tmp_path, compression):
             exr.read_exr(p, backend="native")
     else:
         assert np.array_equal(exr.read_exr(p, backend="native")["A"], a[..., 0])
+
+
+def test_exr_images_both_layouts(tmp_path):
+    # image.format = "exr": a linear half RGB image beside the masks EXR (in a webdataset shard
+    # sphear-gen currently names both members NNNNNN.exr; the image comes first)
+    from conftest import generate
+    one = ["-n", "1", "--set", "image.format=exr", "--set", "outputs.label_png=false"]
+    f = generate(tmp_path / "f", *one)
+    w = generate(tmp_path / "w", *one, "--set", "dataset.layout=webdataset")
+    a, b = sphear_data.open(f, verify=True)[0], sphear_data.open(w, verify=True)[0]
+    import OpenImageIO as oiio
+    inp = oiio.ImageInput.open(os.path.join(f, "images", "000000.exr"))
+    ref = inp.read_image(0, 0, 0, 3, "float")
+    inp.close()
+    assert a["image"].dtype == np.float32 and a["image"].shape == (64, 64, 3)
+    assert np.array_equal(a["image"], ref)
+    for k in ("image", "label", "tmpl", "depth", "landmarks_2d"):
+        assert np.array_equal(a[k], b[k]), k
