@@ -348,12 +348,14 @@ class SphearDataset:
 
         if "annotation" not in m:
             raise CorruptSample("record %s lists no annotation" % rec["id"])
-        data, where = get("annotation")
-        try:
-            s.update(decode_annotation(data, self.fields))
-        except (ValueError, KeyError) as e:
-            raise CorruptSample("%s: %s" % (where, e)) from None
-        if "image" not in m and "masks" in m and _is_rgb_exr(m["masks"][0]()):
+        if self._want(*ANNOTATION_FIELDS):  # id and index come from the record
+            data, where = get("annotation")
+            try:
+                s.update(decode_annotation(data, self.fields))
+            except (ValueError, KeyError) as e:
+                raise CorruptSample("%s: %s" % (where, e)) from None
+        if ("members" in rec and "image" not in m and "masks" in m
+                and _is_rgb_exr(m["masks"][0]())):
             m["image"] = m.pop("masks")  # webdataset, image.format = "exr", no masks
         if self._want("image"):
             if "image" not in m:
