@@ -74,7 +74,17 @@ class Net(nn.Module):
     def forward(self, x):
         for conv, norm in zip(self.convs, self.norms):
             x = F.max_pool2d(F.relu(norm(conv(x))), 2)
-        return self.head(x.flatten(1)).view(-1, self.points, 2) + 0.5
+        return self.head(x.flatten(1)).view(-1, self.points, 2)
+
+
+def mean_shape(train, n=1000):
+    """The mean of up to n training landmark sets, normalised to [0, 1]: the net starts there."""
+    idx = range(0, len(train), max(1, len(train) // n))
+    pts = []
+    for i in idx:
+        s = train[i]
+        pts.append(s["landmarks_2d"] / [s["image"].shape[1], s["image"].shape[0]])
+    return torch.tensor(np.mean(pts, 0), dtype=torch.float32)
 
 
 def batch_tensors(b):
@@ -113,6 +123,10 @@ def main(argv=None):
         train, batch_size=min(a.batch, len(train)), shuffle=True, drop_last=True,
         num_workers=a.workers, collate_fn=collate, persistent_workers=a.workers > 0)
     net = Net()
+    with torch.no_grad():  # start from the mean shape: the NME to beat is that of the mean
+        net.head.weight.mul_(0.1)
+        mean = mean_shape(train)
+        net.head.bias.copy_(mean.flatten())
     opt = torch.optim.AdamW(net.parameters(), lr=a.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=a.lr, total_steps=max(a.steps, 1))
     step, t0, seen = 0, time.time(), 0
@@ -135,14 +149,15 @@ def main(argv=None):
             if step >= a.steps:
                 break
     net.eval()
-    errs = []
+    errs, base = [], []
     with torch.no_grad():
         for b in torch.utils.data.DataLoader(val, batch_size=64, num_workers=a.workers, collate_fn=collate):
             img, gt, inside, scale = batch_tensors(b)
             errs.append(nme(net(img) * scale, gt * scale, inside))
+            base.append(nme(mean.expand_as(gt) * scale, gt * scale, inside))
     e = torch.cat(errs)
-    print("val NME (inter-ocular 33-263): %.4f over %d samples, after %d steps"
-          % (e.mean().item(), len(e), step))
+    print("val NME (inter-ocular 33-263): %.4f over %d samples, after %d steps (mean shape: %.4f)"
+          % (e.mean().item(), len(e), step, torch.cat(base).mean().item()))
     return e.mean().item()
 
 
