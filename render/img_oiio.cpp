@@ -13,8 +13,9 @@
  * cannot fail half way, and the one file write is ours. A writer without ioproxy support (none
  * of png/jpeg/exr/hdr/tif in OIIO 2.4.7) goes through a private temporary file read back, the
  * decode check then catching what its writer missed. In-memory bytes are identical to what
- * the file writers produce. A fresh ImageSpec carries no DateTime or Software attribute, so
- * the bytes depend on the pixels alone.
+ * the file writers produce. A fresh ImageSpec carries no Software attribute and PNG/JPEG get
+ * no time stamp; EXR and TIFF would get the current time, so they are given an empty
+ * DateTime: the bytes depend on the pixels alone.
  *
  * Colour: OCIO 2.1 has no built-in config (2.2 added them), so one is built here from
  * BuiltinTransforms, which are compiled into the library (no LUT files). The transforms are
@@ -320,6 +321,9 @@ extern "C" int img_encode_float(const char *type, int w, int h, int channels, co
         TypeDesc t = (exr && half_exr) ? TypeDesc::HALF : TypeDesc::FLOAT;
         ImageSpec spec(w, h, channels, t);
         if (exr) spec.attribute("compression", "zip");
+        /* OIIO 2.4 stamps EXR (capDate) and TIFF (DateTime) with the current time unless the
+         * spec has one: an empty one keeps the bytes a function of the pixels. */
+        if (exr || tif) spec.attribute("DateTime", "");
         const char *fmt = exr ? "exr" : hdr ? "hdr" : "tif";
         std::vector<unsigned char> buf;
         if (encode(fmt, spec, TypeDesc::FLOAT, data, buf, err)) return -1;

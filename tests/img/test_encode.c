@@ -181,8 +181,25 @@ static void test_float(void)
         free(b1);
         free(b2);
     }
-    void *b;
-    size_t l;
+    /* No time stamp: the same pixels a second later are the same bytes (EXR and TIFF
+     * writers stamp the current time unless told not to). */
+    void *b, *first[4];
+    size_t l, lf[4];
+    for (int k = 0; k < 4; k++)
+        REQUIRE(img_encode_float(types[k], W, H, k == 2 ? 3 : 4, src, k == 0, &first[k], &lf[k], &err) == 0, "%s",
+                err.msg);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_REALTIME, &t0);
+    do {
+        nanosleep(&(struct timespec){0, 50 * 1000 * 1000}, NULL);
+        clock_gettime(CLOCK_REALTIME, &t1);
+    } while (t1.tv_sec == t0.tv_sec);
+    for (int k = 0; k < 4; k++) {
+        REQUIRE(img_encode_float(types[k], W, H, k == 2 ? 3 : 4, src, k == 0, &b, &l, &err) == 0, "%s", err.msg);
+        CHECK(l == lf[k] && !memcmp(b, first[k], l), "%s: bytes change with the time of day", files[k]);
+        free(b);
+        free(first[k]);
+    }
     CHECK(img_encode_float("hdr", W, H, 4, src, 0, &b, &l, &err) == -1, "4-channel HDR accepted");
     CHECK(img_encode_float("png", W, H, 3, src, 0, &b, &l, &err) == -1, "float PNG accepted");
 }
