@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cmd.h"
 #include "dataset.h"
@@ -331,6 +332,7 @@ int cmd_preview(int argc, char **argv)
     tile = malloc((size_t)w * (size_t)h * 3);
     if (!sheet || !tile) { sp_err_set(&err, "out of memory"); goto done; }
     uint64_t seed = (uint64_t)(a.o.have_seed ? a.o.seed : rcp_int(r, "dataset.seed"));
+    int tty = isatty(STDERR_FILENO); /* a log gets no carriage returns */
     for (int64_t i = 0; i < n; i++) {
         const pl_result *res;
         if (smp_draw(&s, seed, (uint64_t)i, &err) || pl_run(pl, &s, &res, &err)) {
@@ -357,9 +359,9 @@ int cmd_preview(int argc, char **argv)
         for (int y = 0; y < h; y++)
             memcpy(sheet + 3 * (((size_t)ty * (size_t)h + (size_t)y) * sw + (size_t)tx * (size_t)w),
                    tile + 3 * (size_t)y * (size_t)w, 3 * (size_t)w);
-        fprintf(stderr, "\rpreview %lld/%lld", (long long)(i + 1), (long long)n);
+        if (tty) fprintf(stderr, "\rpreview %lld/%lld", (long long)(i + 1), (long long)n);
     }
-    fputc('\n', stderr);
+    if (tty) fputc('\n', stderr);
     if (img_write_u8(out, (int)sw, rows * h, 3, sheet, 0, &err)) goto done;
     fprintf(stderr, "preview: wrote %s (%d x %d samples)\n", out, cols, rows);
     rc = CMD_EXIT_OK;

@@ -77,6 +77,24 @@ static int lock_text(const rcp_recipe *r, uint64_t seed, const char *model_path,
         *text = NULL;
         return sp_err_set(err, "out of memory");
     }
+    /* What does not define the samples stays out, so the same recipe run from another path or
+     * host, or with another -n, opens the same dataset: the recipe's file path and
+     * dataset.count (README.md records how many samples the folder holds). */
+    char *o = *text, *q = *text;
+    int in_dataset = 0;
+    while (*q) {
+        char *eol = strchr(q, '\n');
+        size_t l = eol ? (size_t)(eol - q) + 1 : strlen(q);
+        if (*q == '[') in_dataset = !strncmp(q, "[dataset]", 9);
+        int drop = !strncmp(q, "# source: ", 10) || (in_dataset && !strncmp(q, "count = ", 8));
+        if (!drop) {
+            memmove(o, q, l);
+            o += l;
+        }
+        q += l;
+    }
+    *o = 0;
+    *len = (size_t)(o - *text);
     return 0;
 }
 

@@ -248,7 +248,7 @@ int main(void)
     char bad[4200];
     sp_pathf(bad, sizeof bad, "%s/bad.safetensors", root);
     sp_file_write_atomic(bad, "garbage!garbage!", 16, &err);
-    CHECK(gu_run(ep, "%s %s/tiny.toml -o %s/f --model %s", bin, root, root, bad) == 1, "corrupt model: exit 1");
+    CHECK(gu_run(ep, "%s %s/tiny.toml -o %s/f --model %s", bin, root, root, bad) == 3, "corrupt model: exit 3 (bad input)");
     msg = gu_read(ep, NULL);
     CHECK(msg && strstr(msg, "bad.safetensors"), "message names the model file: %s", msg ? msg : "");
     free(msg);
