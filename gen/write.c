@@ -176,7 +176,7 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
     jw_num_array(w, res->cam_pos, 3, 7);
     jw_key(w, "convention");
     jw_str(w, "OpenCV: x_cam = R x_world + t; x right, y down, z forward; u = fx x/z + cx; "
-              "pixel (i,j) covers [i,i+1)x[j,j+1), centre at i+0.5; metres");
+              "pixel (i,j) covers [i,i+1)x[j,j+1), centre at i+0.5 (OpenCV functions put centres at integers: subtract 0.5); metres");
     jw_obj_end(w);
 
     jw_key(w, "landmarks_2d");

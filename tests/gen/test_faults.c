@@ -115,7 +115,7 @@ typedef struct wcase {
 static void test_write_failures(void)
 {
     static const wcase cases[] = {
-        {"png", "", 4000, "images/000000.png", 0},
+        {"png", "", 6000, "images/000000.png", 0},
         {"jpeg", "--set image.format=jpeg --set image.width=128 --set image.height=128", 5000,
          "images/000000.jpg", 0},
         {"exr_image", "--set image.format=exr", 10000, "images/000000.exr", 0},
