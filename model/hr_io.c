@@ -167,33 +167,37 @@ void hr_polys_free(hr_polys *p)
     memset(p, 0, sizeof *p);
 }
 
-int hr_hair_read(const char *path, hr_polys *out, sp_err *err)
+int hr_hair_parse(const char *path, const void *data, size_t len, hr_polys *out, sp_err *err)
 {
     memset(out, 0, sizeof *out);
-    char *buf;
-    size_t len;
-    if (sp_file_read_all(path, &buf, &len, err)) return -1;
-    const unsigned char *b = (const unsigned char *)buf;
+    const unsigned char *b = data;
     int rc = -1;
     if (len < 128 || memcmp(b, "HAIR", 4)) {
-        sp_err_set(err, "%s: not a .hair file (expected the 4 bytes \"HAIR\" and a 128-byte header)", path);
+        sp_err_input(err, "%s: not a .hair file (%zu bytes; expected the 4 bytes \"HAIR\" and a 128-byte header)", path, len);
         goto done;
     }
     uint32_t ns = get_u32(b + 4), np = get_u32(b + 8), flags = get_u32(b + 12), defseg = get_u32(b + 16);
     float defthick = get_f32(b + 20);
     if (ns == 0 || ns > 10000000u || np > 200000000u) {
-        sp_err_set(err, "%s: implausible strand/point counts %u / %u", path, ns, np);
+        sp_err_input(err, "%s: implausible strand/point counts %u / %u (expected 1..10000000 strands, at most 200000000 points)",
+                     path, ns, np);
         goto done;
     }
     if (!(flags & 2u)) {
-        sp_err_set(err, "%s: the file has no points array (flags 0x%x)", path, flags);
+        sp_err_input(err, "%s: the file has no points array (flags 0x%x)", path, flags);
+        goto done;
+    }
+    /* without a segments array every strand has the default count: check before allocating */
+    if (!(flags & 1u) && (defseg > 65535u || (uint64_t)ns * (defseg + 1u) != np)) {
+        sp_err_input(err, "%s: %u strands of %u default segments, the header says %u points (at most 65535 segments, "
+                     "strands x (segments + 1) = points expected)", path, ns, defseg, np);
         goto done;
     }
     size_t need = 128 + ((flags & 1u) ? 2ull * ns : 0) + 12ull * np + ((flags & 4u) ? 4ull * np : 0) +
                   ((flags & 8u) ? 4ull * np : 0) + ((flags & 16u) ? 12ull * np : 0);
     if (len < need) {
-        sp_err_set(err, "%s: %zu bytes, the header promises %zu (%u strands, %u points, flags 0x%x)", path, len, need,
-                   ns, np, flags);
+        sp_err_input(err, "%s: %zu bytes, the header promises %zu (%u strands, %u points, flags 0x%x)", path, len, need,
+                     ns, np, flags);
         goto done;
     }
     out->nstrands = (int)ns;
@@ -209,28 +213,44 @@ int hr_hair_read(const char *path, hr_polys *out, sp_err *err)
     const unsigned char *q = b + 128;
     long tot = 0;
     for (uint32_t i = 0; i < ns; i++) {
-        uint32_t seg = (flags & 1u) ? (uint32_t)(q[2 * i] | q[2 * i + 1] << 8) : defseg;
+        uint32_t seg = (flags & 1u) ? (uint32_t)(q[2 * i] | q[2 * i + 1] << 8) : defseg; /* <= 65535 */
         out->first[i] = tot;
         out->count[i] = (int)seg + 1;
         tot += (long)seg + 1;
     }
     if (tot != (long)np) {
-        sp_err_set(err, "%s: segment counts imply %ld points, the header says %u", path, tot, np);
+        sp_err_input(err, "%s: segment counts imply %ld points, the header says %u", path, tot, np);
         goto done;
     }
     if (flags & 1u) q += 2ull * ns;
     for (size_t i = 0; i < 3ull * np; i++) {
         out->xyz[i] = get_f32(q + 4 * i);
         if (!isfinite(out->xyz[i])) {
-            sp_err_set(err, "%s: point %zu is not finite", path, i / 3);
+            sp_err_input(err, "%s: point %zu is not finite", path, i / 3);
             goto done;
         }
     }
     q += 12ull * np;
-    for (size_t i = 0; i < np; i++) out->thickness[i] = (flags & 4u) ? get_f32(q + 4 * i) : defthick;
+    for (size_t i = 0; i < np; i++) {
+        out->thickness[i] = (flags & 4u) ? get_f32(q + 4 * i) : defthick;
+        if (!isfinite(out->thickness[i])) {
+            sp_err_input(err, "%s: thickness of point %zu is not finite", path, i);
+            goto done;
+        }
+    }
     rc = 0;
 done:
     if (rc) hr_polys_free(out);
+    return rc;
+}
+
+int hr_hair_read(const char *path, hr_polys *out, sp_err *err)
+{
+    memset(out, 0, sizeof *out);
+    char *buf;
+    size_t len;
+    if (sp_file_read_all(path, &buf, &len, err)) return sp_err_mark_input(err);
+    int rc = hr_hair_parse(path, buf, len, out, err);
     free(buf);
     return rc;
 }

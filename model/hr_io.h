@@ -22,6 +22,7 @@
 #ifndef HR_IO_H
 #define HR_IO_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "hr_repr.h"
@@ -45,8 +46,12 @@ typedef struct hr_polys {
 
 void hr_polys_free(hr_polys *p);
 
-/* Reads a .hair file; out allocated here (free with hr_polys_free). */
+/* Reads a .hair file; out allocated here (free with hr_polys_free). Every failure but memory
+ * is bad input (sp_err_input) naming the file. */
 int hr_hair_read(const char *path, hr_polys *out, sp_err *err);
+/* As hr_hair_read on the file's bytes in memory (name used in messages); data stays the
+ * caller's and is not referenced after the call. */
+int hr_hair_parse(const char *name, const void *data, size_t len, hr_polys *out, sp_err *err);
 /* Writes a .hair file (segments, points and, if non-NULL, thickness arrays), atomically. */
 int hr_hair_write(const char *path, const hr_polys *p, const char *info, sp_err *err);
 

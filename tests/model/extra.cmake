@@ -13,3 +13,20 @@ set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHE
 
 # model.test_corrupt exits 77 (skipped) when the model file is missing.
 set_tests_properties(model.test_corrupt PROPERTIES SKIP_RETURN_CODE 77)
+
+# fuzz_model: libFuzzer target for the model-file loader (only with -DSPHEAR_FUZZ=ON and clang;
+# tests/toml/extra.cmake checks the compiler). The loader's sources are compiled into the target
+# so they carry the coverage instrumentation and the sanitizers. model.fuzz_replay runs the
+# seeds and the kept crashers once (not a fuzzing run).
+if(SPHEAR_FUZZ)
+  add_executable(fuzz_model ${CMAKE_CURRENT_SOURCE_DIR}/model/fuzz_model.c
+    ${CMAKE_SOURCE_DIR}/model/hm_model.c ${CMAKE_SOURCE_DIR}/model/hm_st.c ${CMAKE_SOURCE_DIR}/model/hm_expr.c
+    ${CMAKE_SOURCE_DIR}/base/sp_err.c ${CMAKE_SOURCE_DIR}/base/sp_file.c ${CMAKE_SOURCE_DIR}/base/sp_rng.c)
+  target_include_directories(fuzz_model PRIVATE ${CMAKE_SOURCE_DIR}/model ${CMAKE_SOURCE_DIR}/base)
+  target_compile_options(fuzz_model PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g -O1)
+  target_link_options(fuzz_model PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_model PRIVATE PkgConfig::CJSON ZLIB::ZLIB m)
+  add_test(NAME model.fuzz_replay COMMAND fuzz_model -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/model/fuzz_seed
+    ${CMAKE_CURRENT_SOURCE_DIR}/model/fuzz_regress)
+  set_tests_properties(model.fuzz_replay PROPERTIES LABELS model)
+endif()
