@@ -121,11 +121,35 @@ static void tri_normal(const float *p0, const float *p1, const float *p2, float 
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
 
+/* Positions (in metres) must be finite and within 1 km: a NaN or an overflowed value would
+ * reach float-to-int conversions of the obstacle maps (undefined behaviour) and, through the
+ * strands, Embree. Returns the first bad vertex or -1. */
+#define HR_MAX_COORD_M 1000.f
+static long bad_vertex(const float *x, long nv, float unit_m, const float *R, const float *t)
+{
+    for (long i = 0; i < 3 * nv; i++)
+        if (!(fabsf(x[i] * unit_m) <= HR_MAX_COORD_M)) return i / 3;
+    for (int k = 0; R && k < 9; k++)
+        if (!(fabsf(R[k]) <= 1.01f)) return nv; /* pose: reported as vertex nv */
+    for (int k = 0; t && k < 3; k++)
+        if (!(fabsf(t[k] * unit_m) <= HR_MAX_COORD_M)) return nv;
+    return -1;
+}
+
+static int bad_vertex_err(const char *what, const float *x, long nv, long i, sp_err *err)
+{
+    if (i >= nv) return sp_err_input(err, "hair: the %s's pose is non-finite or not a rotation: the head mesh is corrupt", what);
+    return sp_err_input(err, "hair: %s vertex %ld is non-finite or farther than %g m (%g, %g, %g): the head mesh is corrupt",
+                        what, i, (double)HR_MAX_COORD_M, (double)x[3 * i], (double)x[3 * i + 1], (double)x[3 * i + 2]);
+}
+
 int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
 {
     *out = NULL;
     if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
         return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
+    long bad = bad_vertex(m->tmpl, m->nverts, m->unit_m, NULL, NULL);
+    if (bad >= 0) return bad_vertex_err("template head", m->tmpl, m->nverts, bad, err);
     hr_scalp *s = calloc(1, sizeof *s);
     if (!s) return sp_err_set(err, "hair scalp: out of memory");
     s->nverts = m->nverts;
@@ -487,6 +511,8 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     if (!m || !m->pos || m->nverts != s->nverts || m->ntris != s->ntris)
         return sp_err_set(err, "hair: posed head has %d vertices / %d triangles, the scalp was built for %d / %d",
                           m ? m->nverts : 0, m ? m->ntris : 0, s->nverts, s->ntris);
+    long bad = bad_vertex(m->pos, m->nverts, m->unit_m, m->pose_R, m->pose_R ? m->pose_t : NULL);
+    if (bad >= 0) return bad_vertex_err("posed head", m->pos, m->nverts, bad, err);
     pthread_once(&g_dir_once, build_dirs);
     hr_posed *p = calloc(1, sizeof *p);
     if (!p) return sp_err_set(err, "hair: out of memory");

@@ -64,7 +64,8 @@ void hr_scalp_centre(float c[3]);
 
 typedef struct hr_scalp hr_scalp; /* opaque: the uv lookup of the template mesh */
 
-/* Builds the lookup from m->tmpl. Caller frees with hr_scalp_free. */
+/* Builds the lookup from m->tmpl. Caller frees with hr_scalp_free. A template vertex that is
+ * non-finite or beyond 1 km is an error (bad input), not undefined behaviour. */
 int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err);
 void hr_scalp_free(hr_scalp *s);
 
@@ -74,7 +75,8 @@ int hr_scalp_locate(const hr_scalp *s, float u, float v, int *tri, float bary[3]
 typedef struct hr_posed hr_posed; /* opaque: per-vertex frames and the obstacle of a posed head */
 
 /* Builds frames and obstacle from m->pos (the scalp must come from a mesh of the same
- * topology). Caller frees with hr_posed_free. */
+ * topology). Caller frees with hr_posed_free. Fails (bad input) on a posed vertex or pose that
+ * is non-finite or beyond 1 km, so hr_generate never grows hair from NaN. */
 int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *err);
 void hr_posed_free(hr_posed *p);
 
