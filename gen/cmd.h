@@ -16,6 +16,7 @@ int cmd_check(int argc, char **argv);       /* gen/cmd_toml.c: check RECIPE */
 int cmd_toml_decode(int argc, char **argv); /* gen/cmd_toml.c: toml-test decoder */
 int cmd_model(int argc, char **argv);       /* gen/cmd_model.c: model build|export */
 int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n 16 -o sheet.png */
+int cmd_view(int argc, char **argv);        /* gen/cmd_view.c: view DIR -o sheet.png | --html */
 int cmd_hair(int argc, char **argv);        /* gen/cmd_hair.c: hair styles / import */
 int cmd_appearance(int argc, char **argv);  /* gen/cmd_appearance.c: appearance contact sheet */
 

@@ -12,6 +12,7 @@ static const char usage[] =
     "                  [--shard K/N] [--only I] [--set key.path=value]...\n"
     "       sphear-gen check RECIPE.toml [--set key.path=value]...\n"
     "       sphear-gen preview RECIPE.toml [-n 16] [-o sheet.png]\n"
+    "       sphear-gen view DIR [-o sheet.png] [-n N | --only I,...] | --html\n"
     "       sphear-gen model build [--ict DIR] [--facemesh FILE] [-o MODEL]\n"
     "       sphear-gen model export -o DIR [--identity-seed S] [--expression NAME]\n"
     "                  [--gaze-yaw-deg Y] [--gaze-pitch-deg P]\n"
@@ -53,6 +54,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "toml-decode")) return cmd_toml_decode(argc - 1, argv + 1);
     if (!strcmp(c, "model")) return cmd_model(argc - 1, argv + 1);
     if (!strcmp(c, "preview")) return cmd_preview(argc - 1, argv + 1);
+    if (!strcmp(c, "view")) return cmd_view(argc - 1, argv + 1);
     if (!strcmp(c, "hair")) return cmd_hair(argc - 1, argv + 1);
     if (!strcmp(c, "appearance")) return cmd_appearance(argc - 1, argv + 1);
     if (c[0] == '-') {
