@@ -73,10 +73,11 @@ void vw_label_colour(int l, uint8_t c[3])
     c[2] = (uint8_t)(b * 255 + 0.5);
 }
 
-/* The box of template coordinates that maps to the colour cube: the mean head with neck and
- * hair roots, in metres (measured over the model's vertices, rounded outwards). */
-static const float tmpl_lo[3] = {-0.10f, -0.16f, -0.13f};
-static const float tmpl_hi[3] = {0.10f, 0.14f, 0.13f};
+/* The box of template coordinates that maps to the colour cube, in metres: x from ear to ear
+ * and y from the base of the neck to the crown as seen in rendered masks (+-0.124, -0.19 ..
+ * 0.142), rounded outwards; z from the back of the skull to the nose tip (0.131). */
+static const float tmpl_lo[3] = {-0.125f, -0.19f, -0.12f};
+static const float tmpl_hi[3] = {0.125f, 0.145f, 0.135f};
 
 void vw_tmpl_colour(const float xyz[3], uint8_t c[3])
 {
@@ -109,12 +110,12 @@ static const glyph font[] = {
     {'W', "#...##...##...##.#.##.#.##.#.#.#.#."}, {'X', "#...##...#.#.#...#...#.#.#...##...#"},
     {'Y', "#...##...#.#.#...#....#....#....#.."}, {'Z', "#####....#...#...#...#...#....#####"},
     {'0', ".###.#...##..###.#.###..##...#.###."}, {'1', "..#...##....#....#....#....#...###."},
-    {'2', ".###.#...#....#...#...#...#...#####"}, {'3', "#####...#...#.....#....##...#.###."},
+    {'2', ".###.#...#....#...#...#...#...#####"}, {'3', "#####...#...#.....#.....##...#.###."},
     {'4', "...#...##..#.#.#..#.#####...#....#."}, {'5', "######....####.....#....##...#.###."},
     {'6', "..##..#...#....####.#...##...#.###."}, {'7', "#####....#...#...#...#....#....#..."},
     {'8', ".###.#...##...#.###.#...##...#.###."}, {'9', ".###.#...##...#.####....#...#..##.."},
     {'_', "..............................#####"}, {'-', "...............#####..............."},
-    {':', "......##...##.......##...##........"}, {'.', ".........................##...##..."},
+    {':', "......##...##........##...##......."}, {'.', ".........................##...##..."},
     {',', "....................##....#...#...."}, {'(', "...#...#...#....#....#.....#.....#."},
     {')', ".#.....#.....#....#....#...#...#..."}, {'/', ".........#...#...#...#...#........."},
     {'=', "..........#####.....#####.........."}, {'+', ".......#....#..#####..#....#......."},
@@ -855,8 +856,14 @@ static int up_to_date(const char *path, const char *src)
     return a.st_mtim.tv_nsec >= b.st_mtim.tv_nsec;
 }
 
-static int write_rgba(const char *path, int w, int h, const uint8_t *px, sp_err *err)
+/* Writes view/SUB/ID.png, making the folder on first use (only the kinds a dataset has). */
+static int write_rgba(const char *view, const char *sub, const char *id, int w, int h,
+                      const uint8_t *px, sp_err *err)
 {
+    char path[4400];
+    sp_pathf(path, sizeof path, "%s/%s", view, sub);
+    if (sp_mkdirs(path, err)) return -1;
+    sp_pathf(path, sizeof path, "%s/%s/%s.png", view, sub, id);
     return img_write_u8(path, w, h, 4, px, 0, err);
 }
 
@@ -866,20 +873,17 @@ static int write_overlays(const vw_sample *s, const char *view, sp_err *err)
     size_t np = (size_t)s->w * (size_t)s->h;
     uint8_t *px = malloc(np * 4);
     if (!px) return sp_err_set(err, "out of memory");
-    char path[4400];
     int rc;
     for (size_t p = 0; p < np; p++) {
         vw_label_colour((int)s->label[p], px + 4 * p);
         px[4 * p + 3] = s->label[p] ? 255 : 0;
     }
-    sp_pathf(path, sizeof path, "%s/seg/%s.png", view, s->id);
-    rc = write_rgba(path, s->w, s->h, px, err);
+    rc = write_rgba(view, "seg", s->id, s->w, s->h, px, err);
     for (size_t p = 0; !rc && p < np; p++) {
         vw_tmpl_colour(s->tmpl + 3 * p, px + 4 * p);
         px[4 * p + 3] = has_tmpl(s, p) ? 255 : 0;
     }
-    sp_pathf(path, sizeof path, "%s/tmpl/%s.png", view, s->id);
-    if (!rc) rc = write_rgba(path, s->w, s->h, px, err);
+    if (!rc) rc = write_rgba(view, "tmpl", s->id, s->w, s->h, px, err);
     if (!rc && s->depth) { /* near white, far dark, over this sample's depth range */
         float lo = INFINITY, hi = -INFINITY;
         for (size_t p = 0; p < np; p++)
@@ -894,8 +898,7 @@ static int write_overlays(const vw_sample *s, const char *view, sp_err *err)
             px[4 * p] = px[4 * p + 1] = px[4 * p + 2] = g;
             px[4 * p + 3] = z > 0 ? 255 : 0;
         }
-        sp_pathf(path, sizeof path, "%s/depth/%s.png", view, s->id);
-        rc = write_rgba(path, s->w, s->h, px, err);
+        rc = write_rgba(view, "depth", s->id, s->w, s->h, px, err);
     }
     free(px);
     return rc;
@@ -956,6 +959,11 @@ static int html_sample(const vw_dataset *d, size_t k, const char *view, cJSON *s
         }
     }
     if (!rc && copy && !up_to_date(img_copy, img_src)) {
+        char sub[4400];
+        sp_pathf(sub, sizeof sub, "%s/img", view);
+        rc = sp_mkdirs(sub, err);
+    }
+    if (!rc && copy && !up_to_date(img_copy, img_src)) {
         if (browser_ok) {
             char *bytes = NULL;
             size_t len;
@@ -1010,13 +1018,9 @@ int vw_write_html(const char *dataset_dir, int max_samples, sp_err *err)
     if (vw_open(dataset_dir, &d, err)) return -1;
     char view[4200], path[4400];
     sp_pathf(view, sizeof view, "%s/view", dataset_dir);
-    static const char *const subs[] = {"", "/seg", "/tmpl", "/depth", "/img"};
-    for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
-        sp_pathf(path, sizeof path, "%s%s", view, subs[i]);
-        if (sp_mkdirs(path, err)) {
-            vw_close(d);
-            return -1;
-        }
+    if (sp_mkdirs(view, err)) {
+        vw_close(d);
+        return -1;
     }
     cJSON *root = cJSON_CreateObject(), *samples = cJSON_CreateArray();
     const char *base = strrchr(dataset_dir, '/');
