@@ -59,10 +59,10 @@ static void px_at(const float *img, int w, int ch, int x, int y, uint8_t out[3])
         out[k] = (uint8_t)lroundf(img[((size_t)y * (size_t)w + (size_t)x) * (size_t)ch + (size_t)k] * 255);
 }
 
-/* Checks the landmarks of annotation ann_path drawn in cell k of the sheet; returns how many
- * landmark centres were right. */
+/* Checks the landmarks of annotation ann_path drawn in cell k of the sheet, and that the rest
+ * of the tile is image img_path scaled up; returns how many landmark centres were right. */
 static int check_landmarks(const float *img, int iw, int ch, const vw_sheet_layout *l, int k,
-                           const char *ann_path)
+                           const char *ann_path, const char *img_path)
 {
     cJSON *a = read_json(ann_path);
     REQUIRE(a, "%s does not parse", ann_path);
@@ -97,6 +97,31 @@ static int check_landmarks(const float *img, int iw, int ch, const vw_sheet_layo
     }
     fprintf(stderr, "%s: visibility %d/%d/%d/%d, %d centres right, %d wrong\n", ann_path, nvis[0],
             nvis[1], nvis[2], nvis[3], right, wrong);
+    /* nothing but the dots: away from them (and the id in the top band) the tile is the image */
+    int tw = l->tile_w, th = l->tile_h, iw2, ih2, ich, others = 0;
+    unsigned char *dot = calloc((size_t)tw * (size_t)th, 1);
+    for (int i = 0; i < n; i++)
+        for (int dy = -VW_DOT; vv[i] <= 2 && dy <= VW_DOT; dy++)
+            for (int dx = -VW_DOT; dx <= VW_DOT; dx++) {
+                int x = px[2 * i] - x0 + dx, y = px[2 * i + 1] - y0 + dy;
+                if (x >= 0 && y >= 0 && x < tw && y < th) dot[y * tw + x] = 1;
+            }
+    float *im;
+    sp_err e;
+    REQUIRE(!img_read_float(img_path, &iw2, &ih2, &ich, &im, &e), "%s", e.msg);
+    for (int y = 24; y < th; y++)
+        for (int x = 0; x < tw; x++) {
+            if (dot[y * tw + x]) continue;
+            uint8_t a[3], b[3];
+            px_at(img, iw, ch, x0 + x, y0 + y, a);
+            px_at(im, iw2, ich, x / l->scale, y / l->scale, b);
+            if (memcmp(a, b, 3) && others++ < 3)
+                fprintf(stderr, "tile pixel (%d, %d) is %d %d %d, the image has %d %d %d\n", x, y, a[0],
+                        a[1], a[2], b[0], b[1], b[2]);
+        }
+    CHECK(others == 0, "%s: %d tile pixels away from the landmarks differ from the image", ann_path, others);
+    free(im);
+    free(dot);
     CHECK(wrong == 0, "%s: %d landmarks without their visibility colour", ann_path, wrong);
     CHECK(nvis[0] > 100, "%s: a face with visible landmarks", ann_path);
     free(px);
@@ -189,8 +214,10 @@ static void test_sheet(const char *files, const char *wds)
     CHECK(l.scale >= 2 && l.tile_w == W * l.scale, "small images are scaled up");
     if (w == l.width && h == l.height) {
         for (int k = 0; k < 2; k++) {
+            char ip[4400];
             sp_pathf(p, sizeof p, "%s/annotations/%06d.json", files, 2 * k + 1);
-            CHECK(check_landmarks(img, w, ch, &l, k, p) > 300, "most landmarks checked");
+            sp_pathf(ip, sizeof ip, "%s/images/%06d.png", files, 2 * k + 1);
+            CHECK(check_landmarks(img, w, ch, &l, k, p, ip) > 300, "most landmarks checked");
         }
         /* template tile: the top-left image pixel is background in these framings */
         int x0, y0, lab;

@@ -3,7 +3,7 @@
 // webdataset-layout dataset with the real binary (so images come from view/img/, extracted
 // from the shards), then checks: every grid image loaded; a click opens the sample; the
 // landmark canvas has each drawn landmark's visibility colour at its annotated position
-// (scaled to the canvas); toggles remove exactly what they name; the overlays load at the
+// (scaled to the canvas) and nothing but the dots is drawn; toggles remove exactly what they name; the overlays load at the
 // sample's size. Writes a screenshot to $VW_OUT/viewer.png.
 // A missing chromium or playwright-core fails the test: tools/install-deps.sh installs both.
 "use strict";
@@ -98,12 +98,32 @@ const VIS = data.vis_colours;
     check(ok > 0 && bad === 0, what + ": landmark colours at the annotated positions");
     return ok;
   }
+  // exactly the dots are lit: squares of side 2r+1 (r = 2 from scale 3 up, else 1) around
+  // the shown landmarks, nothing else
+  function checkCoverage(px, shown, what) {
+    const r = info.scale >= 3 ? 2 : 1, cover = new Uint8Array(info.w * info.h);
+    s.landmarks_2d.forEach(([u, v], i) => {
+      if (!shown(i)) return;
+      const cx = Math.floor(u * info.scale), cy = Math.floor(v * info.scale);
+      for (let y = cy - r; y <= cy + r; y++)
+        for (let x = cx - r; x <= cx + r; x++)
+          if (x >= 0 && y >= 0 && x < info.w && y < info.h) cover[y * info.w + x] = 1;
+    });
+    let stray = 0, missing = 0;
+    for (let q = 0; q < cover.length; q++) {
+      const lit = px[4 * q + 3] !== 0;
+      if (lit && !cover[q]) stray++;
+      if (!lit && cover[q]) missing++;
+    }
+    check(stray === 0 && missing === 0, what + ": " + stray + " lit pixels outside the dots, " + missing + " dot pixels unlit");
+  }
   const inImage = (i) => s.visibility[i] <= 2;
   const nVis = [0, 1, 2, 3].map((v) => s.visibility.filter((x) => x === v).length);
   console.log("sample " + s.id + " visibility counts:", nVis.join(" "));
   check(nVis[0] > 100, "the sample has visible landmarks");
   let px = await pixels();
   checkCentres(px, inImage, "all landmarks");
+  checkCoverage(px, inImage, "all landmarks");
   check(await page.$eval("#lm", (c) => Number(c.dataset.drawn)) === nVis[0] + nVis[1] + nVis[2],
     "every landmark inside the image is drawn, outside ones are not");
 
@@ -119,7 +139,9 @@ const VIS = data.vis_colours;
   let green = 0;
   for (let i = 0; i < px.length; i += 4) if (same(px.slice(i, i + 4), VIS[0])) green++;
   check(green === 0, "with 'visible' off no pixel is green, got " + green);
-  if (nVis[1] + nVis[2] > 0) checkCentres(px, (i) => s.visibility[i] === 1 || s.visibility[i] === 2, "hidden landmarks");
+  const hidden = (i) => s.visibility[i] === 1 || s.visibility[i] === 2;
+  if (nVis[1] + nVis[2] > 0) checkCentres(px, hidden, "hidden landmarks");
+  checkCoverage(px, hidden, "hidden landmarks");
   await page.click("#t-vis-0");
 
   // one group only: exactly its landmarks are drawn
@@ -132,9 +154,7 @@ const VIS = data.vis_colours;
   check(drawn === want, g + " alone draws its " + want + " landmarks, drew " + drawn);
   px = await pixels();
   checkCentres(px, (i) => members.has(i) && inImage(i), g);
-  let lit = 0;
-  for (let i = 3; i < px.length; i += 4) if (px[i]) lit++;
-  check(lit <= want * 25, g + ": no pixels beyond its dots (" + lit + " lit)");
+  checkCoverage(px, (i) => members.has(i) && inImage(i), g);
   await page.click("#t-grp-all");
 
   // overlays load at the sample's size and are shown only when toggled
