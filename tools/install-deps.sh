@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what sphear-gen needs on Debian 12, only what is missing: the Debian packages
 # (compilers, Embree, OpenImageIO, OpenEXR, OpenColorIO, zlib, cJSON, clang for the fuzzer,
-# Blender's CC0 studio HDRIs, chromium for the viewer's browser test)
+# Blender's CC0 studio HDRIs, chromium for the viewer's browser test, Python's numpy, Pillow,
+# OpenImageIO binding, torch and pytest for the reader)
 # and the npm packages of package.json (FaceMesh geometry, playwright-core).
 # Safe to run again: it does nothing when everything is present.
 set -euo pipefail
@@ -10,7 +11,9 @@ cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake ninja-build pkg-config git curl
       libembree-dev libopenimageio-dev libopenexr-dev libopencolorio-dev
       zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data
-      chromium) # chromium: the HTML viewer's browser test (tests/viewer), driven by playwright-core
+      chromium   # the HTML viewer's browser test (tests/viewer), driven by playwright-core
+      # the Python reader (python/) and its tests
+      python3-numpy python3-pil python3-openimageio python3-torch python3-pytest)
 command -v npm >/dev/null 2>&1 || pkgs+=(nodejs npm)
 
 missing=()
