@@ -215,6 +215,9 @@ int sp_file_read_all(const char *path, char **out, size_t *len, sp_err *err)
 {
     *out = NULL;
     if (len) *len = 0;
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        return sp_err_input(err, "%s: is a folder, expected a file", path);
     gzFile g = gzopen(path, "rb");
     if (!g) return sp_err_set(err, "%s: cannot open: %s", path, strerror(errno ? errno : ENOENT));
     size_t cap = 1 << 16, n = 0;
@@ -276,6 +279,12 @@ int sp_path_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
+}
+
+int sp_path_exists_file(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
 }
 
 int sp_pathf(char *buf, size_t n, const char *fmt, ...)

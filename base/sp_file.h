@@ -50,6 +50,8 @@ int sp_mkdirs(const char *path, sp_err *err);
 
 /* 1 if a regular file or directory exists at path. */
 int sp_path_exists(const char *path);
+/* 1 if a regular file (not a folder) exists at path. */
+int sp_path_exists_file(const char *path);
 
 /* snprintf for paths: returns 0, or -1 when the result did not fit (buf then holds a
  * truncated string). Callers bound their inputs (the run directory is checked once). */

@@ -20,6 +20,8 @@
 #include "img.h"
 #include "pipeline.h"
 #include "pipeline_inputs.h"
+#include "sp_file.h"
+#include "viewer.h"
 #include "recipe.h"
 #include "sample.h"
 #include "sp_labels.h"
@@ -214,9 +216,13 @@ static int args_and_recipe(int argc, char **argv, arg_cmd cmd, run_args *a, rcp_
     }
     sp_err err;
     int rc = rcp_load(a->recipe, a->sets, a->nsets, r, &err);
+    int folder = rc && a->recipe && sp_path_exists(a->recipe) && !sp_path_exists_file(a->recipe);
     free_args(a);
     if (rc) {
         fprintf(stderr, "%s%s\n", cmd == ARGS_CHECK ? "" : "sphear-gen: ", err.msg);
+        if (folder) /* e.g. 'preview out/ds': a dataset is looked at with view */
+            fprintf(stderr, "  (a recipe is a .toml file; to look at a dataset folder, use "
+                    "'sphear-gen view DIR -o sheet.png')\n");
         return CMD_EXIT_INPUT;
     }
     return CMD_EXIT_OK;
@@ -289,13 +295,6 @@ int cmd_run(int argc, char **argv)
 
 /* ---- preview --------------------------------------------------------------------------- */
 
-static void label_colour(int l, uint8_t c[3])
-{
-    uint32_t h = (uint32_t)l * 2654435761u;
-    c[0] = (uint8_t)(64 + (h >> 8) % 192);
-    c[1] = (uint8_t)(64 + (h >> 16) % 192);
-    c[2] = (uint8_t)(64 + (h >> 24) % 192);
-}
 
 int cmd_preview(int argc, char **argv)
 {
@@ -344,7 +343,7 @@ int cmd_preview(int argc, char **argv)
             int l = res->frame->label[p];
             if (!l) continue;
             uint8_t c[3];
-            label_colour(l, c);
+            vw_label_colour(l, c);
             for (int k = 0; k < 3; k++) tile[3 * p + k] = (uint8_t)((tile[3 * p + k] * 3 + c[k]) / 4);
         }
         for (int k = 0; k < HM_N_LANDMARKS; k++) { /* landmarks: visible green, hidden red */

@@ -27,6 +27,7 @@
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "tarw.h"
+#include "viewer.h"
 #include "write.h"
 
 int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err)
@@ -1281,6 +1282,10 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)listed, (long long)n);
         if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
+        /* the HTML viewer is derived data: a failure there is a warning, not a lost run */
+        sp_err ve;
+        if (rc == 0 && vw_write_html(dir, 500, &ve))
+            fprintf(stderr, "sphear-gen: warning: view/ not written: %s\n", ve.msg);
     }
     smp_free(&s);
     pl_free(c.pl);

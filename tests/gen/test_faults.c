@@ -492,7 +492,11 @@ static void test_bad_inputs(void)
     REQUIRE(gu_run(NULL, "gzip -c %s | head -c 300 > %s", recipe, gz) == 0, "gzip");
     rc = gu_run(errf, "%s check %s", bin, gz);
     CHECK(rc == 3 && contains(errf, "truncated"), "truncated gzip recipe: exit %d", rc);
-    printf("bad inputs: truncated HDRI exit 3 naming it, no sample; truncated gzip recipe exit 3\n");
+    /* a dataset folder given where a recipe belongs: a clear error pointing at view */
+    rc = gu_run(errf, "%s preview %s -n 1", bin, ds);
+    CHECK(rc == 3 && contains(errf, "is a folder") && contains(errf, "sphear-gen view"), "preview DIR: exit %d", rc);
+    printf("bad inputs: truncated HDRI exit 3 naming it, no sample; truncated gzip recipe exit 3; "
+           "preview of a folder exit 3 pointing at view\n");
 }
 
 int main(void)
