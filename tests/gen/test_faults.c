@@ -499,6 +499,83 @@ static void test_bad_inputs(void)
            "preview of a folder exit 3 pointing at view\n");
 }
 
+/* ---- 8. durability: every file synced before its rename, every folder after it -------- */
+
+/* Reads an strace log of one run (syscalls openat, close, fsync, rename, link) and checks that
+ * every rename or link of a temporary was preceded by an fsync of that temporary and followed
+ * by an fsync of the folder, and that each sample's record is renamed after its files. */
+static void check_trace(const char *trace)
+{
+    FILE *f = fopen(trace, "r");
+    REQUIRE(f, "open %s", trace);
+    static char fdpath[1024][512];
+    static char synced[256][512], pending[256][512];
+    int nsynced = 0, npending = 0, renames = 0, bad_file = 0, bad_order = 0;
+    int last_data_rename = -1, record_rename = -1, k = 0;
+    char line[2048];
+    while (fgets(line, sizeof line, f)) {
+        char *c = strchr(line, ' ');
+        if (!c) continue;
+        c++;
+        char a[512], b[512];
+        int fd;
+        if (sscanf(c, "openat(%*[^\"]\"%511[^\"]\"%*[^=]= %d", a, &fd) == 2 && fd >= 0 && fd < 1024) {
+            snprintf(fdpath[fd], sizeof fdpath[fd], "%s", a);
+        } else if (sscanf(c, "close(%d)", &fd) == 1 && fd >= 0 && fd < 1024) {
+            fdpath[fd][0] = 0;
+        } else if (sscanf(c, "fsync(%d)", &fd) == 1 && fd >= 0 && fd < 1024) {
+            if (nsynced < 256) snprintf(synced[nsynced++], 512, "%s", fdpath[fd]);
+            int w = 0; /* renames whose folder this syncs are done */
+            for (int i = 0; i < npending; i++) {
+                char d[512];
+                memcpy(d, pending[i], sizeof d);
+                d[sizeof d - 1] = 0;
+                char *sl = strrchr(d, '/');
+                if (sl) *sl = 0;
+                if (strcmp(d, fdpath[fd])) memmove(pending[w++], pending[i], 512);
+            }
+            npending = w;
+        } else if (sscanf(c, "rename(\"%511[^\"]\", \"%511[^\"]\"", a, b) == 2 ||
+                   sscanf(c, "link(\"%511[^\"]\", \"%511[^\"]\"", a, b) == 2) {
+            renames++;
+            int ok = 0;
+            for (int i = 0; i < nsynced && !ok; i++) ok = !strcmp(synced[i], a);
+            if (!ok) { bad_file++; fprintf(stderr, "renamed without fsync: %s\n", a); }
+            if (npending < 256) snprintf(pending[npending++], 512, "%s", b);
+            if (strstr(b, "/records/")) record_rename = k;
+            else if (strstr(b, "/images/") || strstr(b, "/masks/") || strstr(b, "/annotations/")) {
+                last_data_rename = k;
+                if (record_rename >= 0) bad_order++;
+            }
+            k++;
+        }
+    }
+    fclose(f);
+    CHECK(renames >= 6, "trace has %d renames", renames);
+    CHECK(bad_file == 0, "%d files renamed before they were synced", bad_file);
+    CHECK(npending == 0, "%d renames not followed by a sync of their folder (first: %s)", npending,
+          npending ? pending[0] : "");
+    CHECK(record_rename > last_data_rename && bad_order == 0, "the record must come after the sample's files");
+    printf("durability: %d renames, each after an fsync of its file and followed by one of its folder; "
+           "the record last\n", renames);
+}
+
+static void test_durability(void)
+{
+    if (gu_run(NULL, "strace -qq -e trace=fsync true 2>/dev/null") != 0) {
+        printf("SKIP durability: strace cannot trace here (not installed or ptrace not allowed)\n");
+        skipped = 1;
+        return;
+    }
+    char ds[4200], tr[4200];
+    sp_pathf(ds, sizeof ds, "%s/durable", work);
+    sp_pathf(tr, sizeof tr, "%s/durable.trace", work);
+    int rc = gu_run(NULL, "strace -f -qq -e trace=openat,close,fsync,fdatasync,rename,link -o %s "
+                    "%s %s -n 1 -o %s " TINY " 2>/dev/null", tr, bin, recipe, ds);
+    REQUIRE(rc == 0, "traced run exit %d", rc);
+    check_trace(tr);
+}
+
 int main(void)
 {
     bin = sp_test_env("SPHEAR_BIN", NULL);
@@ -515,13 +592,14 @@ int main(void)
     REQUIRE(realpath(work, abs), "realpath");
     snprintf(work, sizeof work, "%s", abs);
 
-    test_write_failures();
-    test_full_disk();
-    test_race();
-    test_lock_and_records();
-    test_stale_temps();
-    test_cost_and_progress();
-    test_bad_inputs();
+    /* SPHEAR_FAULTS_ONLY=name runs one case (for working on it); ctest runs them all */
+    const char *only = sp_test_env("SPHEAR_FAULTS_ONLY", "");
+    static const struct { const char *name; void (*fn)(void); } cases[] = {
+        {"write", test_write_failures}, {"full_disk", test_full_disk}, {"race", test_race},
+        {"lock", test_lock_and_records}, {"stale", test_stale_temps},
+        {"cost", test_cost_and_progress}, {"inputs", test_bad_inputs}, {"durability", test_durability}};
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++)
+        if (!*only || !strcmp(only, cases[k].name)) cases[k].fn();
     int r = sp_test_result();
     if (r == 0) gu_run(NULL, "rm -rf %s", work);
     if (r == 0 && skipped) {
