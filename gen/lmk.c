@@ -4,6 +4,7 @@
 #include "lmk.h"
 
 #include <stddef.h>
+#include <string.h>
 
 static const int lips_outer[] = {61, 146, 91, 181, 84, 17, 314, 405, 321, 375, 291,
                                  409, 270, 269, 267, 0, 37, 39, 40, 185};
@@ -48,9 +49,59 @@ static const int ibug68[LMK_IBUG68_COUNT] = {
     61, 39, 37, 0, 267, 269, 291, 405, 314, 17, 84, 181,
     78, 82, 13, 312, 308, 317, 14, 87};
 
+/* The 300w jaw, 0 (subject's right, ear level) to 16, as points on the face oval. Derived on the
+ * neutral mean head by tests/gen/test_jaw68.c (which checks this table against its derivation and
+ * prints it with SPHEAR_JAW68_DERIVE=1): the head is projected frontally, its points 17..67 are
+ * similarity-fitted onto the 300W mean shape (OpenFace's dlib mean, see docs/dataset.md), and
+ * each jaw point is the point of the oval polyline nearest to the mean shape's, averaged with the
+ * mirror of its partner 16 - k so the table is exactly symmetric. */
+static const lmk_blend jaw300w[17] = {
+    {162, 127, 0.673f}, {127, 234, 0.678f}, {234, 93, 0.870f}, {93, 132, 0.985f},
+    {58, 172, 0.103f},  {172, 136, 0.618f}, {150, 149, 0.350f}, {176, 148, 0.405f},
+    {152, 152, 0.000f}, {377, 400, 0.595f}, {378, 379, 0.650f}, {365, 397, 0.382f},
+    {397, 288, 0.897f}, {361, 323, 0.015f}, {323, 454, 0.130f}, {454, 356, 0.322f},
+    {356, 389, 0.327f}};
+
+/* iBUG's own left/right pairs (jaw reversed, brows 17-21 <-> 26-22, nose wings, eyes from the
+ * outer corners, mouth from the corners); tests/gen/test_jaw68.c checks them against the
+ * mirrored neutral head. */
+static const signed char ibug68_mirror[LMK_IBUG68_COUNT] = {
+    16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
+    26, 25, 24, 23, 22, 21, 20, 19, 18, 17,
+    27, 28, 29, 30, 35, 34, 33, 32, 31,
+    45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,
+    54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55,
+    64, 63, 62, 61, 60, 67, 66, 65};
+
 const lmk_group *lmk_groups(void) { return groups; }
 
 int lmk_ibug68(int k) { return (k >= 0 && k < LMK_IBUG68_COUNT) ? ibug68[k] : -1; }
+
+int lmk_jaw_parse(const char *name)
+{
+    if (name && !strcmp(name, "facemesh")) return LMK_JAW_FACEMESH;
+    if (name && !strcmp(name, "300w")) return LMK_JAW_300W;
+    return -1;
+}
+
+const char *lmk_jaw_name(lmk_jaw jaw) { return jaw == LMK_JAW_300W ? "300w" : "facemesh"; }
+
+lmk_blend lmk_ibug68_blend(lmk_jaw jaw, int k)
+{
+    if (k < 0 || k >= LMK_IBUG68_COUNT) return (lmk_blend){-1, -1, 0};
+    if (jaw == LMK_JAW_300W && k < 17) return jaw300w[k];
+    return (lmk_blend){ibug68[k], ibug68[k], 0};
+}
+
+void lmk_blend_eval(lmk_blend b, const float *pts, int dim, float *out)
+{
+    for (int d = 0; d < dim; d++)
+        out[d] = (1.0f - b.w) * pts[dim * b.a + d] + b.w * pts[dim * b.b + d];
+}
+
+int lmk_blend_nearer(lmk_blend b) { return b.w <= 0.5f ? b.a : b.b; }
+
+int lmk_ibug68_mirror(int k) { return (k >= 0 && k < LMK_IBUG68_COUNT) ? ibug68_mirror[k] : -1; }
 
 const char *lmk_group_of(int i)
 {

@@ -15,6 +15,7 @@
 static const char *const layouts[] = {"files", "webdataset", NULL};
 static const char *const formats[] = {"png", "jpeg", "exr", NULL};
 static const char *const views[] = {"srgb", "aces", NULL};
+static const char *const jaws_68[] = {"facemesh", "300w", NULL};
 static const char *const framings[] = {"face_fill", "distance", NULL};
 static const char *const expressions[] = {
     "neutral", "smile", "laugh", "surprise", "anger", "disgust", "fear", "sadness", "pout",
@@ -93,6 +94,10 @@ const rcp_key rcp_schema[] = {
      "masks EXR's size)"},
     {"outputs.landmarks_68", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "also the 68 Multi-PIE landmarks in the annotation"},
+    {"outputs.jaw_68", RCP_ENUM, "\"facemesh\"", 0, 0, jaws_68, 0, 0,
+     "jaw points 0-16 of landmarks_68: \"facemesh\" = FaceMesh face-oval vertices (0/16 at the "
+     "temples, above the eyes); \"300w\" = the iBUG 300-W convention (ear level just below the "
+     "eye corners to the chin), points on the face oval fitted to the 300W mean shape"},
 
     {"camera.framing", RCP_ENUM, "\"face_fill\"", 0, 0, framings, 0, 0,
      "\"face_fill\": distance set so the face spans camera.face_fill of the image height; "

@@ -192,13 +192,41 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
     for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(w, res->vis[i]);
     jw_arr_end(w);
     if (rcp_bool(r, "outputs.landmarks_68")) {
+        /* A point between two landmarks (the 300w jaw) is interpolated in camera space and
+         * projected with K, so K x landmarks_3d = landmarks_2d holds for it too; it takes the
+         * visibility of its nearer landmark, or "outside" when it falls out of the image. */
+        lmk_jaw jaw = lmk_jaw_parse(rcp_string(r, "outputs.jaw_68"));
+        float p68[2 * LMK_IBUG68_COUNT];
+        int v68[LMK_IBUG68_COUNT];
+        for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
+            lmk_blend b = lmk_ibug68_blend(jaw, k);
+            v68[k] = res->vis[lmk_blend_nearer(b)];
+            if (b.w == 0) {
+                p68[2 * k] = res->lm2d[2 * b.a];
+                p68[2 * k + 1] = res->lm2d[2 * b.a + 1];
+                continue;
+            }
+            float pc[3];
+            lmk_blend_eval(b, res->lm3d_cam, 3, pc);
+            float u = 0, v = 0;
+            if (pc[2] > 0) {
+                u = c->fx * pc[0] / pc[2] + c->cx;
+                v = c->fy * pc[1] / pc[2] + c->cy;
+            }
+            if (!(pc[2] > 0 && u >= 0 && v >= 0 && u < (float)c->width && v < (float)c->height))
+                v68[k] = PL_VIS_OUTSIDE;
+            p68[2 * k] = u;
+            p68[2 * k + 1] = v;
+        }
+        jw_key(w, "jaw_68");
+        jw_str(w, lmk_jaw_name(jaw));
         jw_key(w, "landmarks_68");
         jw_arr_begin(w);
-        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_num_array(w, res->lm2d + 2 * lmk_ibug68(k), 2, 3);
+        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_num_array(w, p68 + 2 * k, 2, 3);
         jw_arr_end(w);
         jw_key(w, "visibility_68");
         jw_arr_begin(w);
-        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(w, res->vis[lmk_ibug68(k)]);
+        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(w, v68[k]);
         jw_arr_end(w);
     }
     jw_key(w, "face_box");
