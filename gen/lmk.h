@@ -5,8 +5,8 @@
  * mouth) are the FaceMesh vertices at the same anatomical place. The jaw 0..16 comes in two
  * conventions (recipe outputs.jaw_68):
  *   facemesh  FaceMesh face-oval vertices. The oval runs up to the temples, so 0/16 sit
- *             ~6 % of the face height above the eye corners and the lower jaw points are
- *             ~0.1-0.2 inter-ocular distances off the 300W mean shape.
+ *             ~8 % of the face height above the eye corners (300W: ~0.5 % below) and 3/13
+ *             are ~0.2 inter-ocular distances off the 300W mean shape.
  *   300w      the 300-W annotators' jaw: from ear level just below the eye corners down to
  *             the chin, spaced as in the 300W mean shape. Each point lies on the FaceMesh
  *             oval between two neighbouring oval vertices (lmk_blend), so it follows every

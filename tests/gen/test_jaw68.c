@@ -51,8 +51,8 @@ static const double tpl[LMK_IBUG68_COUNT][2] = {
     {0.5240106503, 0.783370783245}, {0.477561227414, 0.778476346951},
 };
 
-/* Bounds, from the measurement this test prints (300w: 0/16 0.0 %, 3/13 0.0x IOD; facemesh: 0/16
- * ~6.5 % above, 3/13 ~0.19 IOD). */
+/* Bounds, from the measurement this test prints: 300w 0/16 0.05 % from the template's height,
+ * 3/13 0.029/0.002 IOD; facemesh 0/16 8.2 % (above the eyes where 300W is below), 3/13 0.22 IOD. */
 #define BOUND_HEIGHT_PCT 1.5
 #define BOUND_ERR3_IOD 0.05
 
