@@ -286,7 +286,8 @@ static void check_dataset(void)
                 "sample %d: landmark arrays", i);
 #define AT(a, i, c) cJSON_GetArrayItem(cJSON_GetArrayItem(a, i), c)->valuedouble
         double fx = AT(K, 0, 0), cx = AT(K, 0, 2), fy = AT(K, 1, 1), cy = AT(K, 1, 2);
-        double W = cJSON_GetObjectItem(j[1], "width")->valuedouble, H = cJSON_GetObjectItem(j[1], "height")->valuedouble;
+        double W = cJSON_GetObjectItem(j[1], "width")->valuedouble;
+        double H = cJSON_GetObjectItem(j[1], "height")->valuedouble;
         for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
             double u[2] = {AT(l68[0], k, 0), AT(l68[1], k, 0)}, v[2] = {AT(l68[0], k, 1), AT(l68[1], k, 1)};
             if (k >= 17) {
