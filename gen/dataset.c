@@ -240,7 +240,7 @@ static int landmark_flips(const hm_model *m, int flip[HM_N_LANDMARKS], sp_err *e
     return 0;
 }
 
-static int write_labels(const char *dir, const hm_model *m, sp_err *err)
+static int write_labels(const char *dir, const rcp_recipe *r, const hm_model *m, sp_err *err)
 {
     int flip[HM_N_LANDMARKS];
     if (landmark_flips(m, flip, err)) return -1;
@@ -268,13 +268,7 @@ static int write_labels(const char *dir, const hm_model *m, sp_err *err)
     jw_arr_end(&w);
     jw_key(&w, "flip_68");
     jw_arr_begin(&w);
-    for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
-        int f = flip[lmk_ibug68(k)], q = -1;
-        for (int j = 0; j < LMK_IBUG68_COUNT && q < 0; j++)
-            if (lmk_ibug68(j) == f) q = j;
-        if (q < 0) { jw_free(&w); return sp_err_set(err, "iBUG point %d has no mirror in the 68 subset", k); }
-        jw_int(&w, q);
-    }
+    for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(&w, lmk_ibug68_mirror(k));
     jw_arr_end(&w);
     jw_key(&w, "flip_segmentation");
     jw_arr_begin(&w);
@@ -312,6 +306,21 @@ static int write_labels(const char *dir, const hm_model *m, sp_err *err)
     jw_key(&w, "ibug68_from_facemesh");
     jw_arr_begin(&w);
     for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(&w, lmk_ibug68(k));
+    jw_arr_end(&w);
+    /* the 68 points of this dataset's convention (outputs.jaw_68): (1-w) L[a] + w L[b] */
+    lmk_jaw jaw = lmk_jaw_parse(rcp_string(r, "outputs.jaw_68"));
+    jw_key(&w, "jaw_68");
+    jw_str(&w, lmk_jaw_name(jaw));
+    jw_key(&w, "ibug68_blend");
+    jw_arr_begin(&w);
+    for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
+        lmk_blend bl = lmk_ibug68_blend(jaw, k);
+        jw_arr_begin(&w);
+        jw_int(&w, bl.a);
+        jw_int(&w, bl.b);
+        jw_num(&w, bl.w, 4);
+        jw_arr_end(&w);
+    }
     jw_arr_end(&w);
     jw_obj_end(&w);
     jw_newline(&w);
@@ -1183,7 +1192,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     }
     int lrc = open_lock(dir, lock, locklen, hash, err);
     free(lock);
-    if (lrc || write_labels(dir, m, err)) {
+    if (lrc || write_labels(dir, r, m, err)) {
         hm_model_free(m);
         return -1;
     }
