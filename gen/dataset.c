@@ -27,6 +27,7 @@
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "tarw.h"
+#include "viewer.h"
 #include "write.h"
 
 int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err)
@@ -77,6 +78,24 @@ static int lock_text(const rcp_recipe *r, uint64_t seed, const char *model_path,
         *text = NULL;
         return sp_err_set(err, "out of memory");
     }
+    /* What does not define the samples stays out, so the same recipe run from another path or
+     * host, or with another -n, opens the same dataset: the recipe's file path and
+     * dataset.count (README.md records how many samples the folder holds). */
+    char *o = *text, *q = *text;
+    int in_dataset = 0;
+    while (*q) {
+        char *eol = strchr(q, '\n');
+        size_t l = eol ? (size_t)(eol - q) + 1 : strlen(q);
+        if (*q == '[') in_dataset = !strncmp(q, "[dataset]", 9);
+        int drop = !strncmp(q, "# source: ", 10) || (in_dataset && !strncmp(q, "count = ", 8));
+        if (!drop) {
+            memmove(o, q, l);
+            o += l;
+        }
+        q += l;
+    }
+    *o = 0;
+    *len = (size_t)(o - *text);
     return 0;
 }
 
@@ -221,7 +240,7 @@ static int landmark_flips(const hm_model *m, int flip[HM_N_LANDMARKS], sp_err *e
     return 0;
 }
 
-static int write_labels(const char *dir, const hm_model *m, sp_err *err)
+static int write_labels(const char *dir, const rcp_recipe *r, const hm_model *m, sp_err *err)
 {
     int flip[HM_N_LANDMARKS];
     if (landmark_flips(m, flip, err)) return -1;
@@ -249,13 +268,7 @@ static int write_labels(const char *dir, const hm_model *m, sp_err *err)
     jw_arr_end(&w);
     jw_key(&w, "flip_68");
     jw_arr_begin(&w);
-    for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
-        int f = flip[lmk_ibug68(k)], q = -1;
-        for (int j = 0; j < LMK_IBUG68_COUNT && q < 0; j++)
-            if (lmk_ibug68(j) == f) q = j;
-        if (q < 0) { jw_free(&w); return sp_err_set(err, "iBUG point %d has no mirror in the 68 subset", k); }
-        jw_int(&w, q);
-    }
+    for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(&w, lmk_ibug68_mirror(k));
     jw_arr_end(&w);
     jw_key(&w, "flip_segmentation");
     jw_arr_begin(&w);
@@ -293,6 +306,21 @@ static int write_labels(const char *dir, const hm_model *m, sp_err *err)
     jw_key(&w, "ibug68_from_facemesh");
     jw_arr_begin(&w);
     for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(&w, lmk_ibug68(k));
+    jw_arr_end(&w);
+    /* the 68 points of this dataset's convention (outputs.jaw_68): (1-w) L[a] + w L[b] */
+    lmk_jaw jaw = lmk_jaw_parse(rcp_string(r, "outputs.jaw_68"));
+    jw_key(&w, "jaw_68");
+    jw_str(&w, lmk_jaw_name(jaw));
+    jw_key(&w, "ibug68_blend");
+    jw_arr_begin(&w);
+    for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
+        lmk_blend bl = lmk_ibug68_blend(jaw, k);
+        jw_arr_begin(&w);
+        jw_int(&w, bl.a);
+        jw_int(&w, bl.b);
+        jw_num(&w, bl.w, 4);
+        jw_arr_end(&w);
+    }
     jw_arr_end(&w);
     jw_obj_end(&w);
     jw_newline(&w);
@@ -1164,7 +1192,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     }
     int lrc = open_lock(dir, lock, locklen, hash, err);
     free(lock);
-    if (lrc || write_labels(dir, m, err)) {
+    if (lrc || write_labels(dir, r, m, err)) {
         hm_model_free(m);
         return -1;
     }
@@ -1263,6 +1291,10 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
             fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
                     "complete it\n", (long long)listed, (long long)n);
         if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
+        /* the HTML viewer is derived data: a failure there is a warning, not a lost run */
+        sp_err ve;
+        if (rc == 0 && vw_write_html(dir, 500, &ve))
+            fprintf(stderr, "sphear-gen: warning: view/ not written: %s\n", ve.msg);
     }
     smp_free(&s);
     pl_free(c.pl);

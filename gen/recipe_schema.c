@@ -15,6 +15,7 @@
 static const char *const layouts[] = {"files", "webdataset", NULL};
 static const char *const formats[] = {"png", "jpeg", "exr", NULL};
 static const char *const views[] = {"srgb", "aces", NULL};
+static const char *const jaws_68[] = {"facemesh", "300w", NULL};
 static const char *const framings[] = {"face_fill", "distance", NULL};
 static const char *const expressions[] = {
     "neutral", "smile", "laugh", "surprise", "anger", "disgust", "fear", "sadness", "pout",
@@ -93,6 +94,10 @@ const rcp_key rcp_schema[] = {
      "masks EXR's size)"},
     {"outputs.landmarks_68", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "also the 68 Multi-PIE landmarks in the annotation"},
+    {"outputs.jaw_68", RCP_ENUM, "\"facemesh\"", 0, 0, jaws_68, 0, 0,
+     "jaw points 0-16 of landmarks_68: \"facemesh\" = FaceMesh face-oval vertices (0/16 at the "
+     "temples, above the eyes); \"300w\" = the iBUG 300-W convention (ear level just below the "
+     "eye corners to the chin), points on the face oval fitted to the 300W mean shape"},
 
     {"camera.framing", RCP_ENUM, "\"face_fill\"", 0, 0, framings, 0, 0,
      "\"face_fill\": distance set so the face spans camera.face_fill of the image height; "
@@ -122,13 +127,13 @@ const rcp_key rcp_schema[] = {
      "fraction of the 53 shapes left at zero by the \"random\" preset"},
     {"head.yaw_deg", RCP_DIST, "0", -90, 90, NULL, 0, 0,
      "head yaw about the neck in degrees (+ = turning to the subject's left)"},
-    {"head.pitch_deg", RCP_DIST, "0", -60, 60, NULL, 0, 0, "head pitch in degrees (+ = chin up)"},
+    {"head.pitch_deg", RCP_DIST, "0", -60, 60, NULL, 0, 0, "head pitch in degrees (+ = chin down, the face tilting towards the chest; the annotation's head_pose.pitch_deg has the same sign)"},
     {"head.roll_deg", RCP_DIST, "0", -45, 45, NULL, 0, 0,
-     "head roll in degrees (+ = towards the subject's left shoulder)"},
+     "head roll in degrees (+ = the top of the head towards the subject's right shoulder, as head_pose.roll_deg)"},
     {"head.gaze_yaw_deg", RCP_DIST, "0", -40, 40, NULL, 0, 0,
      "eye gaze yaw relative to the head in degrees (+ = subject's left)"},
     {"head.gaze_pitch_deg", RCP_DIST, "0", -30, 30, NULL, 0, 0,
-     "eye gaze pitch relative to the head in degrees (+ = up)"},
+     "eye gaze pitch relative to the head in degrees (+ = looking up: the opposite sign to head.pitch_deg, the same as the annotation's gaze pitch_deg)"},
     {"head.blink", RCP_DIST, "0", 0, 1, NULL, 0, 0, "eyelid closure (0 open, 1 closed)"},
     {"head.pupil", RCP_DIST, "0.5", 0, 1, NULL, 0, 0, "pupil dilation (0 constricted, 1 dilated)"},
 
