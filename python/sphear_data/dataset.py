@@ -22,7 +22,8 @@ from .labels import load_labels
 
 ANNOTATION_FIELDS = ("landmarks_2d", "landmarks_3d", "visibility", "landmarks_68",
                      "visibility_68", "face_box", "camera", "head_pose", "gaze", "params",
-                     "lighting", "missing_teeth", "seed", "width", "height", "format")
+                     "lighting", "missing_teeth", "seed", "width", "height", "format", "jaw_68",
+                     "face_mask", "face_mask_area")
 # mask fields: the EXR channels each is made of (first match wins: newer names, then older)
 MASK_FIELDS = {
     "label": (("label",),),
@@ -74,9 +75,22 @@ def decode_annotation(data, fields=None):
             out[k] = np.asarray(v, _ARRAYS[k])
         elif k in ("camera", "head_pose", "gaze"):
             out[k] = _arrays(v)
+        elif k == "face_mask" and isinstance(v, dict):
+            out[k] = decode_rle(v)
         else:
             out[k] = v
     return out
+
+
+def decode_rle(rle):
+    """COCO uncompressed RLE ({"size": [h, w], "counts": [...]}, column-major runs starting
+    with background) -> (h, w) bool array."""
+    h, w = rle["size"]
+    counts = np.asarray(rle["counts"], np.int64)
+    if counts.sum() != h * w:
+        raise ValueError("RLE counts sum to %d, not %d x %d" % (counts.sum(), h, w))
+    flat = np.repeat(np.arange(len(counts)) % 2 == 1, counts)
+    return flat.reshape(w, h).T.copy()
 
 
 def decode_image(data):

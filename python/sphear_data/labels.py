@@ -22,7 +22,9 @@ class Labels:
     ignore_id    the id reserved for "ignore" in losses (never written by sphear-gen), or None
     visibility   dict code -> meaning
     groups       dict name -> int array of FaceMesh indices ("eye_left", ...)
-    ibug68       (68,) FaceMesh index of each iBUG-68 point
+    ibug68       (68,) FaceMesh index of each iBUG-68 point (the facemesh jaw)
+    jaw_68       the dataset's 68-point jaw convention ("facemesh" or "300w")
+    ibug68_blend (68, 3) [a, b, w]: point k is (1 - w) L[a] + w L[b] of the 478 (3D), or None
     flip_478, flip_68, flip_segmentation   permutations (int arrays) or None when absent
     """
 
@@ -55,6 +57,9 @@ class Labels:
         self.ignore_id = table.get("ignore_id")
         self.visibility = {int(k): v for k, v in table.get("visibility", {}).items()}
         self.groups = {k: np.asarray(v, np.int64) for k, v in table.get("landmark_groups", {}).items()}
+        self.jaw_68 = table.get("jaw_68", "facemesh")
+        bl = table.get("ibug68_blend")  # point k = (1 - w) L[a] + w L[b], in camera space
+        self.ibug68_blend = None if bl is None else np.asarray(bl, np.float64)
         ib = table.get("ibug68_from_facemesh")
         self.ibug68 = None if ib is None else np.asarray(ib, np.int64)
         self.flip_478 = self._perm(table, "flip_478", 478)
@@ -134,7 +139,7 @@ def hflip(sample, labels):
     s = dict(sample)
     w = _width(sample)
     for k in ("image", "label", "tmpl", "depth", "normals", "alpha", "albedo",
-              "behind_hair_label", "behind_hair_tmpl"):
+              "behind_hair_label", "behind_hair_tmpl", "face_mask"):
         if k in s and s[k] is not None:
             s[k] = np.ascontiguousarray(np.asarray(s[k])[:, ::-1])
     for k in ("label", "behind_hair_label"):

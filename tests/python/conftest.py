@@ -20,7 +20,8 @@ TINY = ["recipes/quickstart.toml", "-n", str(N), "--set", "image.width=64", "--s
         "image.height=64", "--set", "image.spp=2", "--set", "outputs.depth=true", "--set",
         "outputs.normals=true", "--set", "outputs.landmarks_68=true", "--set",
         "outputs.mask_behind_hair=true", "--set", "outputs.label_png=true", "--set",
-        "dataset.split_val=0.34", "--set", "dataset.split_test=0.17"]
+        "dataset.split_val=0.34", "--set", "dataset.split_test=0.17", "--set",
+        "outputs.jaw_68=300w"]
 
 
 def _env():

@@ -38,6 +38,33 @@ def test_label_table(files_dir):
         assert np.array_equal(np.sort(L.flip_478[L.groups[g + "_left"]]), np.sort(L.groups[g + "_right"]))
 
 
+def test_landmarks_68_blend(any_dir):
+    # every 68-point is its labels.json blend of two of the 478, in 3D, projected with K
+    ds = sphear_data.open(any_dir)
+    L = ds.labels
+    assert L.jaw_68 == "300w" and L.ibug68_blend.shape == (68, 3)
+    a, b, w = L.ibug68_blend[:, 0].astype(int), L.ibug68_blend[:, 1].astype(int), L.ibug68_blend[:, 2:]
+    assert np.array_equal(a[17:], L.ibug68[17:]) and np.all(w[17:] == 0)
+    for s in ds:
+        assert s["jaw_68"] == "300w"
+        X = (1 - w) * s["landmarks_3d"][a] + w * s["landmarks_3d"][b]
+        x = X @ s["camera"]["K"].T
+        uv = x[:, :2] / x[:, 2:]
+        assert np.abs(uv - s["landmarks_68"]).max() < 0.05
+
+
+def test_face_mask(any_dir):
+    ds = sphear_data.open(any_dir)
+    names = ds.labels.names
+    not_face = [names.index(n) for n in ("background", "neck", "scalp", "hair")]
+    for s in ds:
+        m = s["face_mask"]
+        assert m.dtype == bool and m.shape == (64, 64) and m.sum() == s["face_mask_area"]
+        assert np.array_equal(m, ~np.isin(s["label"], not_face))
+        f = sphear_data.hflip(s, ds.labels)
+        assert np.array_equal(f["face_mask"], m[:, ::-1])
+
+
 def test_label_png_equals_exr(any_dir):
     ds = sphear_data.open(any_dir)
     for s in ds:
