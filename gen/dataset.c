@@ -146,7 +146,7 @@ static int list_records(const char *dir, int64_t **idx, size_t *n, sp_err *err)
         (*idx)[(*n)++] = i;
     }
     closedir(dh);
-    qsort(*idx, *n, sizeof **idx, cmp_i64);
+    if (*n > 1) qsort(*idx, *n, sizeof **idx, cmp_i64);
     return 0;
 }
 
