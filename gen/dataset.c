@@ -386,7 +386,7 @@ static int sample_done(const char *dir, uint64_t idx, const expect *x, verified 
     int nwant = 0;
     if (x->wds) {
         snprintf(want[nwant++], 64, "%s.%s", id, x->ext);
-        if (x->masks) snprintf(want[nwant++], 64, "%s.exr", id);
+        if (x->masks) snprintf(want[nwant++], 64, "%s.masks.exr", id);
         if (x->label_png) snprintf(want[nwant++], 64, "%s.label.png", id);
         snprintf(want[nwant++], 64, "%s.json", id);
     } else {
@@ -1057,7 +1057,8 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
     free(bytes);
     bytes = NULL;
     if (!rc && c->masks) {
-        snprintf(name, sizeof name, "%s%s.exr", pre_msk, id);
+        /* a shard's member keys must differ from the image's, also for image.format = "exr" */
+        snprintf(name, sizeof name, c->tar ? "%s%s.masks.exr" : "%s%s.exr", pre_msk, id);
         rc = wr_masks_encode(res, c->r, &bytes, &len, err);
         if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
         free(bytes);

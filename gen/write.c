@@ -143,7 +143,7 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
 
     jw_obj_begin(w);
     jw_key(w, "format");
-    jw_str(w, "sphear-gen annotation 1");
+    jw_str(w, "sphear-gen annotation 2");
     jw_key(w, "id");
     jw_str(w, id);
     jw_key(w, "index");
