@@ -150,7 +150,7 @@ static void test_files_layout(void)
         sp_pathf(lp, sizeof lp, "%s/labels/%06d.png", ds, i);
         int w, h, c, w2, h2;
         exr_type ty;
-        void *lab = NULL, *z = NULL, *bh = NULL;
+        void *lab = NULL, *z = NULL, *z_old = NULL, *bh = NULL;
         float *png = NULL;
         sp_err e;
         REQUIRE(exr_read(mp, "label", &w, &h, &ty, &lab, &e) == 0, "%s", e.msg);
@@ -164,7 +164,8 @@ static void test_files_layout(void)
         }
         CHECK(diff == 0, "label PNG differs from the masks' label channel in %d pixels", diff);
         CHECK(exr_read(mp, "Z", &w, &h, &ty, &z, &e) == 0, "depth as channel Z: %s", e.msg);
-        CHECK(exr_read(mp, "depth.Z", &w, &h, &ty, &z, &e) != 0, "no depth.Z any more");
+        CHECK(exr_read(mp, "depth.Z", &w, &h, &ty, &z_old, &e) != 0, "no depth.Z any more");
+        free(z_old);
         REQUIRE(exr_read(mp, "behind_hair.label", &w, &h, &ty, &bh, &e) == 0, "%s", e.msg);
         const uint32_t *B = bh;
         int bad = 0;
