@@ -107,21 +107,22 @@ static int same_dataset(const char *a, const char *b, int wds)
 
 typedef struct wcase {
     const char *name, *sets;
-    long limit;       /* bytes: above the files written before, below the one that fails */
-    const char *fails; /* the file that cannot be written */
+    const char *fails; /* the file that cannot be written: the limit is one byte below its size
+                          in a run without a limit (the files written before it are smaller,
+                          which the error message naming this file confirms) */
     int wds;
 } wcase;
 
 static void test_write_failures(void)
 {
     static const wcase cases[] = {
-        {"png", "", 6000, "images/000000.png", 0},
-        {"jpeg", "--set image.format=jpeg --set image.width=128 --set image.height=128", 5000,
+        {"png", "--set image.width=128 --set image.height=128", "images/000000.png", 0},
+        {"jpeg", "--set image.format=jpeg --set image.width=160 --set image.height=160",
          "images/000000.jpg", 0},
-        {"exr_image", "--set image.format=exr", 10000, "images/000000.exr", 0},
-        {"masks_exr", "", 14000, "masks/000000.exr", 0},
-        {"json", "--set outputs.masks=false", 14000, "annotations/000000.json", 0},
-        {"tar", "--set dataset.layout=webdataset --set dataset.shard_size=2", 40000,
+        {"exr_image", "--set image.format=exr", "images/000000.exr", 0},
+        {"masks_exr", "", "masks/000000.exr", 0},
+        {"json", "--set outputs.masks=false", "annotations/000000.json", 0},
+        {"tar", "--set dataset.layout=webdataset --set dataset.shard_size=2",
          "shards/shard-000000.tar", 1},
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
@@ -132,8 +133,12 @@ static void test_write_failures(void)
         sp_pathf(errf, sizeof errf, "%s/w_%s.err", work, c->name);
         int rc = run_limited(0, errf, "%s %s -n 2 -o %s " TINY " %s", bin, recipe, ref, c->sets);
         REQUIRE(rc == 0, "%s: reference run exit %d", c->name, rc);
-        rc = run_limited(c->limit, errf, "%s %s -n 2 -o %s " TINY " %s", bin, recipe, ds, c->sets);
-        CHECK(rc == 1, "%s: run with a %ld-byte file size limit exit %d (want 1)", c->name, c->limit, rc);
+        struct stat st;
+        sp_pathf(f, sizeof f, "%s/%s", ref, c->fails);
+        REQUIRE(stat(f, &st) == 0, "%s: reference has no %s", c->name, c->fails);
+        long limit = (long)st.st_size - 1;
+        rc = run_limited(limit, errf, "%s %s -n 2 -o %s " TINY " %s", bin, recipe, ds, c->sets);
+        CHECK(rc == 1, "%s: run with a %ld-byte file size limit exit %d (want 1)", c->name, limit, rc);
         CHECK(contains(errf, c->fails) && contains(errf, "File too large"), "%s: error names the file", c->name);
         sp_pathf(f, sizeof f, "%s/records/000000.json", ds);
         CHECK(!sp_path_exists(f), "%s: sample 0 has a record after its write failed", c->name);
@@ -144,7 +149,7 @@ static void test_write_failures(void)
         CHECK(rc == 0, "%s: the next run exit %d", c->name, rc);
         CHECK(same_dataset(ref, ds, c->wds), "%s: rebuilt dataset differs from a run that never failed", c->name);
         printf("write failure %-9s: limit %6ld B -> exit 1, nothing committed, rebuilt identical\n",
-               c->name, c->limit);
+               c->name, limit);
     }
 }
 
@@ -514,9 +519,9 @@ static void check_trace(const char *trace)
     int last_data_rename = -1, record_rename = -1, k = 0;
     char line[2048];
     while (fgets(line, sizeof line, f)) {
-        char *c = strchr(line, ' ');
+        char *c = strchr(line, ' '); /* after the pid column (padded with spaces) */
         if (!c) continue;
-        c++;
+        while (*c == ' ') c++;
         char a[512], b[512];
         int fd;
         if (sscanf(c, "openat(%*[^\"]\"%511[^\"]\"%*[^=]= %d", a, &fd) == 2 && fd >= 0 && fd < 1024) {
@@ -570,8 +575,10 @@ static void test_durability(void)
     char ds[4200], tr[4200];
     sp_pathf(ds, sizeof ds, "%s/durable", work);
     sp_pathf(tr, sizeof tr, "%s/durable.trace", work);
-    int rc = gu_run(NULL, "strace -f -qq -e trace=openat,close,fsync,fdatasync,rename,link -o %s "
-                    "%s %s -n 1 -o %s " TINY " 2>/dev/null", tr, bin, recipe, ds);
+    /* LeakSanitizer cannot run under ptrace: leaks are checked by every other case */
+    int rc = gu_run(NULL, "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 strace -f -qq -e "
+                    "trace=openat,close,fsync,fdatasync,rename,link -o %s %s %s -n 1 -o %s " TINY
+                    " 2>/dev/null", tr, bin, recipe, ds);
     REQUIRE(rc == 0, "traced run exit %d", rc);
     check_trace(tr);
 }
