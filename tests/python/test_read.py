@@ -197,7 +197,8 @@ def test_webdataset_decoder(wds_dir, files_dir):
     for k, raw in got.items():
         r = ref[int(k)]
         assert wds.decode("x.txt", b"") is None
-        masks = wds.decode_exr("exr", raw["exr"])
+        # the masks member is NNNNNN.masks.exr (so an EXR image, NNNNNN.exr, never clashes)
+        masks = wds.decode_exr("masks.exr", raw["masks.exr"])
         assert np.array_equal(masks["label"], r["label"])
         s = wds.to_sample(raw)
         for f in ("image", "landmarks_2d", "visibility", "label", "tmpl", "depth"):
