@@ -16,4 +16,4 @@ if [ ! -f assets/sphear-head.safetensors ]; then
   ./build/sphear-gen model build -o assets/sphear-head.safetensors
 fi
 ./build/sphear-gen recipes/quickstart.toml -o out/quickstart
-echo "setup: dataset written to out/quickstart/ (images/, annotations/, masks/, manifest.jsonl)"
+echo "setup: dataset written to out/quickstart/ (images/, annotations/, masks/, README.md: its card, view/index.html: open it in a browser)"
