@@ -23,6 +23,7 @@
 #include "pipeline.h"
 #include "pipeline_inputs.h"
 #include "progress.h"
+#include "records.h"
 #include "sample.h"
 #include "sp_file.h"
 #include "sp_labels.h"
@@ -99,57 +100,6 @@ static int lock_text(const rcp_recipe *r, uint64_t seed, const char *model_path,
     return 0;
 }
 
-/* Index of a record file name "NNNNNN.json" (digits only), or -1. */
-static int64_t record_index(const char *name)
-{
-    const char *dot = strrchr(name, '.');
-    if (!dot || strcmp(dot, ".json") || dot == name) return -1;
-    int64_t v = 0;
-    for (const char *c = name; c < dot; c++) {
-        if (*c < '0' || *c > '9' || v > INT64_MAX / 10 - 10) return -1;
-        v = v * 10 + (*c - '0');
-    }
-    return v;
-}
-
-static int cmp_i64(const void *a, const void *b)
-{
-    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* Indices of the record files in DIR/records, sorted; *idx malloc'd (caller frees). */
-static int list_records(const char *dir, int64_t **idx, size_t *n, sp_err *err)
-{
-    char d[4096];
-    sp_pathf(d, sizeof d, "%s/records", dir);
-    *idx = NULL;
-    *n = 0;
-    DIR *dh = opendir(d);
-    if (!dh) return 0;
-    size_t cap = 0;
-    struct dirent *e;
-    while ((e = readdir(dh))) {
-        int64_t i = record_index(e->d_name);
-        if (i < 0) continue;
-        if (*n == cap) {
-            cap = cap ? 2 * cap : 1024;
-            int64_t *ni = realloc(*idx, cap * sizeof *ni);
-            if (!ni) {
-                closedir(dh);
-                free(*idx);
-                *idx = NULL;
-                return sp_err_set(err, "out of memory");
-            }
-            *idx = ni;
-        }
-        (*idx)[(*n)++] = i;
-    }
-    closedir(dh);
-    if (*n > 1) qsort(*idx, *n, sizeof **idx, cmp_i64);
-    return 0;
-}
-
 /* The "recipe" field of a record file, into hash (empty when absent or unreadable). */
 static void record_recipe_hash(const char *dir, int64_t i, char hash[16])
 {
@@ -188,7 +138,7 @@ static int open_lock(const char *dir, const char *text, size_t len, const char *
         }
         int64_t *idx = NULL;
         size_t n = 0;
-        if (list_records(dir, &idx, &n, err)) return -1;
+        if (rec_list(dir, &idx, &n, err)) return -1;
         for (size_t k = 0; k < n; k++) {
             char h[16];
             record_recipe_hash(dir, idx[k], h);
@@ -209,10 +159,9 @@ static int open_lock(const char *dir, const char *text, size_t len, const char *
     return sp_err_set(err, "%s: cannot open the dataset lock", path);
 }
 
-/* The mirror partner of every landmark (horizontal flip: the subject's left and right swap),
- * from the neutral head: the point nearest to each point's reflection about the face's plane of
- * symmetry. FaceMesh's canonical mesh is symmetric (0.03 mm here), so this is a permutation and
- * its own inverse; anything else is an error. */
+/* The mirror partner of every landmark on the neutral head (lmk_mirror_partners). FaceMesh's
+ * canonical mesh is symmetric (0.03 mm here), so this is a permutation and its own inverse;
+ * anything else is an error. */
 static int landmark_flips(const hm_model *m, int flip[HM_N_LANDMARKS], sp_err *err)
 {
     hm_head *h = hm_head_new(m);
@@ -220,20 +169,7 @@ static int landmark_flips(const hm_model *m, int flip[HM_N_LANDMARKS], sp_err *e
     hm_params p;
     hm_params_neutral(&p);
     if (hm_eval(m, &p, h, err)) { hm_head_free(h); return -1; }
-    const float *L = h->lm3d;
-    double cx = 0;
-    for (int i = 0; i < 468; i++) cx += L[3 * i];
-    cx /= 468;
-    for (int i = 0; i < HM_N_LANDMARKS; i++) {
-        /* face points pair with face points, iris points with iris points */
-        int lo = i < 468 ? 0 : 468, hi = i < 468 ? 468 : HM_N_LANDMARKS;
-        double mx = 2 * cx - L[3 * i], best = 1e30;
-        for (int j = lo; j < hi; j++) {
-            double dx = L[3 * j] - mx, dy = L[3 * j + 1] - L[3 * i + 1], dz = L[3 * j + 2] - L[3 * i + 2];
-            double d = dx * dx + dy * dy + dz * dz;
-            if (d < best) { best = d; flip[i] = j; }
-        }
-    }
+    lmk_mirror_partners(h->lm3d, flip);
     hm_head_free(h);
     for (int i = 0; i < HM_N_LANDMARKS; i++)
         if (flip[flip[i]] != i) return sp_err_set(err, "landmark %d: its mirror partner %d does not pair back", i, flip[i]);
@@ -626,7 +562,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, int wds, co
 {
     int64_t *idx = NULL;
     size_t n = 0;
-    if (list_records(dir, &idx, &n, err)) return -1;
+    if (rec_list(dir, &idx, &n, err)) return -1;
     char *man = NULL, *sp[3] = {NULL, NULL, NULL}, *meta = NULL;
     size_t manlen = 0, splen[3] = {0, 0, 0}, metalen = 0;
     FILE *fm = open_memstream(&man, &manlen), *fmeta = open_memstream(&meta, &metalen);
@@ -748,7 +684,7 @@ static int tar_member(void *user, const char *name, const void *data, size_t len
     if (n < 6 || strcmp(name + n - 5, ".json")) return 0;
     char base[128];
     snprintf(base, sizeof base, "%.*s.json", (int)(n - 5 < 100 ? n - 5 : 100), name);
-    int64_t idx = record_index(base);
+    int64_t idx = rec_index(base);
     if (idx < 0) return 0;
     char *text = malloc(len + 1);
     if (!text) return sp_err_set(err, "out of memory");
@@ -804,7 +740,7 @@ static int each_annotation(const char *dir, int wds, ann_fn fn, void *user, sp_e
     }
     int64_t *idx = NULL;
     size_t n = 0;
-    if (list_records(dir, &idx, &n, err)) return -1;
+    if (rec_list(dir, &idx, &n, err)) return -1;
     int rc = 0;
     for (size_t k = 0; k < n && !rc; k++) {
         char path[4096], *text = NULL;

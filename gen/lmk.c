@@ -110,3 +110,19 @@ const char *lmk_group_of(int i)
             if (g->index[k] == i) return g->name;
     return "face";
 }
+
+void lmk_mirror_partners(const float *L, int flip[LMK_COUNT])
+{
+    double cx = 0;
+    for (int i = 0; i < 468; i++) cx += L[3 * i];
+    cx /= 468;
+    for (int i = 0; i < LMK_COUNT; i++) {
+        int lo = i < 468 ? 0 : 468, hi = i < 468 ? 468 : LMK_COUNT;
+        double mx = 2 * cx - L[3 * i], best = 1e30;
+        for (int j = lo; j < hi; j++) {
+            double dx = L[3 * j] - mx, dy = L[3 * j + 1] - L[3 * i + 1], dz = L[3 * j + 2] - L[3 * i + 2];
+            double d = dx * dx + dy * dy + dz * dz;
+            if (d < best) { best = d; flip[i] = j; }
+        }
+    }
+}

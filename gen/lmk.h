@@ -60,6 +60,12 @@ int lmk_blend_nearer(lmk_blend b);
  * swap): 16 - k on the jaw, 45 for 36, ... The same in both conventions; -1 out of range. */
 int lmk_ibug68_mirror(int k);
 
+/* The mirror partner of every one of the 478 landmarks (horizontal flip: the subject's left and
+ * right swap), from their positions lm3d (3 x 478, a head frame with x across the face, e.g. the
+ * neutral head): the point nearest to each point's reflection about the face's plane of
+ * symmetry; face points pair with face points, iris points with iris points. */
+void lmk_mirror_partners(const float *lm3d, int flip[LMK_COUNT]);
+
 /* Group name of landmark i (the first group containing it) or "face" when in none. */
 const char *lmk_group_of(int i);
 

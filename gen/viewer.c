@@ -31,6 +31,7 @@
 
 #include "exr.h"
 #include "img.h"
+#include "records.h"
 #include "sp_file.h"
 #include "viewer.h"
 
@@ -180,23 +181,6 @@ struct vw_dataset {
     shard_cache *cache; /* filled lazily, also through a const vw_dataset */
 };
 
-static int cmp_i64(const void *a, const void *b)
-{
-    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
-    return (x > y) - (x < y);
-}
-
-static int64_t record_index(const char *name)
-{
-    const char *dot = strrchr(name, '.');
-    if (!dot || strcmp(dot, ".json") || dot == name) return -1;
-    int64_t v = 0;
-    for (const char *c = name; c < dot; c++) {
-        if (*c < '0' || *c > '9' || v > INT64_MAX / 10 - 10) return -1;
-        v = v * 10 + (*c - '0');
-    }
-    return v;
-}
 
 int vw_open(const char *dir, vw_dataset **out, sp_err *err)
 {
@@ -226,33 +210,10 @@ int vw_open(const char *dir, vw_dataset **out, sp_err *err)
         vw_close(d);
         return sp_err_input(err, "%s: not a labels table (no \"segmentation\" object)", path);
     }
-    sp_pathf(path, sizeof path, "%s/records", dir);
-    DIR *dh = opendir(path);
-    if (!dh) {
-        int e = errno;
+    if (rec_list(dir, &d->idx, &d->n, err)) {
         vw_close(d);
-        return sp_err_input(err, "%s: cannot open (%s); is this a sphear-gen dataset?", path,
-                            strerror(e));
+        return -1;
     }
-    size_t cap = 0;
-    struct dirent *e;
-    while ((e = readdir(dh))) {
-        int64_t i = record_index(e->d_name);
-        if (i < 0) continue;
-        if (d->n == cap) {
-            cap = cap ? 2 * cap : 256;
-            int64_t *ni = realloc(d->idx, cap * sizeof *ni);
-            if (!ni) {
-                closedir(dh);
-                vw_close(d);
-                return sp_err_set(err, "out of memory");
-            }
-            d->idx = ni;
-        }
-        d->idx[d->n++] = i;
-    }
-    closedir(dh);
-    if (d->n) qsort(d->idx, d->n, sizeof *d->idx, cmp_i64);
     *out = d;
     return 0;
 }
@@ -276,7 +237,7 @@ int64_t vw_index(const vw_dataset *d, size_t k) { return d->idx[k]; }
 
 ptrdiff_t vw_find(const vw_dataset *d, int64_t index)
 {
-    const int64_t *p = bsearch(&index, d->idx, d->n, sizeof *d->idx, cmp_i64);
+    const int64_t *p = bsearch(&index, d->idx, d->n, sizeof *d->idx, rec_cmp_index);
     return p ? p - d->idx : -1;
 }
 

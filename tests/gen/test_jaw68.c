@@ -215,21 +215,6 @@ static void print_table(const double s[17])
     printf("};\n");
 }
 
-/* Mirror partner of every landmark on the neutral head, as gen/dataset.c finds them. */
-static void landmark_flips(const float *L, int flip[HM_N_LANDMARKS])
-{
-    double cx = 0;
-    for (int i = 0; i < 468; i++) cx += L[3 * i] / 468;
-    for (int i = 0; i < HM_N_LANDMARKS; i++) {
-        int lo = i < 468 ? 0 : 468, hi = i < 468 ? 468 : HM_N_LANDMARKS;
-        double mx = 2 * cx - L[3 * i], best = 1e30;
-        for (int j = lo; j < hi; j++) {
-            double dx = L[3 * j] - mx, dy = L[3 * j + 1] - L[3 * i + 1], dz = L[3 * j + 2] - L[3 * i + 2];
-            double d = dx * dx + dy * dy + dz * dz;
-            if (d < best) { best = d; flip[i] = j; }
-        }
-    }
-}
 
 static void check_symmetry(lmk_jaw jaw, const int flip[HM_N_LANDMARKS])
 {
@@ -372,7 +357,7 @@ int main(void)
 
     /* symmetric, and monotonic from 0 to 16 (along the oval and across the image) */
     int flip[HM_N_LANDMARKS];
-    landmark_flips(h->lm3d, flip);
+    lmk_mirror_partners(h->lm3d, flip); /* what labels.json's flip_478 is made from */
     for (int jaw = 0; jaw < 2; jaw++) check_symmetry((lmk_jaw)jaw, flip);
     for (int k = 1; k < 17; k++) {
         CHECK(blend_param(lmk_ibug68_blend(LMK_JAW_300W, k)) > blend_param(lmk_ibug68_blend(LMK_JAW_300W, k - 1)),
