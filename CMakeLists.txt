@@ -1,6 +1,8 @@
 # sphear-gen: synthetic face datasets from a SPHEAR-style head model and an Embree path tracer.
-# Folders are the architecture: base/ (shared utilities), model/ (the head), render/ (the path
-# tracer), gen/ (recipes, sampling, datasets, CLI), tests/, bench/.
+# Folders are the architecture (docs/architecture.md): base/ (shared utilities), image/ (image
+# files and colour), render/ (the path tracer), model/{head,hair,appearance}/ (the head model),
+# gen/{toml,recipe,pipeline,dataset,cli}/ (recipes to datasets), tests/, bench/.
+# One static library per folder; a folder may include only the headers of the libraries it links.
 cmake_minimum_required(VERSION 3.25)
 project(sphear_gen VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -40,8 +42,7 @@ pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 enable_testing()
-add_subdirectory(base)
-foreach(dir model render gen tests bench)
+foreach(dir base image render model gen tests bench)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

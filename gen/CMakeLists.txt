@@ -1,15 +1,16 @@
-# gen/: TOML, recipes, sampling, scheduling, dataset writers and the sphear-gen CLI.
-file(GLOB SP_GEN_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-list(REMOVE_ITEM SP_GEN_SRC ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
-add_library(sp_gen STATIC ${SP_GEN_SRC})
-target_include_directories(sp_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sp_gen PUBLIC sp_model sp_render sp_base PkgConfig::CJSON)
-add_executable(sphear-gen main.c)
-target_link_libraries(sphear-gen PRIVATE sp_gen)
-set_target_properties(sphear-gen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# the HTML viewer page, embedded into the binary as vw_page (gen/viewer.c)
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.c
-  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/viewer/index.html
-          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/viewer_page.c -DNAME=vw_page -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/embed.cmake
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/index.html ${CMAKE_CURRENT_SOURCE_DIR}/viewer/embed.cmake)
-target_sources(sp_gen PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.c)
+# gen/: from a recipe to a dataset, one library per stage, data flowing one way:
+#   toml/      the TOML 1.0 parser
+#   recipe/    recipe schema, validation, sampling of one sample's typed parameters
+#   scene/     head geometry + appearance + hair -> render scene, materials, camera, light
+#   pipeline/  one sample: evaluate the model, build the scene, render, project landmarks
+#   dataset/   writers, records, manifests, exports, the viewer
+#   cli/       the sphear-gen command line
+add_subdirectory(toml)
+add_subdirectory(recipe)
+file(GLOB SP_SCENE_ANY ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.c)
+if(SP_SCENE_ANY) # (until gen/scene has its first source)
+  add_subdirectory(scene)
+endif()
+add_subdirectory(pipeline)
+add_subdirectory(dataset)
+add_subdirectory(cli)

@@ -1,6 +1,8 @@
-# model/: the head model (import, model file, evaluation G, landmarks, appearance T, hair H).
-# Knows nothing of Embree, datasets or recipes.
-file(GLOB SP_MODEL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-add_library(sp_model STATIC ${SP_MODEL_SRC})
-target_include_directories(sp_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sp_model PUBLIC sp_base PkgConfig::CJSON Threads::Threads)
+# model/: the head model in three parts, each its own library. Knows nothing of Embree, images,
+# datasets or recipes.
+#   head/        hm_, fm_: import, model file, evaluation G, labels, the 478 landmarks
+#   hair/        hr_: strand representation, scalp, styles, generation (uses head/ for hr_hm only)
+#   appearance/  ap_: skin, eye, teeth and lip textures T
+add_subdirectory(head)
+add_subdirectory(hair)
+add_subdirectory(appearance)

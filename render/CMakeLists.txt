@@ -1,7 +1,7 @@
-# render/: the Embree path tracer, environment light, materials, AOVs, image/colour I/O.
-# C, except the thin C++ shim over OpenImageIO/OpenColorIO behind an extern "C" header.
-file(GLOB SP_RENDER_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# render/: the Embree path tracer: scenes of meshes and curves, generic BSDFs, environment light,
+# AOVs. Knows nothing of heads, images on disk or recipes.
+file(GLOB SP_RENDER_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(sp_render STATIC ${SP_RENDER_SRC})
 target_include_directories(sp_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sp_render PUBLIC sp_base embree PkgConfig::OIIO PkgConfig::OCIO
-  PkgConfig::OPENEXR Threads::Threads)
+# embree is public only because rt_internal.h (used by white-box tests and the bench) includes it
+target_link_libraries(sp_render PUBLIC sp_base embree Threads::Threads)

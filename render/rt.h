@@ -19,7 +19,7 @@
  *   -cos phi sin theta): the image centre (s = 0.5) is the direction -z, s = 0.75 is +x,
  *   s = 0.25 is -x, the left/right edges are +z. rotation_deg turns the environment about +y
  *   (right-handed: +90 moves what was at -z to -x).
- * - Colour: scene-linear Rec.709 RGB throughout; display transforms live in render/img.h.
+ * - Colour: scene-linear Rec.709 RGB throughout; display transforms live in image/img.h.
  *
  * Threads: rt_render runs its tiles on the device's pool; a device and its scenes must be used
  * from one caller thread at a time. Results do not depend on the thread count: a pixel's random

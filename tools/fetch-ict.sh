@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Downloads the ICT-FaceKit Light files sphear-gen builds its model from (MIT, USC ICT), from
 # the public repository at the pinned commit, and verifies every file against the SHA-256
-# list in model/ict-facekit.sha256 (checksums of the original, uncompressed files). A file
+# list in model/head/ict-facekit.sha256 (checksums of the original, uncompressed files). A file
 # that fails its checksum is not kept; files appear only under their real name once verified.
 #
 #   bash tools/fetch-ict.sh [DEST]            DEST defaults to assets/ict-facekit
@@ -14,7 +14,7 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 dest="${1:-$here/assets/ict-facekit}"
 commit=da5f95a607f5e6b37755b38d3385d7f2853732e5
 base="${ICT_BASE_URL:-https://raw.githubusercontent.com/ICT-VGL/ICT-FaceKit/$commit}"
-list="$here/model/ict-facekit.sha256"
+list="$here/model/head/ict-facekit.sha256"
 command -v curl >/dev/null || { echo "fetch-ict: curl is needed (apt-get install curl)" >&2; exit 1; }
 
 mkdir -p "$dest/FaceXModel"

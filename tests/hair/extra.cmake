@@ -5,9 +5,9 @@ set_tests_properties(hair.test_nonfinite PROPERTIES SKIP_RETURN_CODE 77)
 # reader's sources compiled in for instrumentation; hair.fuzz_replay runs seeds and crashers once.
 if(SPHEAR_FUZZ)
   add_executable(fuzz_hair ${CMAKE_CURRENT_SOURCE_DIR}/hair/fuzz_hair.c
-    ${CMAKE_SOURCE_DIR}/model/hr_io.c ${CMAKE_SOURCE_DIR}/model/hr_repr.c ${CMAKE_SOURCE_DIR}/model/hr_scalp.c
+    ${CMAKE_SOURCE_DIR}/model/hair/hr_io.c ${CMAKE_SOURCE_DIR}/model/hair/hr_repr.c ${CMAKE_SOURCE_DIR}/model/hair/hr_scalp.c
     ${CMAKE_SOURCE_DIR}/base/sp_err.c ${CMAKE_SOURCE_DIR}/base/sp_file.c ${CMAKE_SOURCE_DIR}/base/sp_rng.c)
-  target_include_directories(fuzz_hair PRIVATE ${CMAKE_SOURCE_DIR}/model ${CMAKE_SOURCE_DIR}/base)
+  target_include_directories(fuzz_hair PRIVATE ${CMAKE_SOURCE_DIR}/model/hair ${CMAKE_SOURCE_DIR}/base)
   target_compile_options(fuzz_hair PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g -O1)
   target_link_options(fuzz_hair PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_hair PRIVATE PkgConfig::CJSON ZLIB::ZLIB m)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the fuzz_hair seed corpus: small Cem Yuksel .hair files (model/hr_io.h describes the
+"""Writes the fuzz_hair seed corpus: small Cem Yuksel .hair files (model/hair/hr_io.h describes the
 format) with and without a segments array, with thickness, transparency and colour arrays.
 Usage: make_fuzz_seed.py OUTDIR"""
 import struct

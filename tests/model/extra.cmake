@@ -20,9 +20,9 @@ set_tests_properties(model.test_corrupt PROPERTIES SKIP_RETURN_CODE 77)
 # seeds and the kept crashers once (not a fuzzing run).
 if(SPHEAR_FUZZ)
   add_executable(fuzz_model ${CMAKE_CURRENT_SOURCE_DIR}/model/fuzz_model.c
-    ${CMAKE_SOURCE_DIR}/model/hm_model.c ${CMAKE_SOURCE_DIR}/model/hm_st.c ${CMAKE_SOURCE_DIR}/model/hm_expr.c
+    ${CMAKE_SOURCE_DIR}/model/head/hm_model.c ${CMAKE_SOURCE_DIR}/model/head/hm_st.c ${CMAKE_SOURCE_DIR}/model/head/hm_expr.c
     ${CMAKE_SOURCE_DIR}/base/sp_err.c ${CMAKE_SOURCE_DIR}/base/sp_file.c ${CMAKE_SOURCE_DIR}/base/sp_rng.c)
-  target_include_directories(fuzz_model PRIVATE ${CMAKE_SOURCE_DIR}/model ${CMAKE_SOURCE_DIR}/base)
+  target_include_directories(fuzz_model PRIVATE ${CMAKE_SOURCE_DIR}/model/head ${CMAKE_SOURCE_DIR}/base)
   target_compile_options(fuzz_model PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g -O1)
   target_link_options(fuzz_model PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_model PRIVATE PkgConfig::CJSON ZLIB::ZLIB m)

@@ -4,7 +4,7 @@ the format hm_model_load reads (format version 2: safetensors layout, CRC-32 of 
 in __metadata__ "crc32.<name>", and "header_crc32" over prefix + header + padding with its
 own 8 digits as '0'), with float32 and float16 deltas, plus a few broken variants.
 An independent writer of the format: if the C loader accepts these, the spec in
-model/hm_internal.h and model/hm_st.c says what the code does. Usage: make_fuzz_seed.py OUTDIR"""
+model/head/hm_internal.h and model/head/hm_st.c says what the code does. Usage: make_fuzz_seed.py OUTDIR"""
 import json
 import struct
 import sys

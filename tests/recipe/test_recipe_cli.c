@@ -185,7 +185,7 @@ int main(void)
     snprintf(docp, sizeof docp, "%s/docs/recipes.md", src);
     e = slurp(docp);
     CHECK(gen[0] && strstr(e, gen),
-          "docs/recipes.md is out of date with gen/recipe_schema.c: replace the text between the "
+          "docs/recipes.md is out of date with gen/recipe/recipe_schema.c: replace the text between the "
           "GENERATED markers by the output of `sphear-gen check --doc`");
     free(e);
     free(gen);

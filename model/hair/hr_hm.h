@@ -1,4 +1,4 @@
-/* hr_hm: the hair library on the head model's evaluated head (model/hm.h).
+/* hr_hm: the hair library on the head model's evaluated head (model/head/hm.h).
  *
  * hr_* code sees heads only through hr_mesh; this fills one from an hm_head: positions and
  * template in metres, the rigid pose (head_R, head_t), outer skin = parts face and head/neck

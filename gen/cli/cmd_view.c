@@ -1,5 +1,5 @@
 /* cmd_view: `sphear-gen view DIR` - look at a dataset already on disk (either layout) without
- * rendering: a contact sheet PNG (gen/viewer.h), or the HTML viewer in DIR/view/ (which every
+ * rendering: a contact sheet PNG (gen/dataset/viewer.h), or the HTML viewer in DIR/view/ (which every
  * run also writes; --html remakes it, e.g. for a dataset from an older build).
  * The whole command line is checked before any file is read. */
 #include <errno.h>

@@ -3,7 +3,7 @@
  * OpenImageIO reads and writes image files of any format it knows (.exr, .hdr, .png, .jpg,
  * .tif ...); OpenColorIO turns scene-linear Rec.709 into display-referred 8-bit values. Both are
  * C++ libraries, so this header is the whole of what the C code sees: the implementation is the
- * thin C++17 shim render/img_oiio.cpp. Multi-channel AOV EXRs go through render/exr.h (OpenEXR's
+ * thin C++17 shim image/img_oiio.cpp. Multi-channel AOV EXRs go through image/exr.h (OpenEXR's
  * C core API) instead, which names channels freely and writes uint channels.
  *
  * Colour: OCIO 2.1 ships no built-in config, so img_oiio.cpp builds one in code from OCIO's

@@ -1,4 +1,4 @@
-/* img_oiio: the C++17 shim behind render/img.h (OpenImageIO files, OpenColorIO display colour).
+/* img_oiio: the C++17 shim behind image/img.h (OpenImageIO files, OpenColorIO display colour).
  *
  * The rest of the project is C; this is the only file that sees OIIO and OCIO types, and no
  * C++ exception crosses the extern "C" boundary (every entry point catches and turns it into

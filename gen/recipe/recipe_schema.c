@@ -1,6 +1,6 @@
 /* recipe_schema: every key a recipe may set, as rows of one table.
  *
- * The table is the single source of truth: gen/recipe.c validates against it, fills defaults
+ * The table is the single source of truth: gen/recipe/recipe.c validates against it, fills defaults
  * from it, writes resolved recipes in its order, and `sphear-gen check --doc` prints the
  * user reference (docs/recipes.md) from it. Defaults are TOML value text, parsed and checked
  * by the same code as user input (tests/recipe/test_recipe.c loads the all-defaults recipe),

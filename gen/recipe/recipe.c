@@ -1,6 +1,6 @@
 /* recipe: TOML documents checked against the schema table, into typed values.
  *
- * A recipe holds one value per schema row (gen/recipe_schema.c), in row order. Loading starts
+ * A recipe holds one value per schema row (gen/recipe/recipe_schema.c), in row order. Loading starts
  * from every row's default (parsed from its TOML text by the same code as user input), then
  * walks the document: a key path that names a row is converted and checked by the row's kind;
  * a table whose path is a prefix of rows (a section) is walked into; anything else is an
@@ -937,7 +937,7 @@ static rcp_recipe *alloc_defaults(sp_err *err)
         errs e = {err, 0, 0};
         if (assign_text(r, i, rcp_schema[i].def, NULL, 0, &e)) {
             err->kind = SP_ERR_RUNTIME; /* a bug of the schema table, not of the user's input */
-            sp_err_prefix(err, "internal: default of %s in gen/recipe_schema.c", rcp_schema[i].path);
+            sp_err_prefix(err, "internal: default of %s in gen/recipe/recipe_schema.c", rcp_schema[i].path);
             rcp_free(r);
             return NULL;
         }
@@ -1018,7 +1018,7 @@ void rcp_free(rcp_recipe *r)
 static const rvalue *get(const rcp_recipe *r, const char *key, rcp_kind kind)
 {
     int i = row_index(key);
-    assert(i >= 0 && "recipe key not in gen/recipe_schema.c");
+    assert(i >= 0 && "recipe key not in gen/recipe/recipe_schema.c");
     assert(rcp_schema[i].kind == kind && "recipe getter of the wrong kind");
     (void)kind;
     return &r->v[i];
@@ -1038,7 +1038,7 @@ const char *rcp_string(const rcp_recipe *r, const char *key)
 const rcp_dist *rcp_dist_get(const rcp_recipe *r, const char *key)
 {
     int i = row_index(key);
-    assert(i >= 0 && "recipe key not in gen/recipe_schema.c");
+    assert(i >= 0 && "recipe key not in gen/recipe/recipe_schema.c");
     assert(rcp_schema[i].kind == RCP_DIST || rcp_schema[i].kind == RCP_CHOICE || rcp_schema[i].kind == RCP_FLAG);
     return &r->v[i].d;
 }

@@ -1,7 +1,7 @@
 /* recipe: typed, validated TOML recipes with every default filled.
  *
  * A recipe is declarative: every key a generator reads is a row of the schema table in
- * gen/recipe_schema.c (key path, kind, default, valid range, one-line doc). Loading walks the
+ * gen/recipe/recipe_schema.c (key path, kind, default, valid range, one-line doc). Loading walks the
  * TOML document against that table: unknown keys ("did you mean ...?"), wrong types, values
  * outside the row's range and impossible distributions are errors naming
  * "file:line:col: key.path: what was expected". `--set key.path=value` overrides go through
@@ -12,7 +12,7 @@
  * Sampling draws only from the sp_rng the caller passes, so a sample's parameters depend only
  * on its own stream (see base/sp_rng.h).
  *
- * To add a key: add a row to rcp_schema[] in gen/recipe_schema.c, and read it with the getter
+ * To add a key: add a row to rcp_schema[] in gen/recipe/recipe_schema.c, and read it with the getter
  * of its kind. Getters on a key path that is not in the schema, or of the wrong kind, are
  * programming errors (assert). The reference for users is docs/recipes.md
  * (`sphear-gen check --doc` prints it from the same table). */
@@ -118,7 +118,7 @@ int rcp_write_resolved(const rcp_recipe *r, FILE *f);
 /* 1 if a and b hold the same values for every key. */
 int rcp_equal(const rcp_recipe *a, const rcp_recipe *b);
 
-/* The schema (gen/recipe_schema.c). */
+/* The schema (gen/recipe/recipe_schema.c). */
 typedef struct rcp_key {
     const char *path;             /* "section.key" */
     rcp_kind kind;

@@ -168,7 +168,7 @@ typedef struct ap_anchors {
 void ap_anchors_from_landmarks(const float lm[3 * 478], const float eye_centre[2][3], ap_anchors *a);
 
 /* A triangle surface with per-vertex UVs and template positions and per-triangle part and
- * label: exactly what model/hm.h's hm_head holds (arrays are borrowed, not copied). */
+ * label: exactly what model/head/hm.h's hm_head holds (arrays are borrowed, not copied). */
 typedef struct ap_surface {
     int nverts;
     const float *uv;   /* [2*nverts] */
@@ -182,7 +182,7 @@ typedef struct ap_surface {
 } ap_surface;
 
 struct hm_head;
-/* The surface of an evaluated head (model/hm.h) - evaluate it at neutral parameters (hm_params_
+/* The surface of an evaluated head (model/head/hm.h) - evaluate it at neutral parameters (hm_params_
  * neutral), so that its landmarks and eye centres are in template coordinates. Borrows the
  * head's arrays: keep the head alive while the surface is used. */
 void ap_surface_from_head(const struct hm_head *head, ap_surface *out);

@@ -1,6 +1,6 @@
 /* records: the list of finished samples of a dataset folder.
  *
- * A sample is finished when DIR/records/NNNNNN.json exists (gen/dataset.c writes it last); the
+ * A sample is finished when DIR/records/NNNNNN.json exists (gen/dataset/dataset.c writes it last); the
  * dataset run, its exports and the viewer all find the samples by listing that folder, here. */
 #ifndef RECORDS_H
 #define RECORDS_H

@@ -1,5 +1,5 @@
 /* hm_internal: the in-memory model shared by the builder, loader and evaluator (private to
- * model/hm_*.c; other modules use hm.h only).
+ * model/head/hm_*.c; other modules use hm.h only).
  *
  * Two vertex sets: "welded" vertices (ICT's vertices minus eye blend / eye occlusion, one per
  * ICT vertex) carry the blendshape deltas, so the 153 shapes are evaluated once per surface

@@ -1,0 +1,107 @@
+/* sp_paths: the data root from $SPHEAR_ROOT or the executable's location (see sp_paths.h). The
+ * search is done once (pthread_once) and its result or its error message is kept. */
+#define _XOPEN_SOURCE 700 /* realpath */
+
+#include "sp_paths.h"
+
+#include <limits.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static pthread_once_t root_once = PTHREAD_ONCE_INIT;
+static char root_dir[PATH_MAX];
+static sp_err root_err = {{0}, SP_ERR_INPUT};
+static int root_ok;
+
+static int is_file(const char *dir, const char *rel)
+{
+    char p[PATH_MAX + 64];
+    struct stat st;
+    if (snprintf(p, sizeof p, "%s/%s", dir, rel) >= (int)sizeof p) return 0;
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static int is_checkout(const char *dir)
+{
+    return is_file(dir, "recipes/default.toml") && is_file(dir, "CMakeLists.txt");
+}
+
+static void find_root(void)
+{
+    const char *env = getenv("SPHEAR_ROOT");
+    if (env && *env) {
+        char real[PATH_MAX];
+        if (!realpath(env, real) || !is_file(real, "recipes/default.toml")) {
+            sp_err_input(&root_err, "$SPHEAR_ROOT=%s is not a sphear-gen data folder (no recipes/default.toml)", env);
+            return;
+        }
+        snprintf(root_dir, sizeof root_dir, "%s", real);
+        root_ok = 1;
+        return;
+    }
+    char dir[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", dir, sizeof dir - 1);
+    if (len <= 0) {
+        sp_err_input(&root_err, "cannot find the running executable (/proc/self/exe); set $SPHEAR_ROOT to the sphear-gen checkout or <prefix>/share/sphear-gen");
+        return;
+    }
+    dir[len] = '\0';
+    char *slash;
+    while ((slash = strrchr(dir, '/')) != NULL) {
+        *slash = '\0';
+        const char *d = slash == dir ? "/" : dir;
+        if (is_checkout(d)) {
+            snprintf(root_dir, sizeof root_dir, "%s", d);
+            root_ok = 1;
+            return;
+        }
+        char share[PATH_MAX + 32];
+        if (snprintf(share, sizeof share, "%s/share/sphear-gen", d) < (int)sizeof share &&
+            is_file(share, "recipes/default.toml")) {
+            snprintf(root_dir, sizeof root_dir, "%s", share);
+            root_ok = 1;
+            return;
+        }
+        if (slash == dir) break;
+    }
+    sp_err_input(&root_err, "no sphear-gen data folder above the executable (a checkout with recipes/default.toml, or <prefix>/share/sphear-gen); set $SPHEAR_ROOT");
+}
+
+int sp_root_dir(char *out, size_t n, sp_err *err)
+{
+    pthread_once(&root_once, find_root);
+    if (!root_ok) {
+        if (err) *err = root_err;
+        return -1;
+    }
+    if (snprintf(out, n, "%s", root_dir) >= (int)n) return sp_err_set(err, "path too long: %s", root_dir);
+    return 0;
+}
+
+int sp_root_path(const char *rel, char *out, size_t n, sp_err *err)
+{
+    char root[PATH_MAX];
+    if (sp_root_dir(root, sizeof root, err)) return -1;
+    if (snprintf(out, n, "%s/%s", root, rel) >= (int)n) return sp_err_set(err, "path too long: %s/%s", root, rel);
+    return 0;
+}
+
+int sp_model_path(const char *explicit_path, char *out, size_t n, const char **source, sp_err *err)
+{
+    const char *src = "--model", *p = explicit_path;
+    if (!p || !*p) {
+        src = "$SPHEAR_MODEL";
+        p = getenv("SPHEAR_MODEL");
+    }
+    if (p && *p) {
+        if (source) *source = src;
+        if (snprintf(out, n, "%s", p) >= (int)n) return sp_err_input(err, "model path too long: %s", p);
+        return 0;
+    }
+    if (source) *source = "default";
+    return sp_root_path("assets/sphear-head.safetensors", out, n, err);
+}

@@ -1,0 +1,37 @@
+/* sp_paths: where the project's own data is found at run time, with no path of the build
+ * machine compiled in.
+ *
+ * The data root is the folder holding recipes/, assets/ and node_modules/: a checkout, or an
+ * installed tree (<prefix>/share/sphear-gen, laid out the same way by `cmake --install`). It is
+ * found, in this order:
+ *   1. $SPHEAR_ROOT, if set (an error if it is not a data root);
+ *   2. walking up from the running executable's folder (/proc/self/exe): the first folder that
+ *      holds recipes/default.toml and CMakeLists.txt (a checkout: binaries in build folders and their
+ *      subfolders), or share/sphear-gen/recipes/default.toml (an install: <prefix>/bin).
+ * Every product path that was "SPHEAR_SOURCE_DIR/..." is sp_root_path("...").
+ *
+ * The head model file: the path given (--model), else $SPHEAR_MODEL, else
+ * <root>/assets/sphear-head.safetensors. Blender's HDRIs (the default lighting.search_path):
+ * SP_BLENDER_HDRI_DIR, the folder Debian's blender-data package installs them to. */
+#ifndef SP_PATHS_H
+#define SP_PATHS_H
+
+#include <stddef.h>
+
+#include "sp_err.h"
+
+#define SP_BLENDER_HDRI_DIR "/usr/share/blender/datafiles/studiolights/world"
+
+/* The data root into out (no trailing slash). -1 with err (kind input) if none is found. The
+ * answer is computed once per process (thread-safe) and cached. */
+int sp_root_dir(char *out, size_t n, sp_err *err);
+
+/* <root>/<rel> into out. -1 with err if there is no root or the result does not fit. */
+int sp_root_path(const char *rel, char *out, size_t n, sp_err *err);
+
+/* The model file to load: explicit (if non-NULL and non-empty), else $SPHEAR_MODEL (if set and
+ * non-empty), else <root>/assets/sphear-head.safetensors. Does not check that it exists.
+ * *source (may be NULL) gets "--model", "$SPHEAR_MODEL" or "default", for messages. */
+int sp_model_path(const char *explicit_path, char *out, size_t n, const char **source, sp_err *err);
+
+#endif
