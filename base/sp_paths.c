@@ -61,8 +61,8 @@ static void find_root(void)
         }
         char share[PATH_MAX + 32];
         if (snprintf(share, sizeof share, "%s/share/sphear-gen", d) < (int)sizeof share &&
-            is_file(share, "recipes/default.toml")) {
-            snprintf(root_dir, sizeof root_dir, "%s", share);
+            strlen(share) < sizeof root_dir && is_file(share, "recipes/default.toml")) {
+            memcpy(root_dir, share, strlen(share) + 1);
             root_ok = 1;
             return;
         }
