@@ -29,7 +29,11 @@ static double now(void)
 
 static int add_head(rt_scene *sc, const hm_head *h, sp_err *err)
 {
-    rt_material m = rt_material_default(RT_MAT_SKIN);
+    rt_material m = rt_material_default(RT_MAT_LAYERED); /* the old SKIN preset */
+    m.albedo[0] = 0.70f; m.albedo[1] = 0.48f; m.albedo[2] = 0.38f;
+    m.roughness = 0.55f; m.roughness2 = 0.3f; m.lobe_mix = 0.15f; m.ior = 1.4f;
+    m.grazing_tint[0] = 1.0f; m.grazing_tint[1] = 0.45f; m.grazing_tint[2] = 0.35f;
+    m.grazing_strength = 0.6f;
     int id = rt_scene_add_material(sc, &m, err);
     if (id < 0) return -1;
     uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
@@ -121,13 +125,13 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
         return -1;
     }
     *build_s = now() - t0;
-    rt_env *env = rt_env_new_constant(0.8f, 0.8f, 0.8f);
+    rt_env *env = rt_env_new_constant(0.8f, 0.8f, 0.8f, &err);
     rt_camera cam;
     camera(&cam, size);
     rt_settings st = rt_settings_default();
     st.spp = spp;
     st.max_depth = 6;
-    rt_frame *fr = rt_frame_new(size, size);
+    rt_frame *fr = rt_frame_new(size, size, &err);
     t0 = now();
     int rc = rt_render(sc, &cam, env, &st, fr, &err);
     *render_s = now() - t0;

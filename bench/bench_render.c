@@ -122,30 +122,32 @@ typedef struct bench_scene {
     int ntris;
 } bench_scene;
 
-static void part_centroid(const objmesh *m, const part *p, float c[3])
-{
-    double acc[3] = {0, 0, 0};
-    int n = 0;
-    for (int t = p->first_tri; t < p->first_tri + p->ntri; t++)
-        for (int k = 0; k < 3; k++) {
-            const float *q = m->pos + 3 * m->tri[3 * t + k];
-            acc[0] += q[0]; acc[1] += q[1]; acc[2] += q[2];
-            n++;
-        }
-    for (int k = 0; k < 3; k++) c[k] = n ? (float)(acc[k] / n) : 0;
-}
-
 static int add_head(rt_scene *s, const objmesh *m, sp_err *err)
 {
     int32_t *tmat = malloc(sizeof(int32_t) * m->nt);
     uint16_t *tlab = malloc(sizeof(uint16_t) * m->nt);
     uint32_t *tri = malloc(sizeof(uint32_t) * 3 * m->nt);
     int nt = 0;
-    rt_material skin = rt_material_default(getenv("BENCH_DIFFUSE") ? RT_MAT_DIFFUSE : RT_MAT_SKIN);
+    /* skin, wet, teeth: the old SKIN / WET / TEETH presets as generic layered materials */
+    rt_material skin = rt_material_default(getenv("BENCH_DIFFUSE") ? RT_MAT_DIFFUSE : RT_MAT_LAYERED);
+    skin.albedo[0] = 0.70f; skin.albedo[1] = 0.48f; skin.albedo[2] = 0.38f;
+    if (skin.type == RT_MAT_LAYERED) {
+        skin.roughness = 0.55f; skin.roughness2 = 0.3f; skin.lobe_mix = 0.15f; skin.ior = 1.4f;
+        skin.grazing_tint[0] = 1.0f; skin.grazing_tint[1] = 0.45f; skin.grazing_tint[2] = 0.35f;
+        skin.grazing_strength = 0.6f;
+    } else {
+        skin.albedo[0] = skin.albedo[1] = skin.albedo[2] = 0.8f;
+    }
     int mskin = rt_scene_add_material(s, &skin, err);
-    rt_material wet = rt_material_default(RT_MAT_WET);
+    rt_material wet = rt_material_default(RT_MAT_LAYERED);
+    wet.albedo[0] = 0.60f; wet.albedo[1] = 0.25f; wet.albedo[2] = 0.25f;
+    wet.roughness = 0.2f; wet.ior = 1.37f;
     int mwet = rt_scene_add_material(s, &wet, err);
-    rt_material teeth = rt_material_default(RT_MAT_TEETH);
+    rt_material teeth = rt_material_default(RT_MAT_LAYERED);
+    teeth.albedo[0] = 0.85f; teeth.albedo[1] = 0.82f; teeth.albedo[2] = 0.72f;
+    teeth.roughness = 0.35f; teeth.ior = 1.54f;
+    teeth.grazing_tint[0] = 0.75f; teeth.grazing_tint[1] = 0.80f; teeth.grazing_tint[2] = 0.95f;
+    teeth.grazing_strength = 0.4f;
     int mteeth = rt_scene_add_material(s, &teeth, err);
     rt_material cornea = rt_material_default(RT_MAT_DIELECTRIC);
     int mcornea = rt_scene_add_material(s, &cornea, err);
@@ -163,12 +165,9 @@ static int add_head(rt_scene *s, const objmesh *m, sp_err *err)
         else if (!strcmp(p->name, "M_ScleraLeft") || !strcmp(p->name, "M_ScleraRight")) { mat = mcornea; lab = 0; }
         else if (!strcmp(p->name, "M_LacrimalFluid")) { mat = mtear; lab = SP_LABEL_TEAR_LINE; }
         else if (!strcmp(p->name, "M_IrisLeft") || !strcmp(p->name, "M_IrisRight")) {
-            rt_material eye = rt_material_default(RT_MAT_EYE);
-            part_centroid(m, p, eye.eye_center);
-            eye.eye_axis[0] = 0; eye.eye_axis[1] = 0; eye.eye_axis[2] = 1;
-            eye.pupil_angle = 0.17f;
-            eye.iris_angle = 0.50f;
-            eye.iris_color[0] = 0.12f; eye.iris_color[1] = 0.22f; eye.iris_color[2] = 0.30f;
+            /* plain sclera (render/ has no procedural iris any more) */
+            rt_material eye = rt_material_default(RT_MAT_DIFFUSE);
+            eye.albedo[0] = eye.albedo[1] = eye.albedo[2] = 0.75f;
             mat = rt_scene_add_material(s, &eye, err);
             lab = p->name[6] == 'L' ? SP_LABEL_IRIS_LEFT : SP_LABEL_IRIS_RIGHT;
         }
@@ -445,12 +444,12 @@ int main(int argc, char **argv)
         if (getenv("BENCH_DEPTH")) st.max_depth = atoi(getenv("BENCH_DEPTH"));
         if (getenv("BENCH_STRATEGY")) st.strategy = (enum rt_strategy)atoi(getenv("BENCH_STRATEGY"));
         rt_camera cam = head_camera(&m, 256);
-        rt_frame *f = rt_frame_new(256, 256);
+        rt_frame *f = rt_frame_new(256, 256, &err);
         double sec, mr;
         render_timed(s, &cam, env, st, 5, f, &sec, &mr);
         printf("256x256 16 spp: %.3f s (cpu %.3f s), %.2f Mrays/s, %llu rays\n", sec, g_cpu, mr, (unsigned long long)f->rays);
         if (getenv("BENCH_NOISE")) {
-            rt_frame *ref = rt_frame_new(256, 256);
+            rt_frame *ref = rt_frame_new(256, 256, &err);
             rt_settings rs = st;
             rs.spp = 512;
             rs.seed = 77;
@@ -530,7 +529,7 @@ int main(int argc, char **argv)
     for (int si = 0; si < 2; si++) {
         int W = sizes[si];
         rt_camera cam = head_camera(&m, W);
-        rt_frame *ref = rt_frame_new(W, W), *f = rt_frame_new(W, W);
+        rt_frame *ref = rt_frame_new(W, W, &err), *f = rt_frame_new(W, W, &err);
         rt_settings rs = st;
         rs.spp = quick ? 128 : (W == 256 ? 1024 : 256);
         rs.seed = 999;
@@ -573,7 +572,7 @@ int main(int argc, char **argv)
         rt_scene_commit(sh, &err);
         double tc = now();
         rt_camera cam = head_camera(&m, 256);
-        rt_frame *f = rt_frame_new(256, 256);
+        rt_frame *f = rt_frame_new(256, 256, &err);
         double raw = raw_mrays(sh, &cam, quick ? 4 : 16);
         rt_settings ss = st;
         ss.spp = 64;

@@ -7,7 +7,7 @@
  * rt_visibility answers "is this 3D point seen by the camera, and if not, what hides it".
  *
  * Conventions (also in docs/render.md):
- * - Units: whatever the caller uses (the generator: ICT centimetres). Depth is in those units.
+ * - Units: whatever the caller uses (the generator: metres). Depth is in those units.
  * - Camera (OpenCV): x_c = R x_w + t; the camera looks along +z_c, x_c right, y_c down in the
  *   image. A point projects to continuous pixel coordinates u = fx x_c/z_c + cx,
  *   v = fy y_c/z_c + cy. Pixel (i, j) (column i, row j, row 0 at the top) covers
@@ -38,7 +38,13 @@ typedef struct rt_env rt_env;
 
 /* ---- device ---------------------------------------------------------------------------- */
 
-/* threads <= 0: all cores. Caller frees with rt_device_free (after freeing its scenes). */
+/* The most threads a device runs (its pool and Embree's). */
+#define RT_MAX_THREADS 256
+
+/* threads <= 0: all cores (at most RT_MAX_THREADS). Returns NULL and fills err when threads >
+ * RT_MAX_THREADS (bad input), or when Embree or the thread pool cannot start. Embree errors of
+ * later calls on the device are reported, with Embree's message, in the sp_err of the rt_ call
+ * that failed. Caller frees with rt_device_free (after freeing its scenes). */
 rt_device *rt_device_new(int threads, sp_err *err);
 void rt_device_free(rt_device *dev);
 int rt_device_threads(const rt_device *dev);
@@ -51,25 +57,21 @@ enum rt_wrap { RT_WRAP_REPEAT = 0, RT_WRAP_CLAMP = 1 };
  * (x, y) covers uv [x/w, (x+1)/w) x [y/h, (y+1)/h); callers whose images have row 0 at the top
  * and v up pass flip_v = 1). Data is copied. Bilinear filtering. Reference counted: materials
  * that use a texture retain it, so the caller may rt_texture_free it right after adding the
- * materials. Returns NULL on bad arguments or allocation failure. */
+ * materials. Returns NULL and fills err on bad arguments or allocation failure. */
 rt_texture *rt_texture_new(int w, int h, int channels, const float *data, enum rt_wrap wrap,
-                           int flip_v);
+                           int flip_v, sp_err *err);
 void rt_texture_free(rt_texture *tex);
 
 /* ---- materials ------------------------------------------------------------------------- */
 
 enum rt_material_type {
-    RT_MAT_DIFFUSE = 0,  /* Lambert */
-    RT_MAT_GLOSSY,       /* diffuse + one GGX specular lobe (dielectric Fresnel) */
-    RT_MAT_SKIN,         /* diffuse with a red-shifted terminator (cheap subsurface look) +
-                            dual-lobe GGX */
-    RT_MAT_DIELECTRIC,   /* smooth glass-like: refracting (closed shells, e.g. cornea) or thin
-                            (tear line); see docs for the "caustics off" rule */
-    RT_MAT_EYE,          /* the inner, opaque eyeball: pupil / iris / sclera by angle from the
-                            eye axis or by albedo texture; meant to sit under a DIELECTRIC cornea */
-    RT_MAT_HAIR,         /* hair fibre (Chiang 2016 when rt_hairbsdf is present) */
-    RT_MAT_TEETH,        /* diffuse + GGX with a translucent edge tint */
-    RT_MAT_WET,          /* gums / tongue: diffuse + sharp specular */
+    RT_MAT_DIFFUSE = 0, /* Lambert: albedo (x albedo_tex), optional normal map; nothing else */
+    RT_MAT_LAYERED,     /* a Lambert base under one or two GGX lobes with dielectric (Schlick)
+                           Fresnel, and an optional grazing tint of the base (see below) */
+    RT_MAT_DIELECTRIC,  /* smooth glass-like: refracting (closed shells, e.g. a cornea) or thin
+                           (RT_MATF_THIN); see docs/render.md for the "caustics off" rule */
+    RT_MAT_HAIR,        /* hair fibre (Chiang 2016, rt_hairbsdf); on a mesh: Lambert in the
+                           fibre's colour */
     RT_MAT_TYPE_COUNT
 };
 
@@ -79,35 +81,43 @@ enum {
     RT_MATF_THIN = 1 << 1             /* DIELECTRIC: thin sheet (no refraction) */
 };
 
+/* One material. Fields a type does not name below are ignored by it.
+ *
+ * LAYERED: f = base + (1 - mix) GGX(roughness) F + mix GGX(roughness2) F, where
+ *   F = specular * Schlick(F0 from ior) at the microfacet normal, and
+ *   base = albedo/pi (1 - specular F(cos_i)) (1 - specular F(cos_o)) T(cos_i) T(cos_o) with the
+ *   grazing tint T(c) = 1 - grazing_strength (1 - grazing_tint) (1 - c), per channel.
+ *   The tint turns the base towards grazing_tint where light or view graze the surface: a red
+ *   tint is the cheap look of light that travelled under skin (the terminator), a blue-grey
+ *   one that of translucent edges (enamel). Symmetric in i and o (reciprocal); it only removes
+ *   energy. specular = 0 leaves a (tinted) Lambert base; lobe_mix = 0 one lobe;
+ *   grazing_strength = 0 no tint. A low roughness (~0.2) is a sharp, wet-looking highlight.
+ *   (The head presets: gen/scene/, prefix sc_.) */
 typedef struct rt_material {
     enum rt_material_type type;
     unsigned flags;
-    float albedo[3];          /* diffuse albedo (linear); multiplied by albedo_tex if set */
-    float roughness;          /* GGX alpha = roughness^2 (primary lobe); times roughness_tex */
-    float roughness2;         /* SKIN: second lobe roughness */
-    float lobe_mix;           /* SKIN: weight of the second lobe in [0,1] */
-    float specular;           /* scale of the specular lobes in [0,1] (1 = physical Fresnel) */
-    float ior;                /* Fresnel index for specular lobes and dielectrics */
-    float tint[3];            /* SKIN: colour of the terminator (red shift), TEETH: edge tint;
-                                 (1,1,1) disables */
-    float tint_strength;      /* in [0,1] */
-    /* EYE (inner eyeball): world-space centre and unit optical axis (pointing out of the
-     * pupil), angular radii (radians, from the axis) of pupil and iris; colours. If albedo_tex
-     * is set it replaces this procedural shading. */
-    float eye_center[3], eye_axis[3];
-    float pupil_angle, iris_angle;
-    float iris_color[3], sclera_color[3];
+    float albedo[3];          /* DIFFUSE, LAYERED: diffuse albedo (linear), times albedo_tex */
+    float roughness;          /* LAYERED: lobe 1, GGX alpha = roughness^2; times roughness_tex */
+    float roughness2;         /* LAYERED: lobe 2 roughness (used when lobe_mix > 0) */
+    float lobe_mix;           /* LAYERED: weight of lobe 2 in [0,1] */
+    float specular;           /* LAYERED: scale of the specular lobes in [0,1] (1 = physical) */
+    float ior;                /* LAYERED: Fresnel index of the lobes; DIELECTRIC: its index */
+    float grazing_tint[3];    /* LAYERED: colour the base turns to at grazing angles */
+    float grazing_strength;   /* LAYERED: in [0,1]; 0 disables the tint */
     /* HAIR: melanin concentrations, longitudinal roughness, azimuthal roughness, cuticle tilt
      * (degrees). */
     float eumelanin, pheomelanin, hair_roughness, hair_azimuthal_roughness, cuticle_tilt_deg;
-    /* Optional textures through the mesh UVs (retained). albedo: 3 or 4 channels (linear);
-     * normal: 3 channels tangent space in [0,1] encoding (OpenGL convention, +v = +bitangent);
-     * roughness: 1 channel multiplier. */
+    /* Optional textures through the mesh UVs (retained). albedo: 3 or 4 channels (linear; 1
+     * channel scales all three); normal: 3 channels tangent space in [0,1] encoding (OpenGL
+     * convention, +v = +bitangent); roughness: 1 channel multiplier. */
     rt_texture *albedo_tex, *normal_tex, *roughness_tex;
     float normal_strength;    /* scales the tangent xy of the normal map (1 = as is) */
 } rt_material;
 
-/* Sensible defaults for a type (albedo 0.8 grey, IOR 1.4/1.376 etc.); fill, then adjust. */
+/* Defaults for a type, then adjust: every type albedo 0.8 grey, normal_strength 1, no
+ * textures, no flags; LAYERED roughness 0.3, roughness2 0.5, lobe_mix 0, specular 1, ior 1.45,
+ * grazing_tint (1,1,1) strength 0 (one plain glossy lobe); DIELECTRIC ior 1.376 (cornea),
+ * AOV_TRANSPARENT; HAIR eumelanin 1, pheomelanin 0.1, roughness 0.3, azimuthal 0.3, tilt 2. */
 rt_material rt_material_default(enum rt_material_type type);
 
 /* ---- scene ----------------------------------------------------------------------------- */
@@ -191,9 +201,10 @@ int rt_scene_commit(rt_scene *scene, sp_err *err);
 /* ---- environment ----------------------------------------------------------------------- */
 
 /* Lat-long RGB float image (3*w*h, row-major, row 0 = zenith), copied; builds the
- * importance-sampling tables. Caller frees with rt_env_free. */
+ * importance-sampling tables. Caller frees with rt_env_free. Both return NULL and fill err on
+ * bad arguments or allocation failure. */
 rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err);
-rt_env *rt_env_new_constant(float r, float g, float b);
+rt_env *rt_env_new_constant(float r, float g, float b, sp_err *err);
 void rt_env_free(rt_env *env);
 
 /* ---- camera, settings, frame ----------------------------------------------------------- */
@@ -258,8 +269,8 @@ typedef struct rt_frame {
     uint64_t rays, shadow_rays;
 } rt_frame;
 
-/* Caller frees with rt_frame_free. NULL on allocation failure. */
-rt_frame *rt_frame_new(int width, int height);
+/* Caller frees with rt_frame_free. NULL and err filled on a bad size or allocation failure. */
+rt_frame *rt_frame_new(int width, int height, sp_err *err);
 void rt_frame_free(rt_frame *frame);
 
 /* Renders into out (same size as the camera). Returns 0, or -1 and fills err. */

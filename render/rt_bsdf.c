@@ -91,18 +91,20 @@ static float ggx_eval(float alpha, sp_v3 wo, sp_v3 wi, float *pdf)
 
 void rt_bsdf_layered_from_material(rt_bsdf *b, const rt_material *m, sp_v3 albedo, float rough)
 {
+    /* DIFFUSE (and HAIR on a mesh) is the layered model with every option off. */
+    int layered = m->type == RT_MAT_LAYERED;
     b->kind = RT_BSDF_LAYERED;
     b->diffuse = albedo;
-    b->tint = sp_v3_make(m->tint[0], m->tint[1], m->tint[2]);
-    b->tint_strength = (m->type == RT_MAT_SKIN || m->type == RT_MAT_TEETH) ? m->tint_strength : 0.0f;
+    b->tint = sp_v3_make(m->grazing_tint[0], m->grazing_tint[1], m->grazing_tint[2]);
+    b->tint_strength = layered ? m->grazing_strength : 0.0f;
     float r1 = clampf(rough, 0.02f, 1.0f);
     b->alpha1 = r1 * r1;
     float r2 = clampf(m->roughness2, 0.02f, 1.0f);
     b->alpha2 = r2 * r2;
-    b->mix2 = m->type == RT_MAT_SKIN ? clampf(m->lobe_mix, 0.0f, 1.0f) : 0.0f;
+    b->mix2 = layered ? clampf(m->lobe_mix, 0.0f, 1.0f) : 0.0f;
     float e = m->ior > 0 ? m->ior : 1.45f;
     b->f0 = ((e - 1.0f) / (e + 1.0f)) * ((e - 1.0f) / (e + 1.0f));
-    b->spec = (m->type == RT_MAT_DIFFUSE || m->type == RT_MAT_HAIR) ? 0.0f : clampf(m->specular, 0.0f, 1.0f);
+    b->spec = layered ? clampf(m->specular, 0.0f, 1.0f) : 0.0f;
 }
 
 static inline float tint_ch(float strength, float tint, float c)

@@ -2,10 +2,10 @@
  *
  * A shading point carries its local frame and the parameters resolved from the material and
  * its textures (rt_bsdf_setup does that from an rt_material). Three families:
- *   LAYERED    (DIFFUSE, GLOSSY, SKIN, TEETH, WET, EYE): a diffuse base under up to two GGX
- *              lobes with Schlick Fresnel. The base is weighted by (1 - F(cos_i))(1 - F(cos_o))
+ *   LAYERED    (RT_MAT_LAYERED, and DIFFUSE as its case with every option off): a diffuse
+ *              base under up to two GGX lobes with Schlick Fresnel. The base is weighted by (1 - F(cos_i))(1 - F(cos_o))
  *              (energy the specular layer reflected cannot also be diffused) and by a
- *              symmetric terminator tint T(cos_i) T(cos_o), T(c) = 1 - s (1 - tint) (1 - c):
+ *              symmetric grazing tint T(cos_i) T(cos_o), T(c) = 1 - s (1 - tint) (1 - c):
  *              near grazing light or view the diffuse colour shifts towards `tint`, the cheap
  *              look of light that travelled under the skin (red at the terminator) or through
  *              enamel edges (blue-grey). Symmetric in i and o, so reciprocal; it only removes

@@ -51,43 +51,57 @@ static void *worker_main(void *arg)
     return NULL;
 }
 
+int rt_pool_test_fail_at = -1;
+
+/* Stops and joins the first `started` workers and frees the pool's resources. */
+static void pool_shutdown(rt_pool *p, int started)
+{
+    pthread_mutex_lock(&p->mu);
+    p->quit = 1;
+    pthread_cond_broadcast(&p->wake);
+    pthread_mutex_unlock(&p->mu);
+    for (int i = 0; i < started; i++) pthread_join(p->workers[i], NULL);
+    free(p->workers);
+    p->workers = NULL;
+    pthread_mutex_destroy(&p->mu);
+    pthread_cond_destroy(&p->wake);
+    pthread_cond_destroy(&p->done);
+}
+
 int rt_pool_init(rt_pool *p, int nthreads)
 {
     memset(p, 0, sizeof *p);
     p->nthreads = nthreads;
+    int fail_at = rt_pool_test_fail_at;
+    rt_pool_test_fail_at = -1;
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->wake, NULL);
     pthread_cond_init(&p->done, NULL);
     if (nthreads > 1) {
-        p->workers = calloc((size_t)(nthreads - 1), sizeof *p->workers);
-        if (!p->workers) return -1;
+        p->workers = fail_at == 0 ? NULL : calloc((size_t)(nthreads - 1), sizeof *p->workers);
+        if (!p->workers) {
+            pool_shutdown(p, 0);
+            return -1;
+        }
     }
     for (int i = 0; i < nthreads - 1; i++) {
-        worker_arg *wa = malloc(sizeof *wa);
-        if (!wa) { p->nthreads = i + 1; return -1; }
+        worker_arg *wa = i + 1 == fail_at ? NULL : malloc(sizeof *wa);
+        if (!wa) {
+            pool_shutdown(p, i);
+            return -1;
+        }
         wa->pool = p;
         wa->index = i + 1;
         if (pthread_create(&p->workers[i], NULL, worker_main, wa) != 0) {
             free(wa);
-            p->nthreads = i + 1;
+            pool_shutdown(p, i);
             return -1;
         }
     }
     return 0;
 }
 
-void rt_pool_destroy(rt_pool *p)
-{
-    pthread_mutex_lock(&p->mu);
-    p->quit = 1;
-    pthread_cond_broadcast(&p->wake);
-    pthread_mutex_unlock(&p->mu);
-    for (int i = 0; i < p->nthreads - 1; i++) pthread_join(p->workers[i], NULL);
-    free(p->workers);
-    pthread_mutex_destroy(&p->mu);
-    pthread_cond_destroy(&p->wake);
-    pthread_cond_destroy(&p->done);
-}
+void rt_pool_destroy(rt_pool *p) { pool_shutdown(p, p->nthreads - 1); }
 
 void rt_pool_run(rt_pool *p, int nitems, rt_job_fn fn, void *ctx)
 {
@@ -107,13 +121,61 @@ void rt_pool_run(rt_pool *p, int nitems, rt_job_fn fn, void *ctx)
     pthread_mutex_unlock(&p->mu);
 }
 
+/* ---- Embree errors ---- */
+
+static const char *embree_error_name(int code)
+{
+    switch (code) {
+    case RTC_ERROR_NONE: return "NONE";
+    case RTC_ERROR_UNKNOWN: return "UNKNOWN";
+    case RTC_ERROR_INVALID_ARGUMENT: return "INVALID_ARGUMENT";
+    case RTC_ERROR_INVALID_OPERATION: return "INVALID_OPERATION";
+    case RTC_ERROR_OUT_OF_MEMORY: return "OUT_OF_MEMORY";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "UNSUPPORTED_CPU";
+    case RTC_ERROR_CANCELLED: return "CANCELLED";
+    default: return "?";
+    }
+}
+
+/* Embree's error callback: keeps the last message for the failing rt_ call to report. */
+static void embree_error(void *user, enum RTCError code, const char *str)
+{
+    rt_device *dev = user;
+    pthread_mutex_lock(&dev->err_mu);
+    snprintf(dev->err_msg, sizeof dev->err_msg, "%s", str && *str ? str : "(no message)");
+    dev->err_code = (int)code;
+    pthread_mutex_unlock(&dev->err_mu);
+}
+
+int rt_device_error(rt_device *dev, sp_err *err, const char *what)
+{
+    /* the calling thread's code (and clear it), then the callback's message */
+    enum RTCError e = rtcGetDeviceError(dev->edev);
+    char msg[sizeof dev->err_msg];
+    pthread_mutex_lock(&dev->err_mu);
+    int code = dev->err_code;
+    memcpy(msg, dev->err_msg, sizeof msg);
+    dev->err_code = RTC_ERROR_NONE;
+    dev->err_msg[0] = 0;
+    pthread_mutex_unlock(&dev->err_mu);
+    if (code == RTC_ERROR_NONE && e == RTC_ERROR_NONE) return 0;
+    if (code == RTC_ERROR_NONE) return sp_err_set(err, "%s: Embree error %s", what, embree_error_name((int)e));
+    return sp_err_set(err, "%s: Embree error %s: %s", what, embree_error_name(code), msg);
+}
+
+/* ---- device ---- */
+
 rt_device *rt_device_new(int threads, sp_err *err)
 {
+    if (threads > RT_MAX_THREADS) {
+        sp_err_input(err, "rt_device_new: %d threads requested, at most %d supported", threads,
+                     RT_MAX_THREADS);
+        return NULL;
+    }
     if (threads <= 0) {
         long n = sysconf(_SC_NPROCESSORS_ONLN);
-        threads = n > 0 ? (int)n : 1;
+        threads = n <= 0 ? 1 : (n > RT_MAX_THREADS ? RT_MAX_THREADS : (int)n);
     }
-    if (threads > 256) threads = 256;
     rt_sampler_init();
     rt_device *dev = calloc(1, sizeof *dev);
     if (!dev) { sp_err_set(err, "rt_device_new: out of memory"); return NULL; }
@@ -121,15 +183,17 @@ rt_device *rt_device_new(int threads, sp_err *err)
     snprintf(cfg, sizeof cfg, "threads=%d,verbose=0", threads);
     dev->edev = rtcNewDevice(cfg);
     if (!dev->edev) {
-        sp_err_set(err, "rt_device_new: rtcNewDevice(\"%s\") failed (error %d)", cfg,
-                   (int)rtcGetDeviceError(NULL));
+        sp_err_set(err, "rt_device_new: rtcNewDevice(\"%s\") failed (Embree error %s)", cfg,
+                   embree_error_name((int)rtcGetDeviceError(NULL)));
         free(dev);
         return NULL;
     }
+    pthread_mutex_init(&dev->err_mu, NULL);
+    rtcSetDeviceErrorFunction(dev->edev, embree_error, dev);
     if (rt_pool_init(&dev->pool, threads) != 0) {
         sp_err_set(err, "rt_device_new: could not start %d threads", threads);
-        rt_pool_destroy(&dev->pool);
         rtcReleaseDevice(dev->edev);
+        pthread_mutex_destroy(&dev->err_mu);
         free(dev);
         return NULL;
     }
@@ -141,6 +205,7 @@ void rt_device_free(rt_device *dev)
     if (!dev) return;
     rt_pool_destroy(&dev->pool);
     rtcReleaseDevice(dev->edev);
+    pthread_mutex_destroy(&dev->err_mu);
     free(dev);
 }
 

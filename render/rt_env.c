@@ -52,12 +52,20 @@ static const rt_env_texel *texel_of(const rt_env *e, sp_v3 d)
     return e->tex + (size_t)y * e->w + x;
 }
 
-rt_env *rt_env_new_constant(float r, float g, float b)
+rt_env *rt_env_new_constant(float r, float g, float b, sp_err *err)
 {
+    if (!(isfinite(r) && isfinite(g) && isfinite(b) && r >= 0 && g >= 0 && b >= 0)) {
+        sp_err_set(err, "rt_env_new_constant: radiance must be finite and >= 0 (got %g %g %g)",
+                   (double)r, (double)g, (double)b);
+        return NULL;
+    }
     rt_env *e = calloc(1, sizeof *e);
-    if (!e) return NULL;
-    e->tex = malloc(sizeof *e->tex);
-    if (!e->tex) { free(e); return NULL; }
+    if (e) e->tex = malloc(sizeof *e->tex);
+    if (!e || !e->tex) {
+        free(e);
+        sp_err_set(err, "rt_env_new_constant: out of memory");
+        return NULL;
+    }
     e->tex[0].rgb[0] = r; e->tex[0].rgb[1] = g; e->tex[0].rgb[2] = b;
     e->tex[0].prob = 1.0f;
     e->w = e->h = 1;

@@ -30,7 +30,17 @@ typedef struct rt_pool {
 struct rt_device {
     RTCDevice edev;
     rt_pool pool;
+    /* The last message of Embree's error callback (which may run on any thread, Embree's own
+     * build threads included), until rt_device_error takes it; guarded by err_mu. */
+    pthread_mutex_t err_mu;
+    char err_msg[512];
+    int err_code; /* enum RTCError of err_msg, RTC_ERROR_NONE when empty */
 };
+
+/* If Embree reported an error since the last call (its callback's message or the calling
+ * thread's error code), takes and clears it, fills err with "what: Embree error NAME: message"
+ * and returns -1; returns 0 when there is none. */
+int rt_device_error(rt_device *dev, sp_err *err, const char *what);
 
 struct rt_texture {
     int w, h, c, wrap, refs;
@@ -104,7 +114,13 @@ void rt_env_st(sp_v3 d, float *s, float *t);
 void rt_texture_sample(const rt_texture *tex, float u, float v, float *out);
 
 /* ---- pool ---- */
+/* Starts nthreads - 1 workers. On failure returns -1 with nothing left to destroy (workers
+ * that did start are stopped and joined). */
 int rt_pool_init(rt_pool *p, int nthreads);
+/* Test hook (compiled in every build, white-box tests only; -1 = off): k = 0 makes the next
+ * rt_pool_init fail as if its worker array could not be allocated, k >= 1 as if starting worker
+ * k failed after workers 1..k-1 started. Reset to -1 by the failing call. */
+extern int rt_pool_test_fail_at;
 void rt_pool_destroy(rt_pool *p);
 /* Runs fn(ctx, item, thread) for item in [0, nitems) on all threads; returns when done. */
 void rt_pool_run(rt_pool *p, int nitems, rt_job_fn fn, void *ctx);

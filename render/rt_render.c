@@ -7,12 +7,12 @@
  * strategy using the other's pdf for the same direction. Russian roulette after rr_depth.
  *
  * Dielectrics follow a "caustics off" rule, as production renderers offer it: camera rays and
- * their purely specular continuations refract and reflect at dielectrics exactly (the iris is
- * seen through the refracting cornea, the cornea mirrors the environment), but once a path has
- * scattered off a non-delta surface, dielectrics are crossed in a straight line with weight 1,
- * and shadow rays pass through them too (an occlusion filter in rt_scene.c). Light sampling and
- * BSDF sampling then see the same world, so MIS stays consistent, and the iris and sclera under
- * the cornea are lit by NEE instead of by chance refracted paths (no noise from the eye shell).
+ * their purely specular continuations refract and reflect at dielectrics exactly (what lies
+ * under a refracting shell is seen through it, the shell mirrors the environment), but once a
+ * path has scattered off a non-delta surface, dielectrics are crossed in a straight line with
+ * weight 1, and shadow rays pass through them too (an occlusion filter in rt_scene.c). Light
+ * sampling and BSDF sampling then see the same world, so MIS stays consistent, and surfaces
+ * under a shell are lit by NEE instead of by chance refracted paths (no noise from the shell).
  *
  * Determinism: sample k of pixel (i, j) draws its numbers from rt_sampler (scrambled Sobol pairs,
  * hashed PCG past them), a function of (seed, pixel index, k, dimension) only; the pixel's
@@ -50,11 +50,17 @@ rt_settings rt_settings_default(void)
     return s;
 }
 
-rt_frame *rt_frame_new(int w, int h)
+rt_frame *rt_frame_new(int w, int h, sp_err *err)
 {
-    if (w <= 0 || h <= 0) return NULL;
+    if (w <= 0 || h <= 0) {
+        sp_err_set(err, "rt_frame_new: size must be >= 1x1 (got %dx%d)", w, h);
+        return NULL;
+    }
     rt_frame *f = calloc(1, sizeof *f);
-    if (!f) return NULL;
+    if (!f) {
+        sp_err_set(err, "rt_frame_new: out of memory");
+        return NULL;
+    }
     size_t n = (size_t)w * (size_t)h;
     f->width = w;
     f->height = h;
@@ -67,6 +73,7 @@ rt_frame *rt_frame_new(int w, int h)
     f->label = calloc(n, sizeof(uint16_t));
     if (!f->rgb || !f->alpha || !f->depth || !f->normal || !f->tmpl || !f->albedo || !f->label) {
         rt_frame_free(f);
+        sp_err_set(err, "rt_frame_new: out of memory (%dx%d)", w, h);
         return NULL;
     }
     return f;
@@ -276,24 +283,6 @@ static sp_v3 surf_albedo(const surf *sf, float *rough)
         float c[4] = {1, 1, 1, 1};
         rt_texture_sample(m->roughness_tex, sf->uv[0], sf->uv[1], c);
         *rough *= c[0];
-    }
-    if (m->type == RT_MAT_EYE && !m->albedo_tex) {
-        sp_v3 dirp = sp_v3_norm(v3(sf->p.x - m->eye_center[0], sf->p.y - m->eye_center[1],
-                                   sf->p.z - m->eye_center[2]));
-        float c = dirp.x * m->eye_axis[0] + dirp.y * m->eye_axis[1] + dirp.z * m->eye_axis[2];
-        float ang = acosf(c < -1 ? -1 : (c > 1 ? 1 : c));
-        const float soft = 0.02f;
-        float tp = (ang - m->pupil_angle) / soft + 0.5f, ti = (ang - m->iris_angle) / soft + 0.5f;
-        tp = tp < 0 ? 0 : (tp > 1 ? 1 : tp);
-        ti = ti < 0 ? 0 : (ti > 1 ? 1 : ti);
-        /* iris darkens towards the limbus */
-        float limbus = 1.0f - 0.5f * (ang / (m->iris_angle > 0 ? m->iris_angle : 1.0f));
-        limbus = limbus < 0.3f ? 0.3f : limbus;
-        sp_v3 iris = sp_v3_scale(v3(m->iris_color[0], m->iris_color[1], m->iris_color[2]), limbus);
-        sp_v3 pupil = v3(0.01f, 0.01f, 0.01f);
-        sp_v3 sclera = v3(m->sclera_color[0], m->sclera_color[1], m->sclera_color[2]);
-        sp_v3 inner = sp_v3_add(sp_v3_scale(pupil, 1 - tp), sp_v3_scale(iris, tp));
-        a = sp_v3_add(sp_v3_scale(inner, 1 - ti), sp_v3_scale(sclera, ti));
     }
     return a;
 }

@@ -15,14 +15,21 @@
 /* ---- textures ---- */
 
 rt_texture *rt_texture_new(int w, int h, int channels, const float *data, enum rt_wrap wrap,
-                           int flip_v)
+                           int flip_v, sp_err *err)
 {
-    if (w <= 0 || h <= 0 || channels < 1 || channels > 4 || !data) return NULL;
+    if (w <= 0 || h <= 0 || channels < 1 || channels > 4 || !data) {
+        sp_err_set(err, "rt_texture_new: need data of w, h >= 1 and 1..4 channels (got %dx%dx%d%s)",
+                   w, h, channels, data ? "" : ", no data");
+        return NULL;
+    }
     rt_texture *t = calloc(1, sizeof *t);
-    if (!t) return NULL;
     size_t row = (size_t)w * (size_t)channels;
-    t->data = malloc(row * (size_t)h * sizeof(float));
-    if (!t->data) { free(t); return NULL; }
+    if (t) t->data = malloc(row * (size_t)h * sizeof(float));
+    if (!t || !t->data) {
+        free(t);
+        sp_err_set(err, "rt_texture_new: out of memory (%dx%dx%d)", w, h, channels);
+        return NULL;
+    }
     for (int y = 0; y < h; y++) {
         int src = flip_v ? h - 1 - y : y;
         memcpy(t->data + (size_t)y * row, data + (size_t)src * row, row * sizeof(float));
@@ -77,48 +84,25 @@ rt_material rt_material_default(enum rt_material_type type)
     m.type = type;
     for (int c = 0; c < 3; c++) {
         m.albedo[c] = 0.8f;
-        m.tint[c] = 1.0f;
-        m.sclera_color[c] = 0.75f;
+        m.grazing_tint[c] = 1.0f;
     }
     m.roughness = 0.5f;
     m.roughness2 = 0.5f;
     m.specular = 1.0f;
     m.ior = 1.45f;
     m.normal_strength = 1.0f;
-    m.iris_color[0] = 0.20f; m.iris_color[1] = 0.10f; m.iris_color[2] = 0.05f;
-    m.pupil_angle = 0.12f;
-    m.iris_angle = 0.42f;
-    m.eye_axis[2] = 1.0f;
     m.eumelanin = 1.0f;
     m.pheomelanin = 0.1f;
     m.hair_roughness = 0.3f;
     m.hair_azimuthal_roughness = 0.3f;
     m.cuticle_tilt_deg = 2.0f;
     switch (type) {
-    case RT_MAT_SKIN:
-        m.albedo[0] = 0.70f; m.albedo[1] = 0.48f; m.albedo[2] = 0.38f;
-        m.roughness = 0.55f; m.roughness2 = 0.3f; m.lobe_mix = 0.15f;
-        m.ior = 1.4f;
-        m.tint[0] = 1.0f; m.tint[1] = 0.45f; m.tint[2] = 0.35f; m.tint_strength = 0.6f;
-        break;
+    case RT_MAT_LAYERED: m.roughness = 0.3f; break;
     case RT_MAT_DIELECTRIC:
         m.ior = 1.376f;
         m.roughness = 0.0f;
         m.flags = RT_MATF_AOV_TRANSPARENT;
         break;
-    case RT_MAT_EYE:
-        m.roughness = 0.6f; m.specular = 0.0f;
-        break;
-    case RT_MAT_TEETH:
-        m.albedo[0] = 0.85f; m.albedo[1] = 0.82f; m.albedo[2] = 0.72f;
-        m.roughness = 0.35f; m.ior = 1.54f;
-        m.tint[0] = 0.75f; m.tint[1] = 0.80f; m.tint[2] = 0.95f; m.tint_strength = 0.4f;
-        break;
-    case RT_MAT_WET:
-        m.albedo[0] = 0.60f; m.albedo[1] = 0.25f; m.albedo[2] = 0.25f;
-        m.roughness = 0.2f; m.ior = 1.37f;
-        break;
-    case RT_MAT_GLOSSY: m.roughness = 0.3f; break;
     default: break;
     }
     return m;
@@ -149,9 +133,6 @@ int rt_scene_add_material(rt_scene *s, const rt_material *mat, sp_err *err)
     if (m.albedo_tex) m.albedo_tex->refs++;
     if (m.normal_tex) m.normal_tex->refs++;
     if (m.roughness_tex) m.roughness_tex->refs++;
-    float al = sqrtf(m.eye_axis[0] * m.eye_axis[0] + m.eye_axis[1] * m.eye_axis[1] +
-                     m.eye_axis[2] * m.eye_axis[2]);
-    if (al > 0) for (int c = 0; c < 3; c++) m.eye_axis[c] /= al;
     s->mats[s->nmats] = m;
     return s->nmats++;
 }
@@ -186,9 +167,10 @@ rt_scene *rt_scene_new(rt_device *dev, const rt_scene_opts *opts, sp_err *err)
     if (opts) s->opts = *opts;
     else s->opts.build = RT_BUILD_MEDIUM;
     scene_make_embree(s);
-    if (!s->es) {
-        sp_err_set(err, "rt_scene_new: rtcNewScene failed (error %d)",
-                   (int)rtcGetDeviceError(dev->edev));
+    int bad = rt_device_error(dev, err, "rt_scene_new");
+    if (!bad && !s->es) bad = sp_err_set(err, "rt_scene_new: rtcNewScene failed");
+    if (bad) {
+        if (s->es) rtcReleaseScene(s->es);
         free(s);
         return NULL;
     }
@@ -301,12 +283,13 @@ int rt_scene_add_mesh(rt_scene *s, const rt_mesh_desc *d, sp_err *err)
         g->prim_label[i] = d->tri_label ? d->tri_label[i] : d->label;
     }
     g->g = rtcNewGeometry(s->dev->edev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    float *vb = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                        3 * sizeof(float), nv);
-    uint32_t *ib = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                           3 * sizeof(uint32_t), nt);
+    float *vb = g->g ? rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                               3 * sizeof(float), nv) : NULL;
+    uint32_t *ib = g->g ? rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                  3 * sizeof(uint32_t), nt) : NULL;
     if (!vb || !ib) {
         geom_free(g);
+        if (rt_device_error(s->dev, err, "rt_scene_add_mesh")) return -1;
         return sp_err_set(err, "rt_scene_add_mesh: Embree buffer allocation failed");
     }
     memcpy(vb, d->positions, nv * 3 * sizeof(float));
@@ -321,6 +304,11 @@ int rt_scene_add_mesh(rt_scene *s, const rt_mesh_desc *d, sp_err *err)
     }
     rtcCommitGeometry(g->g);
     unsigned id = rtcAttachGeometry(s->es, g->g);
+    if (rt_device_error(s->dev, err, "rt_scene_add_mesh")) {
+        if (id != RTC_INVALID_GEOMETRY_ID) rtcDetachGeometry(s->es, id);
+        geom_free(g);
+        return -1;
+    }
     if ((int)id != s->ngeoms) {
         geom_free(g);
         return sp_err_set(err, "rt_scene_add_mesh: unexpected Embree geometry id %u", id);
@@ -340,7 +328,7 @@ int rt_scene_update_mesh(rt_scene *s, int id, const float *positions, const floa
     rtcUpdateGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(g->g);
     s->committed = 0;
-    return 0;
+    return rt_device_error(s->dev, err, "rt_scene_update_mesh");
 }
 
 int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
@@ -380,13 +368,14 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
         type = d->shape == RT_CURVE_FLAT ? RTC_GEOMETRY_TYPE_FLAT_BSPLINE_CURVE
                                          : RTC_GEOMETRY_TYPE_ROUND_BSPLINE_CURVE;
     g->g = rtcNewGeometry(s->dev->edev, type);
-    rtcSetGeometryBuildQuality(g->g, geom_quality(s));
-    float *vb = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                        4 * sizeof(float), npts);
-    uint32_t *ib = rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
-                                           sizeof(uint32_t), nseg);
+    if (g->g) rtcSetGeometryBuildQuality(g->g, geom_quality(s));
+    float *vb = g->g ? rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                               4 * sizeof(float), npts) : NULL;
+    uint32_t *ib = g->g ? rtcSetNewGeometryBuffer(g->g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
+                                                  sizeof(uint32_t), nseg) : NULL;
     if (!vb || !ib) {
         geom_free(g);
+        if (rt_device_error(s->dev, err, "rt_scene_add_curves")) return -1;
         return sp_err_set(err, "rt_scene_add_curves: Embree buffer allocation failed");
     }
     size_t src = 0, dst = 0, seg = 0;
@@ -415,6 +404,11 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
     }
     rtcCommitGeometry(g->g);
     unsigned id = rtcAttachGeometry(s->es, g->g);
+    if (rt_device_error(s->dev, err, "rt_scene_add_curves")) {
+        if (id != RTC_INVALID_GEOMETRY_ID) rtcDetachGeometry(s->es, id);
+        geom_free(g);
+        return -1;
+    }
     if ((int)id != s->ngeoms) {
         geom_free(g);
         return sp_err_set(err, "rt_scene_add_curves: unexpected Embree geometry id %u", id);
@@ -426,8 +420,7 @@ int rt_scene_add_curves(rt_scene *s, const rt_curves_desc *d, sp_err *err)
 int rt_scene_commit(rt_scene *s, sp_err *err)
 {
     rtcCommitScene(s->es);
-    enum RTCError e = rtcGetDeviceError(s->dev->edev);
-    if (e != RTC_ERROR_NONE) return sp_err_set(err, "rt_scene_commit: Embree error %d", (int)e);
+    if (rt_device_error(s->dev, err, "rt_scene_commit")) return -1;
     s->committed = 1;
     return 0;
 }

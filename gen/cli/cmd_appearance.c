@@ -137,7 +137,7 @@ static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const
     uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
     int32_t *mat = malloc(sizeof(int32_t) * (size_t)h->ntris);
     uint16_t *lab = malloc(sizeof(uint16_t) * (size_t)h->ntris);
-    rt_frame *fr = rt_frame_new(size, size);
+    rt_frame *fr = rt_frame_new(size, size, err);
     if (!tris || !mat || !lab || !fr) { sp_err_set(err, "out of memory"); goto done; }
     if (pl_add_materials(sc, h, m, ids, err)) goto done;
     int nk = 0;
@@ -221,7 +221,7 @@ static rt_env *load_env(sp_err *err)
         if (env) return env;
     }
     free(d);
-    return rt_env_new_constant(0.8f, 0.8f, 0.8f);
+    return rt_env_new_constant(0.8f, 0.8f, 0.8f, err);
 }
 
 static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const float *rgb)

@@ -59,24 +59,31 @@ enum { M_SKIN, M_SOCKET, M_MOUTH, M_TEETH, M_CORNEA, M_EYE_R, M_EYE_L, M_COUNT }
 static int add_head(rt_scene *sc, const hm_head *h, sp_err *err)
 {
     rt_material m[M_COUNT];
-    m[M_SKIN] = rt_material_default(RT_MAT_SKIN);
+    /* the old SKIN / WET / TEETH presets as generic layered materials */
+    m[M_SKIN] = rt_material_default(RT_MAT_LAYERED);
+    m[M_SKIN].roughness = 0.55f; m[M_SKIN].roughness2 = 0.3f; m[M_SKIN].lobe_mix = 0.15f;
+    m[M_SKIN].ior = 1.4f;
+    m[M_SKIN].grazing_tint[0] = 1.0f; m[M_SKIN].grazing_tint[1] = 0.45f; m[M_SKIN].grazing_tint[2] = 0.35f;
+    m[M_SKIN].grazing_strength = 0.6f;
     m[M_SKIN].albedo[0] = 0.56f; m[M_SKIN].albedo[1] = 0.38f; m[M_SKIN].albedo[2] = 0.30f;
-    m[M_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    m[M_SOCKET] = m[M_SKIN];
     for (int k = 0; k < 3; k++) m[M_SOCKET].albedo[k] = m[M_SKIN].albedo[k] * 0.35f;
-    m[M_MOUTH] = rt_material_default(RT_MAT_WET);
+    m[M_MOUTH] = rt_material_default(RT_MAT_LAYERED);
+    m[M_MOUTH].roughness = 0.2f; m[M_MOUTH].ior = 1.37f;
     m[M_MOUTH].albedo[0] = 0.1f; m[M_MOUTH].albedo[1] = 0.015f; m[M_MOUTH].albedo[2] = 0.015f;
-    m[M_TEETH] = rt_material_default(RT_MAT_TEETH);
+    m[M_TEETH] = rt_material_default(RT_MAT_LAYERED);
+    m[M_TEETH].albedo[0] = 0.85f; m[M_TEETH].albedo[1] = 0.82f; m[M_TEETH].albedo[2] = 0.72f;
+    m[M_TEETH].roughness = 0.35f; m[M_TEETH].ior = 1.54f;
+    m[M_TEETH].grazing_tint[0] = 0.75f; m[M_TEETH].grazing_tint[1] = 0.80f; m[M_TEETH].grazing_tint[2] = 0.95f;
+    m[M_TEETH].grazing_strength = 0.4f;
     m[M_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
     m[M_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
     for (int e = 0; e < 2; e++) {
         rt_material *em = &m[e == HM_EYE_RIGHT ? M_EYE_R : M_EYE_L];
-        *em = rt_material_default(RT_MAT_EYE);
-        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
-        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = 0.52f;
-        em->pupil_angle = 0.18f;
-        em->iris_color[0] = 0.12f; em->iris_color[1] = 0.07f; em->iris_color[2] = 0.03f;
-        em->sclera_color[0] = 0.8f; em->sclera_color[1] = 0.75f; em->sclera_color[2] = 0.7f;
+        /* plain sclera: render/ has no procedural iris any more (the dataset's eyes come from
+         * the appearance maps' eye tile) */
+        *em = rt_material_default(RT_MAT_DIFFUSE);
+        em->albedo[0] = 0.8f; em->albedo[1] = 0.75f; em->albedo[2] = 0.7f;
     }
     int ids[M_COUNT];
     for (int i = 0; i < M_COUNT; i++)
@@ -235,7 +242,7 @@ static int render_one(const hair_opts *o, sp_err *err)
     set.bg_color[0] = set.bg_color[1] = set.bg_color[2] = 0.18f;
     set.key_irradiance[0] = set.key_irradiance[1] = set.key_irradiance[2] = 2.5f;
     set.key_dir[0] = 0.6f; set.key_dir[1] = 0.8f; set.key_dir[2] = 0.7f;
-    if (!(fr = rt_frame_new(o->size, o->size))) { sp_err_set(err, "out of memory"); goto done; }
+    if (!(fr = rt_frame_new(o->size, o->size, err))) goto done;
     if (rt_render(sc, &cam, env, &set, fr, err)) goto done;
     if (!(disp = col_display_new("srgb", err))) goto done;
     if (!(px = malloc(3 * (size_t)o->size * o->size))) { sp_err_set(err, "out of memory"); goto done; }

@@ -130,16 +130,16 @@ pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err 
     p->scene = rt_scene_new(p->dev, &so, err);
     if (!p->scene) goto fail;
     int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
-    p->frame = rt_frame_new(w, h);
-    if (!p->frame) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+    p->frame = rt_frame_new(w, h, err);
+    if (!p->frame) goto fail;
     p->display = col_display_new(rcp_string(r, "image.view"), err);
     if (!p->display) goto fail;
     if (rcp_bool(r, "outputs.mask_behind_hair")) {
         rt_scene_opts bo = {RT_BUILD_FAST, 1, 0};
         p->scene_bare = rt_scene_new(p->dev, &bo, err);
         if (!p->scene_bare) goto fail;
-        p->frame_bare = rt_frame_new(w, h);
-        if (!p->frame_bare) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+        p->frame_bare = rt_frame_new(w, h, err);
+        if (!p->frame_bare) goto fail;
     }
     int nt = p->head->ntris;
     p->tri_label16 = malloc(sizeof *p->tri_label16 * (size_t)nt);
@@ -331,61 +331,91 @@ static int sample_appearance(const smp_sample *s, ap_params *ap, sp_err *err)
     return ap_params_check(ap, err);
 }
 
-static rt_texture *tex_of(const ap_image *im)
+static rt_texture *tex_of(const ap_image *im, int *bad, sp_err *err)
 {
-    return im->data ? rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0) : NULL;
+    if (!im->data) return NULL;
+    rt_texture *t = rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0, err);
+    if (!t) *bad = 1;
+    return t;
+}
+
+/* The head presets as generic render materials (the old SKIN / WET / TEETH). */
+static rt_material mat_skin(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.70f; k.albedo[1] = 0.48f; k.albedo[2] = 0.38f;
+    k.roughness = 0.55f; k.roughness2 = 0.3f; k.lobe_mix = 0.15f;
+    k.ior = 1.4f;
+    k.grazing_tint[0] = 1.0f; k.grazing_tint[1] = 0.45f; k.grazing_tint[2] = 0.35f;
+    k.grazing_strength = 0.6f;
+    return k;
+}
+
+static rt_material mat_wet(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.60f; k.albedo[1] = 0.25f; k.albedo[2] = 0.25f;
+    k.roughness = 0.2f; k.ior = 1.37f;
+    return k;
+}
+
+static rt_material mat_teeth(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.85f; k.albedo[1] = 0.82f; k.albedo[2] = 0.72f;
+    k.roughness = 0.35f; k.ior = 1.54f;
+    k.grazing_tint[0] = 0.75f; k.grazing_tint[1] = 0.80f; k.grazing_tint[2] = 0.95f;
+    k.grazing_strength = 0.4f;
+    return k;
 }
 
 int pl_add_materials(rt_scene *scene, const hm_head *h, const ap_maps *m, int ids[PL_MAT_COUNT],
                      sp_err *err)
 {
+    (void)h; /* the eyes' shading is in the appearance maps' eye tile */
     rt_material mt[PL_MAT_COUNT];
     rt_texture *tx[16];
-    int nt = 0;
+    int nt = 0, bad = 0;
     for (int t = 0; t < 2; t++) {
         rt_material *k = &mt[t == 0 ? PL_MAT_FACE : PL_MAT_HEAD];
-        *k = rt_material_default(RT_MAT_SKIN);
+        *k = mat_skin();
         k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
         k->roughness = 1.0f; /* the map holds absolute roughness */
-        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t]);
-        k->normal_tex = tx[nt++] = tex_of(&m->normal[t]);
-        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t]);
+        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t], &bad, err);
+        k->normal_tex = tx[nt++] = tex_of(&m->normal[t], &bad, err);
+        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t], &bad, err);
     }
-    mt[PL_MAT_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    mt[PL_MAT_SOCKET] = mat_skin();
     for (int c = 0; c < 3; c++) mt[PL_MAT_SOCKET].albedo[c] = 0.35f * m->skin_mean_albedo[c];
-    mt[PL_MAT_MOUTH] = rt_material_default(RT_MAT_WET);
+    mt[PL_MAT_MOUTH] = mat_wet();
     mt[PL_MAT_MOUTH].albedo[0] = 0.10f;
     mt[PL_MAT_MOUTH].albedo[1] = 0.012f;
     mt[PL_MAT_MOUTH].albedo[2] = 0.014f;
-    mt[PL_MAT_GUMS] = rt_material_default(RT_MAT_WET);
+    mt[PL_MAT_GUMS] = mat_wet();
     mt[PL_MAT_GUMS].albedo[0] = mt[PL_MAT_GUMS].albedo[1] = mt[PL_MAT_GUMS].albedo[2] = 1.0f;
     mt[PL_MAT_GUMS].roughness = 1.0f;
-    mt[PL_MAT_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH]);
-    mt[PL_MAT_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH]);
-    mt[PL_MAT_TEETH] = rt_material_default(RT_MAT_TEETH);
+    mt[PL_MAT_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH], &bad, err);
+    mt[PL_MAT_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH], &bad, err);
+    mt[PL_MAT_TEETH] = mat_teeth();
     mt[PL_MAT_TEETH].albedo[0] = mt[PL_MAT_TEETH].albedo[1] = mt[PL_MAT_TEETH].albedo[2] = 1.0f;
     mt[PL_MAT_TEETH].roughness = 1.0f;
-    mt[PL_MAT_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH]);
-    mt[PL_MAT_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH]);
-    memcpy(mt[PL_MAT_TEETH].tint, m->teeth[8].edge_tint, sizeof mt[PL_MAT_TEETH].tint);
-    mt[PL_MAT_TEETH].tint_strength = m->teeth[8].translucency;
+    mt[PL_MAT_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH], &bad, err);
+    mt[PL_MAT_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH], &bad, err);
+    memcpy(mt[PL_MAT_TEETH].grazing_tint, m->teeth[8].edge_tint, sizeof mt[PL_MAT_TEETH].grazing_tint);
+    mt[PL_MAT_TEETH].grazing_strength = m->teeth[8].translucency;
     mt[PL_MAT_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
     mt[PL_MAT_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
     mt[PL_MAT_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
     mt[PL_MAT_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
-    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE]);
+    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE], &bad, err);
     for (int e = 0; e < 2; e++) {
         rt_material *em = &mt[e == HM_EYE_RIGHT ? PL_MAT_EYE_R : PL_MAT_EYE_L];
-        *em = rt_material_default(RT_MAT_EYE);
-        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
-        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = m->iris_angle;
-        em->pupil_angle = m->pupil_angle;
-        memcpy(em->iris_color, m->iris_color, sizeof em->iris_color);
-        memcpy(em->sclera_color, m->sclera_color, sizeof em->sclera_color);
+        /* the inner eyeball: Lambert under the cornea, albedo 0.8 x the eye tile (iris, pupil,
+         * sclera painted by the appearance maps) */
+        *em = rt_material_default(RT_MAT_DIFFUSE);
         em->albedo_tex = eye;
     }
-    int rc = 0;
+    int rc = bad ? -1 : 0;
     for (int i = 0; i < PL_MAT_COUNT && rc == 0; i++) {
         ids[i] = rt_scene_add_material(scene, &mt[i], err);
         if (ids[i] < 0) rc = -1;

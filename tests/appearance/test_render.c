@@ -33,14 +33,22 @@ static rt_camera front_camera(const float target[3], float dist, float fov_deg, 
 /* All parts but the eyes' clear shells, with one material per skin tile and one for teeth. */
 static int build(rt_scene *sc, const hm_head *h, const ap_maps *m, const uint8_t *drop, sp_err *err)
 {
-    rt_material skin = rt_material_default(RT_MAT_SKIN), teeth = rt_material_default(RT_MAT_TEETH),
+    /* skin and teeth: the old SKIN / TEETH presets as generic layered materials */
+    rt_material skin = rt_material_default(RT_MAT_LAYERED), teeth = rt_material_default(RT_MAT_LAYERED),
                 other = rt_material_default(RT_MAT_DIFFUSE);
+    skin.roughness2 = 0.3f; skin.lobe_mix = 0.15f; skin.ior = 1.4f;
+    skin.grazing_tint[0] = 1.0f; skin.grazing_tint[1] = 0.45f; skin.grazing_tint[2] = 0.35f;
+    skin.grazing_strength = 0.6f;
+    teeth.albedo[0] = 0.85f; teeth.albedo[1] = 0.82f; teeth.albedo[2] = 0.72f;
+    teeth.roughness = 0.35f; teeth.ior = 1.54f;
+    teeth.grazing_tint[0] = 0.75f; teeth.grazing_tint[1] = 0.80f; teeth.grazing_tint[2] = 0.95f;
+    teeth.grazing_strength = 0.4f;
     skin.albedo[0] = skin.albedo[1] = skin.albedo[2] = 1.0f;
     skin.roughness = 1.0f;
     skin.albedo_tex = rt_texture_new(m->albedo[AP_TILE_FACE].w, m->albedo[AP_TILE_FACE].h, 3, m->albedo[AP_TILE_FACE].data,
-                                     RT_WRAP_REPEAT, 0);
+                                     RT_WRAP_REPEAT, 0, err);
     skin.roughness_tex = rt_texture_new(m->roughness[AP_TILE_FACE].w, m->roughness[AP_TILE_FACE].h, 1,
-                                        m->roughness[AP_TILE_FACE].data, RT_WRAP_REPEAT, 0);
+                                        m->roughness[AP_TILE_FACE].data, RT_WRAP_REPEAT, 0, err);
     int ms = rt_scene_add_material(sc, &skin, err), mt = rt_scene_add_material(sc, &teeth, err),
         mo = rt_scene_add_material(sc, &other, err);
     rt_texture_free(skin.albedo_tex);
@@ -134,12 +142,12 @@ int main(void)
 
     rt_device *dev = rt_device_new(2, &err);
     REQUIRE(dev, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
     const int S = 160;
     rt_camera cam = front_camera(mouth, 0.30f, 14.0f, S);
     rt_settings st = rt_settings_default();
     st.spp = 1;
-    rt_frame *fr = rt_frame_new(S, S);
+    rt_frame *fr = rt_frame_new(S, S, &err);
     int hits_kept = 0, hits_dropped = 0;
     for (int pass = 0; pass < 2; pass++) {
         rt_scene *sc = rt_scene_new(dev, NULL, &err);
@@ -169,7 +177,7 @@ int main(void)
     float face[3] = {0.5f * (h0->eye_centre[0][0] + h0->eye_centre[1][0]), 0.5f * (h0->eye_centre[0][1] + h0->eye_centre[1][1]) - 0.04f,
                      0.5f * (h0->eye_centre[0][2] + h0->eye_centre[1][2])};
     rt_camera fc = front_camera(face, 0.6f, 14.0f, 64);
-    rt_frame *ff = rt_frame_new(64, 64);
+    rt_frame *ff = rt_frame_new(64, 64, &err);
     st.spp = 4;
     for (int t = 1; t <= 6; t++) {
         ap_params q;

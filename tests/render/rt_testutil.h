@@ -24,6 +24,37 @@ static inline void tu_mesh_free(tu_mesh *m)
     memset(m, 0, sizeof *m);
 }
 
+/* The presets the renderer once had as types (GLOSSY, SKIN, TEETH, WET) as generic LAYERED
+ * materials with the same parameters: together they switch on every layered option (two lobes,
+ * the grazing tint, a sharp lobe). */
+enum tu_preset { TU_GLOSSY, TU_SKIN, TU_TEETH, TU_WET };
+
+static inline rt_material tu_layered(enum tu_preset p)
+{
+    rt_material m = rt_material_default(RT_MAT_LAYERED);
+    switch (p) {
+    case TU_GLOSSY: break;
+    case TU_SKIN:
+        m.albedo[0] = 0.70f; m.albedo[1] = 0.48f; m.albedo[2] = 0.38f;
+        m.roughness = 0.55f; m.roughness2 = 0.3f; m.lobe_mix = 0.15f;
+        m.ior = 1.4f;
+        m.grazing_tint[0] = 1.0f; m.grazing_tint[1] = 0.45f; m.grazing_tint[2] = 0.35f;
+        m.grazing_strength = 0.6f;
+        break;
+    case TU_TEETH:
+        m.albedo[0] = 0.85f; m.albedo[1] = 0.82f; m.albedo[2] = 0.72f;
+        m.roughness = 0.35f; m.ior = 1.54f;
+        m.grazing_tint[0] = 0.75f; m.grazing_tint[1] = 0.80f; m.grazing_tint[2] = 0.95f;
+        m.grazing_strength = 0.4f;
+        break;
+    case TU_WET:
+        m.albedo[0] = 0.60f; m.albedo[1] = 0.25f; m.albedo[2] = 0.25f;
+        m.roughness = 0.2f; m.ior = 1.37f;
+        break;
+    }
+    return m;
+}
+
 /* UV sphere of radius r at c, nu x nv quads, outward CCW triangles, analytic normals. */
 static inline tu_mesh tu_sphere(const float c[3], float r, int nu, int nv)
 {

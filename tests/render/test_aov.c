@@ -24,7 +24,7 @@ static void test_plane(void)
     for (int i = 0; i < 16; i++) { tex[3 * i] = (i % 4) / 4.0f; tex[3 * i + 1] = (i / 4) / 4.0f; tex[3 * i + 2] = 0.5f; }
     rt_material m = rt_material_default(RT_MAT_DIFFUSE);
     m.albedo[0] = m.albedo[1] = m.albedo[2] = 1.0f;
-    m.albedo_tex = rt_texture_new(4, 4, 3, tex, RT_WRAP_CLAMP, 0);
+    m.albedo_tex = rt_texture_new(4, 4, 3, tex, RT_WRAP_CLAMP, 0, &err);
     REQUIRE(m.albedo_tex, "texture");
     int mi = rt_scene_add_material(s, &m, &err);
     rt_texture_free(m.albedo_tex); /* the scene retains it */
@@ -35,13 +35,13 @@ static void test_plane(void)
     tu_add(s, &pl, mi, 3, 0, attrib);
     tu_mesh_free(&pl);
     REQUIRE(rt_scene_commit(s, &err) == 0, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(0.5f, 0.5f, 0.5f);
+    rt_env *env = rt_env_new_constant(0.5f, 0.5f, 0.5f, &err);
     rt_camera cam = tu_camera(32, 24, 40.0f, 5.0f);
     cam.cx = 15.0f; /* off-centre principal point */
     cam.fy = 44.0f;
     rt_settings st = rt_settings_default();
     st.spp = 4;
-    rt_frame *f = rt_frame_new(32, 24);
+    rt_frame *f = rt_frame_new(32, 24, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     double emax_t = 0, emax_d = 0, emax_n = 0, emax_a = 0;
     int n = 0;
@@ -82,7 +82,7 @@ static void test_sphere(void)
 {
     sp_err err;
     rt_scene *s = rt_scene_new(dev, NULL, &err);
-    rt_material m = rt_material_default(RT_MAT_SKIN);
+    rt_material m = tu_layered(TU_SKIN);
     int mi = rt_scene_add_material(s, &m, &err);
     float c[3] = {0, 0, 0};
     tu_mesh sp = tu_sphere(c, 1.0f, 256, 128);
@@ -96,11 +96,11 @@ static void test_sphere(void)
     tu_mesh_free(&sh);
     tu_mesh_free(&sp);
     REQUIRE(rt_scene_commit(s, &err) == 0, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
     rt_camera cam = tu_camera(32, 32, 40.0f, 4.0f);
     rt_settings st = rt_settings_default();
     st.spp = 2;
-    rt_frame *f = rt_frame_new(32, 32);
+    rt_frame *f = rt_frame_new(32, 32, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     double emax_d = 0, emax_t = 0;
     int n = 0, nlabel9 = 0;
@@ -173,10 +173,10 @@ static void test_projection(void)
     d.label = 7;
     REQUIRE(rt_scene_add_mesh(sc, &d, &err) >= 0, "%s", err.msg);
     REQUIRE(rt_scene_commit(sc, &err) == 0, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
     rt_settings st = rt_settings_default();
     st.spp = 1;
-    rt_frame *f = rt_frame_new(24, 16);
+    rt_frame *f = rt_frame_new(24, 16, &err);
     REQUIRE(rt_render(sc, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     int found = 0, elsewhere = 0;
     for (int j = 0; j < 16; j++)

@@ -142,19 +142,19 @@ int main(void)
 {
     rt_material m = rt_material_default(RT_MAT_DIFFUSE);
     test_layered("diffuse", m, 0.5f);
-    m = rt_material_default(RT_MAT_GLOSSY);
+    m = tu_layered(TU_GLOSSY);
     m.roughness = 0.5f;
     test_layered("glossy", m, 0.2f);
     test_layered("glossy", m, 1.2f);
-    m = rt_material_default(RT_MAT_SKIN);
+    m = tu_layered(TU_SKIN);
     test_layered("skin", m, 0.0f);
     test_layered("skin", m, 1.0f);
-    m = rt_material_default(RT_MAT_TEETH);
+    m = tu_layered(TU_TEETH);
     test_layered("teeth", m, 0.7f);
-    m = rt_material_default(RT_MAT_WET);
+    m = tu_layered(TU_WET);
     m.roughness = 0.35f;
     test_layered("wet", m, 0.6f);
-    m = rt_material_default(RT_MAT_GLOSSY);
+    m = tu_layered(TU_GLOSSY);
     m.albedo[0] = m.albedo[1] = m.albedo[2] = 0.02f; /* spec-dominated */
     test_layered("dark glossy", m, 0.9f);
     test_dielectric(1.376f, 0.3f);

@@ -7,25 +7,45 @@
 
 #include "rt_testutil.h"
 
+/* An eye texture in tu_sphere's uv layout: pupil, iris (darker towards the limbus) and sclera
+ * by the angle from the sphere's +z axis (u = 0.75, v = 0.5). */
+static rt_texture *iris_texture(sp_err *err)
+{
+    enum { TW = 64, TH = 32 };
+    static float tex[3 * TW * TH];
+    for (int y = 0; y < TH; y++)
+        for (int x = 0; x < TW; x++) {
+            double th = TU_PI * (y + 0.5) / TH, ph = 2 * TU_PI * (x + 0.5) / TW;
+            double ang = acos(-sin(th) * sin(ph)); /* z of tu_sphere's normal */
+            float *t = tex + 3 * (y * TW + x);
+            float iris[3] = {0.20f, 0.10f, 0.05f}, k = (float)(1.0 - 0.5 * ang / 0.42);
+            for (int c = 0; c < 3; c++)
+                t[c] = ang < 0.12 ? 0.01f : ang < 0.42 ? iris[c] * (k < 0.3f ? 0.3f : k) : 0.75f;
+        }
+    return rt_texture_new(TW, TH, 3, tex, RT_WRAP_REPEAT, 0, err);
+}
+
 static rt_scene *build(rt_device *dev)
 {
     sp_err err;
     rt_scene *s = rt_scene_new(dev, NULL, &err);
     REQUIRE(s, "%s", err.msg);
-    enum rt_material_type types[] = {RT_MAT_SKIN, RT_MAT_TEETH, RT_MAT_WET, RT_MAT_GLOSSY};
+    enum tu_preset types[] = {TU_SKIN, TU_TEETH, TU_WET, TU_GLOSSY};
     for (int i = 0; i < 4; i++) {
-        rt_material m = rt_material_default(types[i]);
+        rt_material m = tu_layered(types[i]);
         int mi = rt_scene_add_material(s, &m, &err);
         float c[3] = {-1.5f + 1.0f * i, -0.6f, 0};
         tu_mesh sp = tu_sphere(c, 0.45f, 16, 8);
         tu_add(s, &sp, mi, (uint16_t)(1 + i), 1, sp.pos);
         tu_mesh_free(&sp);
     }
-    /* eye: inner eyeball + cornea */
-    rt_material eye = rt_material_default(RT_MAT_EYE);
-    eye.eye_center[0] = 0; eye.eye_center[1] = 0.6f; eye.eye_center[2] = 0;
-    eye.eye_axis[0] = 0; eye.eye_axis[1] = 0; eye.eye_axis[2] = 1;
+    /* eye: inner eyeball (a Lambert sphere with a painted iris) + cornea */
+    rt_material eye = rt_material_default(RT_MAT_DIFFUSE);
+    eye.albedo[0] = eye.albedo[1] = eye.albedo[2] = 1.0f;
+    eye.albedo_tex = iris_texture(&err);
+    REQUIRE(eye.albedo_tex, "%s", err.msg);
     int ei = rt_scene_add_material(s, &eye, &err);
+    rt_texture_free(eye.albedo_tex);
     float ec[3] = {0, 0.6f, 0};
     tu_mesh sp = tu_sphere(ec, 0.4f, 24, 12);
     tu_add(s, &sp, ei, 11, 1, NULL);
@@ -85,7 +105,7 @@ static rt_frame *render(rt_device *dev, rt_env *env, uint64_t seed)
     st.env_rotation_deg = 40;
     st.key_irradiance[0] = st.key_irradiance[1] = st.key_irradiance[2] = 2.0f;
     st.key_dir[0] = 1; st.key_dir[1] = 1; st.key_dir[2] = 1;
-    rt_frame *f = rt_frame_new(40, 32);
+    rt_frame *f = rt_frame_new(40, 32, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     rt_scene_free(s);
     return f;

@@ -130,7 +130,7 @@ static void render_strategy(rt_device *dev, rt_env *env, enum rt_strategy strat,
     st.max_depth = 1; /* direct light only: the strategies then differ only in env sampling */
     st.strategy = strat;
     st.env_rotation_deg = 30.0f;
-    rt_frame *f = rt_frame_new(16, 16);
+    rt_frame *f = rt_frame_new(16, 16, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     for (int i = 0; i < 16 * 16; i++) out[i] = f->alpha[i] == 1.0f ? f->rgb[3 * i + 1] : -1.0f;
     rt_frame_free(f);

@@ -51,14 +51,14 @@ static void furnace(const rt_material *mat, int curves, double *mean, double *ma
         REQUIRE(rt_scene_add_curves(s, &d, &err) >= 0, "%s", err.msg);
     }
     REQUIRE(rt_scene_commit(s, &err) == 0, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
     rt_camera cam = tu_camera(24, 24, 30.0f, 4.0f);
     rt_settings st = rt_settings_default();
     st.spp = 64;
     st.max_depth = 64;
     st.rr_depth = 8;
     st.seed = 7;
-    rt_frame *f = rt_frame_new(24, 24);
+    rt_frame *f = rt_frame_new(24, 24, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     double sum = 0, md = 0;
     int n = 0;
@@ -119,12 +119,12 @@ int main(void)
     m.eumelanin = m.pheomelanin = 0.0f;
     check_exact("hair (sigma_a 0)", m, 1);
 
-    enum rt_material_type layered[] = {RT_MAT_GLOSSY, RT_MAT_SKIN, RT_MAT_TEETH, RT_MAT_WET};
+    enum tu_preset layered[] = {TU_GLOSSY, TU_SKIN, TU_TEETH, TU_WET};
     const char *names[] = {"glossy", "skin", "teeth", "wet"};
     for (int i = 0; i < 4; i++) {
-        m = rt_material_default(layered[i]);
+        m = tu_layered(layered[i]);
         m.albedo[0] = m.albedo[1] = m.albedo[2] = 1.0f;
-        m.tint[0] = m.tint[1] = m.tint[2] = 1.0f;
+        m.grazing_tint[0] = m.grazing_tint[1] = m.grazing_tint[2] = 1.0f;
         check_bounded(names[i], m);
         m.roughness = 0.05f;
         check_bounded(names[i], m);
@@ -140,11 +140,11 @@ int main(void)
         tu_add(s, &pl, mi, 1, 0, NULL);
         tu_mesh_free(&pl);
         REQUIRE(rt_scene_commit(s, &err) == 0, "%s", err.msg);
-        rt_env *env = rt_env_new_constant(1, 1, 1);
+        rt_env *env = rt_env_new_constant(1, 1, 1, &err);
         rt_camera cam = tu_camera(16, 16, 20.0f, 3.0f);
         rt_settings st = rt_settings_default();
         st.spp = 32;
-        rt_frame *f = rt_frame_new(16, 16);
+        rt_frame *f = rt_frame_new(16, 16, &err);
         REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
         double sum[3] = {0, 0, 0};
         for (int i = 0; i < 256; i++)

@@ -9,6 +9,7 @@
 
 #include "img.h"
 #include "rt.h"
+#include "rt_testutil.h"
 #include "sp_test.h"
 
 static int sphere(rt_scene *sc, float cx, float cy, float cz, float r, int mat, sp_err *err)
@@ -52,8 +53,8 @@ int main(void)
     REQUIRE(dev, "%s", err.msg);
     rt_scene *sc = rt_scene_new(dev, NULL, &err);
     REQUIRE(sc, "%s", err.msg);
-    rt_material glossy = rt_material_default(RT_MAT_GLOSSY), floor = rt_material_default(RT_MAT_DIFFUSE),
-                skin = rt_material_default(RT_MAT_SKIN);
+    rt_material glossy = tu_layered(TU_GLOSSY), floor = rt_material_default(RT_MAT_DIFFUSE),
+                skin = tu_layered(TU_SKIN);
     glossy.albedo[0] = 0.7f, glossy.albedo[1] = 0.2f, glossy.albedo[2] = 0.1f;
     glossy.roughness = 0.3f;
     floor.albedo[0] = floor.albedo[1] = floor.albedo[2] = 0.5f;
@@ -88,14 +89,14 @@ int main(void)
         for (int c = 0; c < 3; c++) cam.R[r][c] = rows[r][c];
         cam.t[r] = -(rows[r][0] * ex + rows[r][1] * ey + rows[r][2] * ez);
     }
-    rt_env *env = rt_env_new_constant(0.4f, 0.5f, 0.6f);
+    rt_env *env = rt_env_new_constant(0.4f, 0.5f, 0.6f, &err);
     rt_settings st = rt_settings_default();
     st.spp = 64;
     st.max_depth = 4;
     st.seed = 7;
     st.key_irradiance[0] = st.key_irradiance[1] = st.key_irradiance[2] = 2.0f;
     st.key_dir[0] = 0.5f, st.key_dir[1] = 1.0f, st.key_dir[2] = 0.6f;
-    rt_frame *f = rt_frame_new(48, 48);
+    rt_frame *f = rt_frame_new(48, 48, &err);
     REQUIRE(env && f && rt_render(sc, &cam, env, &st, f, &err) == 0, "%s", err.msg);
 
     char path[4096];

@@ -51,10 +51,10 @@ int main(void)
         CHECK(rt_visibility(sc, &cam, above2, 1e-4f, NULL) == RT_VISIBLE,
               "%s: two radii off the straight segment is visible", flat ? "flat" : "round");
         CHECK(rt_visibility(sc, &cam, behind1, 1e-4f, &lab) == RT_OCCLUDED, "%s: first segment", flat ? "flat" : "round");
-        rt_env *env = rt_env_new_constant(1, 1, 1);
+        rt_env *env = rt_env_new_constant(1, 1, 1, &err);
         rt_settings st = rt_settings_default();
         st.spp = 1;
-        rt_frame *f = rt_frame_new(64, 64);
+        rt_frame *f = rt_frame_new(64, 64, &err);
         REQUIRE(env && f && rt_render(sc, &cam, env, &st, f, &err) == 0, "%s", err.msg);
         /* the kink (0, 0.1, 0) projects to (31.5, 28.5): the centre of pixel (31, 28) */
         float dz = f->depth[28 * 64 + 31];

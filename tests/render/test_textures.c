@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rt.h"
+#include "rt_testutil.h"
 #include "sp_test.h"
 
 static rt_frame *render_plane(rt_device *dev, const rt_material *m, sp_err *err)
@@ -37,14 +38,14 @@ static rt_frame *render_plane(rt_device *dev, const rt_material *m, sp_err *err)
         cam.t[0] = -0.3f;
         cam.t[1] = 0;
         cam.t[2] = 2;
-        rt_env *env = rt_env_new_constant(0.5f, 0.5f, 0.5f);
+        rt_env *env = rt_env_new_constant(0.5f, 0.5f, 0.5f, err);
         rt_settings st = rt_settings_default();
         st.spp = 8;
         st.max_depth = 2;
         st.seed = 3;
         st.key_irradiance[0] = st.key_irradiance[1] = st.key_irradiance[2] = 3;
         st.key_dir[0] = -0.4f, st.key_dir[1] = 0.1f, st.key_dir[2] = 1;
-        f = rt_frame_new(16, 16);
+        f = rt_frame_new(16, 16, err);
         if (f && rt_render(sc, &cam, env, &st, f, err)) {
             rt_frame_free(f);
             f = NULL;
@@ -67,7 +68,7 @@ int main(void)
     float enc_y[3] = {0.5f, 0.5f + 0.5f * sinf(a), 0.5f + 0.5f * cosf(a)};
     const float *encs[2] = {enc_x, enc_y};
     for (int k = 0; k < 2; k++) {
-        rt_texture *nt = rt_texture_new(1, 1, 3, encs[k], RT_WRAP_REPEAT, 0);
+        rt_texture *nt = rt_texture_new(1, 1, 3, encs[k], RT_WRAP_REPEAT, 0, &err);
         REQUIRE(nt, "texture");
         rt_material m = rt_material_default(RT_MAT_DIFFUSE);
         m.normal_tex = nt;
@@ -85,12 +86,12 @@ int main(void)
     }
 
     /* roughness map multiplies the material roughness */
-    rt_material g = rt_material_default(RT_MAT_GLOSSY);
+    rt_material g = tu_layered(TU_GLOSSY);
     g.roughness = 0.3f;
     rt_frame *ref = render_plane(dev, &g, &err);
     REQUIRE(ref, "%s", err.msg);
     float r03 = 0.3f, r09 = 0.9f;
-    rt_texture *t03 = rt_texture_new(1, 1, 1, &r03, RT_WRAP_CLAMP, 0), *t09 = rt_texture_new(1, 1, 1, &r09, RT_WRAP_CLAMP, 0);
+    rt_texture *t03 = rt_texture_new(1, 1, 1, &r03, RT_WRAP_CLAMP, 0, &err), *t09 = rt_texture_new(1, 1, 1, &r09, RT_WRAP_CLAMP, 0, &err);
     REQUIRE(t03 && t09, "texture");
     g.roughness = 1.0f;
     g.roughness_tex = t03;
@@ -109,7 +110,7 @@ int main(void)
 
     /* albedo map multiplies the albedo AOV */
     float alb[3] = {0.2f, 0.5f, 0.8f};
-    rt_texture *ta = rt_texture_new(1, 1, 3, alb, RT_WRAP_REPEAT, 0);
+    rt_texture *ta = rt_texture_new(1, 1, 3, alb, RT_WRAP_REPEAT, 0, &err);
     rt_material d = rt_material_default(RT_MAT_DIFFUSE);
     d.albedo[0] = d.albedo[1] = d.albedo[2] = 0.5f;
     d.albedo_tex = ta;

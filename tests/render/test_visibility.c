@@ -26,7 +26,7 @@ int main(void)
     rt_device *dev = rt_device_new(2, &err);
     REQUIRE(dev, "%s", err.msg);
     rt_scene *s = rt_scene_new(dev, NULL, &err);
-    rt_material skin = rt_material_default(RT_MAT_SKIN);
+    rt_material skin = tu_layered(TU_SKIN);
     int mi = rt_scene_add_material(s, &skin, &err);
     float c[3] = {0, 0, 0};
     tu_mesh sp = tu_sphere(c, 1.0f, 48, 24);
@@ -72,10 +72,10 @@ int main(void)
     printf("visibility: front/back/hair/cornea/off/behind checked\n");
 
     /* refit: move the sphere 0.5 towards the camera */
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
     rt_settings st = rt_settings_default();
     st.spp = 1;
-    rt_frame *f = rt_frame_new(64, 64);
+    rt_frame *f = rt_frame_new(64, 64, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     float d0 = f->depth[32 * 64 + 32];
     for (int i = 0; i < sp.nv; i++) sp.pos[3 * i + 2] += 0.5f;
@@ -105,9 +105,9 @@ int main(void)
     long r0 = 0;
     for (int it = 0; it < 300; it++) {
         rt_scene_clear(s);
-        rt_material m = rt_material_default(RT_MAT_SKIN);
+        rt_material m = tu_layered(TU_SKIN);
         float tex[4] = {1, 1, 1, 1};
-        m.albedo_tex = rt_texture_new(2, 2, 1, tex, RT_WRAP_REPEAT, 0);
+        m.albedo_tex = rt_texture_new(2, 2, 1, tex, RT_WRAP_REPEAT, 0, &err);
         int k = rt_scene_add_material(s, &m, &err);
         rt_texture_free(m.albedo_tex);
         tu_add(s, &sp, k, 1, 1, sp.pos);
