@@ -13,6 +13,7 @@
 #include "exr.h"
 #include "sp_err.h"
 #include "sp_file.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 #include "sp_test.h"
 
@@ -145,7 +146,7 @@ static void test_roundtrip(const char *dir)
 /* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
 static int test_blender_hdri(void)
 {
-    const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
+    const char *p = SP_BLENDER_HDRI_DIR "/forest.exr";
     if (!sp_path_exists(p)) {
         printf("SKIP the Blender HDRI case: %s is missing (install blender-data)\n", p);
         return 0;

@@ -6,12 +6,15 @@
  * - the solid-angle pdf integrates to 1 over the sphere;
  * - a diffuse sphere under a real HDRI (Blender's forest.exr through img_read_float) converges
  *   to the same image with light sampling only, BSDF sampling only and MIS, and MIS has the
- *   lowest noise. */
+ *   lowest noise (when the HDRI is not installed: exit code 77, a ctest skip, after the other
+ *   cases). */
 #include <stdio.h>
 
 #include "img.h"
 #include "rt_internal.h"
 #include "rt_testutil.h"
+#include "sp_file.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 
 static double chi2_pvalue(double chi2, int dof)
@@ -137,16 +140,21 @@ static void render_strategy(rt_device *dev, rt_env *env, enum rt_strategy strat,
     rt_scene_free(s);
 }
 
-static void test_mis(void)
+/* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
+static int test_mis(void)
 {
-    char path[] = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
+    const char *path = SP_BLENDER_HDRI_DIR "/forest.exr";
+    if (!sp_path_exists(path)) {
+        printf("SKIP the MIS case: %s is missing (install blender-data)\n", path);
+        return 0;
+    }
     int w, h, ch;
     float *data;
     sp_err err;
     if (img_read_float(path, &w, &h, &ch, &data, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         CHECK(0, "could not read the test HDRI");
-        return;
+        return 1;
     }
     float *rgb = malloc(sizeof(float) * 3 * w * h);
     for (int i = 0; i < w * h; i++)
@@ -180,12 +188,17 @@ static void test_mis(void)
           "MIS (%.4f) should not be noisier than light (%.4f) or BSDF sampling (%.4f)", rmse[0], rmse[1], rmse[2]);
     rt_device_free(dev);
     rt_env_free(env);
+    return 1;
 }
 
 int main(void)
 {
     test_convention();
     test_sampling();
-    test_mis();
+    int ran = test_mis();
+    if (!ran && sp_test_result() == 0) {
+        printf("SKIP: all other cases passed, the MIS case did not run (see above)\n");
+        return 77;
+    }
     return sp_test_result();
 }
