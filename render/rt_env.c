@@ -49,7 +49,7 @@ static const rt_env_texel *texel_of(const rt_env *e, sp_v3 d)
     int x = (int)(s * (float)e->w), y = (int)(t * (float)e->h);
     x = x < 0 ? 0 : (x >= e->w ? e->w - 1 : x);
     y = y < 0 ? 0 : (y >= e->h ? e->h - 1 : y);
-    return e->tex + (size_t)y * e->w + x;
+    return e->tex + (size_t)y * (size_t)e->w + (size_t)x;
 }
 
 rt_env *rt_env_new_constant(float r, float g, float b, sp_err *err)
@@ -119,7 +119,7 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
     double maxl = 0;
     for (size_t i = 0; i < n; i++) {
         for (int c = 0; c < 3; c++) {
-            float v = rgb[3 * i + c];
+            float v = rgb[3 * i + (size_t)c];
             e->tex[i].rgb[c] = (v > 0.0f && v < 1e30f) ? v : 0.0f; /* NaN, inf and negatives out */
         }
         double l = lum(e->tex[i].rgb);
@@ -130,7 +130,7 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
     for (int y = 0; y < h; y++) {
         double st = sin(PI_D * (y + 0.5) / h);
         for (int x = 0; x < w; x++) {
-            size_t i = (size_t)y * w + x;
+            size_t i = (size_t)y * (size_t)w + (size_t)x;
             wt[i] = (lum(e->tex[i].rgb) + floor_w) * st;
             total += wt[i];
         }
@@ -145,9 +145,10 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
     }
     for (int y = 0; y < h; y++) {
         double acc = 0;
-        for (int x = 0; x < w; x++) acc += wt[(size_t)y * w + x];
+        for (int x = 0; x < w; x++) acc += wt[(size_t)y * (size_t)w + (size_t)x];
         roww[y] = acc;
-        build_alias(wt + (size_t)y * w, (size_t)w, acc, e->alias + (size_t)y * w, small, large);
+        size_t row = (size_t)y * (size_t)w;
+        build_alias(wt + row, (size_t)w, acc, e->alias + row, small, large);
     }
     build_alias(roww, (size_t)h, total, e->row_alias, small, large);
     free(roww);
@@ -207,13 +208,13 @@ sp_v3 rt_env_sample(const rt_env *e, const float u[4], sp_v3 *dir, float *pdf)
     if (y >= e->h) y = e->h - 1;
     fy -= (float)y; /* fractional part: position inside the texel */
     if (u[1] >= e->row_alias[y].q) y = (int)e->row_alias[y].alias;
-    const rt_env_alias *ra = e->alias + (size_t)y * e->w;
+    const rt_env_alias *ra = e->alias + (size_t)y * (size_t)e->w;
     fx = u[2] * (float)e->w;
     int x = (int)fx;
     if (x >= e->w) x = e->w - 1;
     fx -= (float)x;
     if (u[3] >= ra[x].q) x = (int)ra[x].alias;
-    size_t i = (size_t)y * e->w + x;
+    size_t i = (size_t)y * (size_t)e->w + (size_t)x;
     fx = fminf(fmaxf(fx, 0.0f), 0.99999f);
     fy = fminf(fmaxf(fy, 0.0f), 0.99999f);
     float s = ((float)x + fx) / (float)e->w, t = ((float)y + fy) / (float)e->h;
@@ -237,8 +238,8 @@ sp_v3 rt_env_lookup_smooth(const rt_env *e, sp_v3 d)
     x1 = ((x1 % e->w) + e->w) % e->w;
     y0 = y0 < 0 ? 0 : (y0 >= e->h ? e->h - 1 : y0);
     y1 = y1 < 0 ? 0 : (y1 >= e->h ? e->h - 1 : y1);
-    const rt_env_texel *a = e->tex + (size_t)y0 * e->w + x0, *b = e->tex + (size_t)y0 * e->w + x1;
-    const rt_env_texel *c = e->tex + (size_t)y1 * e->w + x0, *dd = e->tex + (size_t)y1 * e->w + x1;
+    const rt_env_texel *r0 = e->tex + (size_t)y0 * (size_t)e->w, *r1 = e->tex + (size_t)y1 * (size_t)e->w;
+    const rt_env_texel *a = r0 + x0, *b = r0 + x1, *c = r1 + x0, *dd = r1 + x1;
     float r[3];
     for (int k = 0; k < 3; k++)
         r[k] = (1 - ay) * ((1 - ax) * a->rgb[k] + ax * b->rgb[k]) + ay * ((1 - ax) * c->rgb[k] + ax * dd->rgb[k]);

@@ -594,10 +594,10 @@ static void center_aovs(const render_ctx *c, int px, int py)
     if (g->kind == RT_GEOM_MESH && g->attrib) {
         const uint32_t *tri = g->tris + 3 * h.prim;
         float b0 = 1.0f - h.u - h.v, b1 = h.u, b2 = h.v;
-        for (int k = 0; k < 3; k++)
+        for (unsigned k = 0; k < 3; k++)
             tm[k] = b0 * g->attrib[3 * tri[0] + k] + b1 * g->attrib[3 * tri[1] + k] + b2 * g->attrib[3 * tri[2] + k];
     } else if (g->kind == RT_GEOM_CURVES && g->seg_attrib) {
-        for (int k = 0; k < 3; k++) tm[k] = g->seg_attrib[3 * h.prim + k];
+        for (unsigned k = 0; k < 3; k++) tm[k] = g->seg_attrib[3 * h.prim + k];
     } else {
         tm[0] = tm[1] = tm[2] = 0;
     }

@@ -67,10 +67,10 @@ void rt_texture_sample(const rt_texture *t, float u, float v, float *out)
     float ax = x - fx, ay = y - fy;
     int x0 = tex_coord((int)fx, t->w, t->wrap), x1 = tex_coord((int)fx + 1, t->w, t->wrap);
     int y0 = tex_coord((int)fy, t->h, t->wrap), y1 = tex_coord((int)fy + 1, t->h, t->wrap);
-    const float *p00 = t->data + ((size_t)y0 * t->w + x0) * t->c;
-    const float *p10 = t->data + ((size_t)y0 * t->w + x1) * t->c;
-    const float *p01 = t->data + ((size_t)y1 * t->w + x0) * t->c;
-    const float *p11 = t->data + ((size_t)y1 * t->w + x1) * t->c;
+    const float *p00 = t->data + ((size_t)y0 * (size_t)t->w + (size_t)x0) * (size_t)t->c;
+    const float *p10 = t->data + ((size_t)y0 * (size_t)t->w + (size_t)x1) * (size_t)t->c;
+    const float *p01 = t->data + ((size_t)y1 * (size_t)t->w + (size_t)x0) * (size_t)t->c;
+    const float *p11 = t->data + ((size_t)y1 * (size_t)t->w + (size_t)x1) * (size_t)t->c;
     for (int c = 0; c < t->c; c++)
         out[c] = (1 - ay) * ((1 - ax) * p00[c] + ax * p10[c]) + ay * ((1 - ax) * p01[c] + ax * p11[c]);
 }

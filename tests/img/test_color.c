@@ -67,7 +67,7 @@ static void test_aces(void)
     float prev = -1.0f;
     int nonmono = 0;
     for (int i = 0; i <= 400; i++) {
-        float v = powf(10.0f, -4.0f + 7.0f * i / 400.0f), rgb[3] = {v, v, v}, o[3];
+        float v = powf(10.0f, -4.0f + 7.0f * (float)i / 400.0f), rgb[3] = {v, v, v}, o[3];
         col_display_apply1(d, rgb, o);
         if (o[1] < prev - 1e-6f) nonmono++;
         prev = o[1];
@@ -157,7 +157,7 @@ static void test_threads(void)
     enum { N = 50000 };
     float *rgb = malloc(sizeof(float) * N * 3);
     uint8_t *ref = malloc(N * 3), *o1 = malloc(N * 3), *o2 = malloc(N * 3);
-    for (int i = 0; i < N * 3; i++) rgb[i] = (float)((i * 2654435761u) % 10007u) / 2000.0f;
+    for (int i = 0; i < N * 3; i++) rgb[i] = (float)(((unsigned)i * 2654435761u) % 10007u) / 2000.0f;
     col_display_apply(d, rgb, NULL, N, ref);
     job j1 = {d, rgb, N, o1}, j2 = {d, rgb, N, o2};
     pthread_t t1, t2;

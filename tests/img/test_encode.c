@@ -37,7 +37,7 @@ static void make_u8(uint8_t *p, int w, int h, int ch, uint64_t seed)
         for (int x = 0; x < w; x++)
             for (int c = 0; c < ch; c++) {
                 double v = 127.5 + 100.0 * sin(0.11 * x + 0.7 * c) * cos(0.07 * y) + (sp_rng_f01(&r) - 0.5) * 6.0;
-                p[((size_t)y * w + x) * ch + c] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
+                p[((size_t)y * (size_t)w + (size_t)x) * (size_t)ch + (size_t)c] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
             }
 }
 
@@ -78,7 +78,7 @@ static void test_u8(void)
         REQUIRE(img_decode_float("png", b1, l1, &w, &h, &c, &f, &err) == 0, "%s", err.msg);
         CHECK(w == W && h == H && c == ch, "png decodes as %dx%dx%d", w, h, c);
         size_t bad = 0;
-        for (size_t i = 0; i < (size_t)W * H * ch; i++) bad += (int)lrintf(f[i] * 255.0f) != src[i];
+        for (size_t i = 0; i < (size_t)W * H * (size_t)ch; i++) bad += (int)lrintf(f[i] * 255.0f) != src[i];
         CHECK(bad == 0, "png %d ch: %zu values differ", ch, bad);
         free(f);
         REQUIRE(img_encode_u8("png", W, H, ch, src, 0, &b2, &l2, &err) == 0, "%s", err.msg);

@@ -170,7 +170,7 @@ static int test_blender_hdri(void)
     }
     double sum = 0, mx = 0;
     size_t bad = 0;
-    for (size_t i = 0; i < (size_t)w * h; i++) {
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
         float v = ((float *)data)[i];
         if (!isfinite(v) || v < 0) bad++;
         sum += v;

@@ -37,7 +37,7 @@ static void make_u8(uint8_t *p, int w, int h, int ch, uint64_t seed)
         for (int x = 0; x < w; x++)
             for (int c = 0; c < ch; c++) {
                 double v = 127.5 + 100.0 * sin(0.11 * x + 0.7 * c) * cos(0.07 * y) + (sp_rng_f01(&r) - 0.5) * 6.0;
-                p[((size_t)y * w + x) * ch + c] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
+                p[((size_t)y * (size_t)w + (size_t)x) * (size_t)ch + (size_t)c] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
             }
 }
 
@@ -59,7 +59,7 @@ static void test_png(void)
     sp_err err = {{0}, SP_ERR_RUNTIME};
     enum { W = 61, H = 40 };
     for (int ch = 1; ch <= 4; ch++) {
-        uint8_t *src = malloc((size_t)W * H * ch);
+        uint8_t *src = malloc((size_t)W * H * (size_t)ch);
         make_u8(src, W, H, ch, (uint64_t)ch);
         const char *p = pth("rt.png");
         REQUIRE(img_write_u8(p, W, H, ch, src, 0, &err) == 0, "%s", err.msg);
@@ -68,7 +68,7 @@ static void test_png(void)
         REQUIRE(img_read_float(p, &w, &h, &c, &f, &err) == 0, "%s", err.msg);
         CHECK(w == W && h == H && c == ch, "png %dx%dx%d", w, h, c);
         size_t bad = 0;
-        for (size_t i = 0; i < (size_t)W * H * ch; i++) bad += (int)lrintf(f[i] * 255.0f) != src[i];
+        for (size_t i = 0; i < (size_t)W * H * (size_t)ch; i++) bad += (int)lrintf(f[i] * 255.0f) != src[i];
         CHECK(bad == 0, "png %d ch: %zu values differ", ch, bad);
         free(f);
 
@@ -223,9 +223,9 @@ static int test_hdri(void)
     REQUIRE(img_read_float(p, &w, &h, &c, &f, &err) == 0, "%s", err.msg);
     double mean[3] = {0, 0, 0}, mx = 0;
     size_t bad = 0, neg = 0;
-    for (size_t i = 0; i < (size_t)w * h; i++)
-        for (int k = 0; k < 3; k++) {
-            float v = f[i * c + k];
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+        for (size_t k = 0; k < 3; k++) {
+            float v = f[i * (size_t)c + k];
             if (!isfinite(v)) bad++;
             if (v < 0) neg++; /* DWAB is lossy: a few small negative ringing values are real */
             mean[k] += v;
@@ -235,7 +235,7 @@ static int test_hdri(void)
            mean[1] / (w * h), mean[2] / (w * h), mx);
     CHECK(w == 1024 && h == 512 && c >= 3, "dims %dx%dx%d", w, h, c);
     CHECK(bad == 0, "%zu non-finite values", bad);
-    CHECK(neg < (size_t)w * h / 100, "%zu negative values", neg);
+    CHECK(neg < (size_t)w * (size_t)h / 100, "%zu negative values", neg);
     CHECK(mx > 1.0, "HDR values above 1 expected (max %g)", mx);
     CHECK(mean[1] > mean[0] * 0.9, "a forest is not red (means %g %g)", mean[0], mean[1]);
     free(f);

@@ -61,10 +61,10 @@ static inline tu_mesh tu_sphere(const float c[3], float r, int nu, int nv)
     tu_mesh m;
     m.nv = (nu + 1) * (nv + 1);
     m.nt = 2 * nu * nv;
-    m.pos = malloc(sizeof(float) * 3 * m.nv);
-    m.nrm = malloc(sizeof(float) * 3 * m.nv);
-    m.uv = malloc(sizeof(float) * 2 * m.nv);
-    m.tri = malloc(sizeof(uint32_t) * 3 * m.nt);
+    m.pos = malloc(sizeof(float) * 3 * (size_t)m.nv);
+    m.nrm = malloc(sizeof(float) * 3 * (size_t)m.nv);
+    m.uv = malloc(sizeof(float) * 2 * (size_t)m.nv);
+    m.tri = malloc(sizeof(uint32_t) * 3 * (size_t)m.nt);
     REQUIRE(m.pos && m.nrm && m.uv && m.tri, "oom");
     for (int j = 0; j <= nv; j++)
         for (int i = 0; i <= nu; i++) {
@@ -75,13 +75,13 @@ static inline tu_mesh tu_sphere(const float c[3], float r, int nu, int nv)
                 m.nrm[3 * k + a] = (float)n[a];
                 m.pos[3 * k + a] = (float)(c[a] + r * n[a]);
             }
-            m.uv[2 * k] = (float)i / nu;
-            m.uv[2 * k + 1] = (float)j / nv;
+            m.uv[2 * k] = (float)i / (float)nu;
+            m.uv[2 * k + 1] = (float)j / (float)nv;
         }
     int t = 0;
     for (int j = 0; j < nv; j++)
         for (int i = 0; i < nu; i++) {
-            uint32_t a = j * (nu + 1) + i, b = a + 1, d = a + (nu + 1), e = d + 1;
+            uint32_t a = (uint32_t)(j * (nu + 1) + i), b = a + 1, d = a + (uint32_t)(nu + 1), e = d + 1;
             /* theta grows downwards, phi grows towards -z: (a, d, b) is CCW seen from outside */
             m.tri[3 * t] = a; m.tri[3 * t + 1] = d; m.tri[3 * t + 2] = b; t++;
             m.tri[3 * t] = b; m.tri[3 * t + 1] = d; m.tri[3 * t + 2] = e; t++;
@@ -137,8 +137,8 @@ static inline rt_camera tu_camera(int w, int h, float f, float dist)
     c.width = w;
     c.height = h;
     c.fx = c.fy = f;
-    c.cx = 0.5f * w;
-    c.cy = 0.5f * h;
+    c.cx = 0.5f * (float)w;
+    c.cy = 0.5f * (float)h;
     /* camera x = world x, camera y = -world y (image down), camera z = -world z */
     c.R[0][0] = 1; c.R[1][1] = -1; c.R[2][2] = -1;
     c.t[0] = 0; c.t[1] = 0; c.t[2] = dist; /* x_c = R x_w + t: z_c = dist - z_w */

@@ -21,7 +21,7 @@ static void test_plane(void)
     rt_scene *s = rt_scene_new(dev, NULL, &err);
     /* 4x4 texture, each texel its own colour, clamp */
     float tex[4 * 4 * 3];
-    for (int i = 0; i < 16; i++) { tex[3 * i] = (i % 4) / 4.0f; tex[3 * i + 1] = (i / 4) / 4.0f; tex[3 * i + 2] = 0.5f; }
+    for (int i = 0; i < 16; i++) { tex[3 * i] = (float)(i % 4) / 4.0f; tex[3 * i + 1] = (float)(i / 4) / 4.0f; tex[3 * i + 2] = 0.5f; }
     rt_material m = rt_material_default(RT_MAT_DIFFUSE);
     m.albedo[0] = m.albedo[1] = m.albedo[2] = 1.0f;
     m.albedo_tex = rt_texture_new(4, 4, 3, tex, RT_WRAP_CLAMP, 0, &err);

@@ -86,13 +86,13 @@ static void test_layered(const char *name, rt_material m, float theta_o)
     for (int k = 0; k < NT * NP; k++) {
         double e = expct[k] * N;
         if (e < 5) { pool_e += e; pool_o += count[k]; continue; }
-        chi2 += (count[k] - e) * (count[k] - e) / e;
+        chi2 += ((double)count[k] - e) * ((double)count[k] - e) / e;
         dof++;
     }
     double ef = (1.0 - pint) * N;
     pool_e += ef;
     pool_o += fails;
-    if (pool_e > 5) { chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e; dof++; }
+    if (pool_e > 5) { chi2 += ((double)pool_o - pool_e) * ((double)pool_o - pool_e) / pool_e; dof++; }
     dof -= 1;
     double p = chi2_pvalue(chi2, dof);
     double acc_frac = 1.0 - (double)fails / N;

@@ -34,7 +34,7 @@ static rt_scene *build(rt_device *dev)
     for (int i = 0; i < 4; i++) {
         rt_material m = tu_layered(types[i]);
         int mi = rt_scene_add_material(s, &m, &err);
-        float c[3] = {-1.5f + 1.0f * i, -0.6f, 0};
+        float c[3] = {-1.5f + 1.0f * (float)i, -0.6f, 0};
         tu_mesh sp = tu_sphere(c, 0.45f, 16, 8);
         tu_add(s, &sp, mi, (uint16_t)(1 + i), 1, sp.pos);
         tu_mesh_free(&sp);
@@ -73,9 +73,9 @@ static rt_scene *build(rt_device *dev)
         cnt[i] = NP;
         for (int k = 0; k < NP; k++) {
             float *p = pts + 4 * (i * NP + k);
-            p[0] = -1.2f + 0.06f * i + 0.05f * sinf((float)k);
-            p[1] = 1.4f - 0.12f * k;
-            p[2] = 0.3f + 0.02f * (i % 3);
+            p[0] = -1.2f + 0.06f * (float)i + 0.05f * sinf((float)k);
+            p[1] = 1.4f - 0.12f * (float)k;
+            p[2] = 0.3f + 0.02f * (float)(i % 3);
             p[3] = 0.01f;
         }
     }
@@ -113,7 +113,7 @@ static rt_frame *render(rt_device *dev, rt_env *env, uint64_t seed)
 
 static int same(const rt_frame *a, const rt_frame *b)
 {
-    size_t n = (size_t)a->width * a->height;
+    size_t n = (size_t)a->width * (size_t)a->height;
     return !memcmp(a->rgb, b->rgb, 3 * n * 4) && !memcmp(a->alpha, b->alpha, n * 4) &&
            !memcmp(a->depth, b->depth, n * 4) && !memcmp(a->normal, b->normal, 3 * n * 4) &&
            !memcmp(a->tmpl, b->tmpl, 3 * n * 4) && !memcmp(a->albedo, b->albedo, 3 * n * 4) &&

@@ -45,7 +45,7 @@ static void test_sampling(void)
     float img[3 * W * H];
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            float v = 0.1f + 0.05f * x + (y == 5 && x == 20 ? 40.0f : 0.0f) + (y == 12 ? 3.0f : 0.0f);
+            float v = 0.1f + 0.05f * (float)x + (y == 5 && x == 20 ? 40.0f : 0.0f) + (y == 12 ? 3.0f : 0.0f);
             img[3 * (y * W + x)] = v;
             img[3 * (y * W + x) + 1] = 0.5f * v;
             img[3 * (y * W + x) + 2] = x < 4 ? 0.0f : v;
@@ -99,7 +99,7 @@ static void test_sampling(void)
     for (int k = 0; k < W * H; k++) {
         double ex = (double)e->tex[k].prob * N;
         if (ex < 5) continue;
-        chi2 += (cnt[k] - ex) * (cnt[k] - ex) / ex;
+        chi2 += ((double)cnt[k] - ex) * ((double)cnt[k] - ex) / ex;
         dof++;
     }
     /* the table itself is luminance * sin(theta) (up to the tiny floor) */
@@ -156,7 +156,7 @@ static int test_mis(void)
         CHECK(0, "could not read the test HDRI");
         return 1;
     }
-    float *rgb = malloc(sizeof(float) * 3 * w * h);
+    float *rgb = malloc(sizeof(float) * 3 * (size_t)w * (size_t)h);
     for (int i = 0; i < w * h; i++)
         for (int c = 0; c < 3; c++) rgb[3 * i + c] = data[ch * i + (ch >= 3 ? c : 0)];
     free(data);

@@ -33,8 +33,8 @@ static void furnace(const rt_material *mat, int curves, double *mean, double *ma
             cnt[i] = NP;
             for (int k = 0; k < NP; k++) {
                 float *p = pts + 4 * (i * NP + k);
-                p[0] = -1.5f + 3.0f * k / (NP - 1);
-                p[1] = -0.9f + 0.36f * i;
+                p[0] = -1.5f + 3.0f * (float)k / (NP - 1);
+                p[1] = -0.9f + 0.36f * (float)i;
                 p[2] = 0.1f * (float)(i % 2);
                 p[3] = 0.12f;
             }

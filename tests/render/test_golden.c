@@ -115,7 +115,7 @@ int main(void)
     for (int i = 0; i < 48 * 48; i++) {
         int bad = 0;
         for (int k = 0; k < 3; k++) {
-            float a = f->rgb[3 * i + k], b = ref[(size_t)c * i + k];
+            float a = f->rgb[3 * i + k], b = ref[(size_t)c * (size_t)i + (size_t)k];
             mean += a;
             if (fabsf(a - b) > 0.05f + 0.1f * fabsf(b)) bad = 1;
         }

@@ -143,12 +143,12 @@ static void test_chi2(float beta_m, float beta_n, float h, float theta_o, float 
                 pe += expct[i][j];
                 po += obs[i][j];
             } else {
-                chi += (obs[i][j] - expct[i][j]) * (obs[i][j] - expct[i][j]) / expct[i][j];
+                chi += ((double)obs[i][j] - expct[i][j]) * ((double)obs[i][j] - expct[i][j]) / expct[i][j];
                 dof++;
             }
         }
     if (pe > 0) {
-        chi += (po - pe) * (po - pe) / pe;
+        chi += ((double)po - pe) * ((double)po - pe) / pe;
         dof++;
     }
     dof -= 1;

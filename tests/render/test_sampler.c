@@ -25,7 +25,7 @@ int main(void)
                     int nx = 1 << a, ny = 1 << (m - a);
                     static int cnt[256];
                     for (int i = 0; i < n; i++) cnt[i] = 0;
-                    for (int k = 0; k < n; k++) cnt[(int)(xs[k] * nx) * ny + (int)(ys[k] * ny)]++;
+                    for (int k = 0; k < n; k++) cnt[(int)(xs[k] * (float)nx) * ny + (int)(ys[k] * (float)ny)]++;
                     for (int i = 0; i < n; i++)
                         if (cnt[i] != 1) { bad++; break; }
                     checked++;
