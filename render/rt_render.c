@@ -409,147 +409,197 @@ static void spawn(const surf *sf, sp_v3 d, sp_v3 *o, float *tnear)
     *tnear = 0.0f;
 }
 
+/* The state of one camera path. */
+typedef struct path {
+    sp_v3 o, d;         /* the next segment's origin and direction */
+    float tnear;
+    sp_v3 L, beta;      /* radiance so far, throughput */
+    int depth;          /* scattering events so far */
+    int nonspec;        /* some vertex was not a delta: dielectrics are now crossed straight */
+    int prev_delta;     /* the last vertex was a delta (no MIS for what the segment finds) */
+    float prev_pdf;     /* the BSDF pdf of the last sampled direction */
+    int passes;         /* straight crossings on this segment */
+    uint64_t rays, shadow;
+} path;
+
+/* Adds beta x to the path's radiance; after the first vertex clamped to clamp_indirect. */
+static void path_add(const render_ctx *c, path *pt, sp_v3 x)
+{
+    sp_v3 contrib = sp_v3_mul(pt->beta, x);
+    if (pt->depth > 0 && c->st->clamp_indirect > 0 && max3(contrib) > c->st->clamp_indirect)
+        contrib = sp_v3_scale(contrib, c->st->clamp_indirect / max3(contrib));
+    pt->L = sp_v3_add(pt->L, contrib);
+}
+
+/* The segment escaped: background, or environment (MIS-weighted against NEE). */
+static void path_miss(const render_ctx *c, path *pt)
+{
+    const rt_settings *st = c->st;
+    sp_v3 Le;
+    float epdf = 0;
+    if (pt->depth == 0 && pt->passes == 0 && st->background != RT_BG_ENV)
+        Le = st->background == RT_BG_COLOR ? v3(st->bg_color[0], st->bg_color[1], st->bg_color[2]) : v3(0, 0, 0);
+    else if (!pt->nonspec) /* seen by the camera, directly or in a mirror: smooth */
+        Le = sp_v3_scale(rt_env_lookup_smooth(c->env, sp_m3_apply(c->env_rot_inv, pt->d)), c->env_scale);
+    else
+        Le = env_radiance_pdf(c, pt->d, &epdf);
+    float w = 1.0f;
+    if (!pt->prev_delta) {
+        if (st->strategy == RT_STRATEGY_MIS) w = power_heuristic(pt->prev_pdf, epdf);
+        else if (st->strategy == RT_STRATEGY_LIGHT_ONLY) w = 0.0f;
+    }
+    path_add(c, pt, sp_v3_scale(Le, w));
+}
+
+/* Next-event estimation of the environment: one importance-sampled direction, a shadow ray. */
+static void path_nee_env(const render_ctx *c, path *pt, const surf *sf, const rt_bsdf *b, sp_v3 wo,
+                         rt_sampler *smp)
+{
+    /* (row, column) stratified together; the alias coins in a second pair */
+    float ul[4];
+    rt_sampler_2d(smp, &ul[0], &ul[2]);
+    rt_sampler_2d(smp, &ul[1], &ul[3]);
+    sp_v3 ld;
+    float lpdf;
+    sp_v3 Le = rt_env_sample(c->env, ul, &ld, &lpdf);
+    ld = sp_m3_apply(c->env_rot, ld);
+    if (!(lpdf > 0)) return;
+    float bpdf;
+    sp_v3 f = rt_bsdf_eval(b, wo, ld, &bpdf);
+    if (!(max3(f) > 0)) return;
+    sp_v3 so;
+    float sn;
+    spawn(sf, ld, &so, &sn);
+    pt->shadow++;
+    if (occluded(c->s, so, ld, sn, INFINITY)) return;
+    float w = c->st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
+    path_add(c, pt, sp_v3_scale(sp_v3_mul(f, Le), c->env_scale * w / lpdf));
+}
+
+/* Next-event estimation of the distant key light (a delta light: no MIS, no clamp). */
+static void path_nee_key(const render_ctx *c, path *pt, const surf *sf, const rt_bsdf *b, sp_v3 wo)
+{
+    float bpdf;
+    sp_v3 f = rt_bsdf_eval(b, wo, c->key_dir, &bpdf);
+    if (!(max3(f) > 0)) return;
+    sp_v3 so;
+    float sn;
+    spawn(sf, c->key_dir, &so, &sn);
+    pt->shadow++;
+    if (!occluded(c->s, so, c->key_dir, sn, INFINITY))
+        pt->L = sp_v3_add(pt->L, sp_v3_mul(pt->beta, sp_v3_mul(f, c->key_E)));
+}
+
+/* BSDF sampling of the next direction, Russian roulette; 0 ends the path. */
+static int path_continue(const render_ctx *c, path *pt, const surf *sf, const rt_bsdf *b, sp_v3 wo,
+                         rt_sampler *smp)
+{
+    /* the direction pair stratified together; lobe choice and the hair's 4th number */
+    float u[4];
+    rt_sampler_2d(smp, &u[1], &u[2]);
+    rt_sampler_2d(smp, &u[0], &u[3]);
+    sp_v3 wi, wt;
+    float pdf;
+    int delta;
+    if (!rt_bsdf_sample(b, wo, u, &wi, &wt, &pdf, &delta)) return 0;
+    if (!finite3(wt) || max3(wt) <= 0) return 0;
+    pt->beta = sp_v3_mul(pt->beta, wt);
+    pt->prev_delta = delta;
+    pt->prev_pdf = pdf;
+    if (!delta) pt->nonspec = 1;
+    pt->depth++;
+    if (pt->depth >= c->st->rr_depth) {
+        float q = max3(pt->beta);
+        q = q > 0.95f ? 0.95f : q;
+        if (sp_rng_f01(&smp->rng) >= q) return 0;
+        pt->beta = sp_v3_scale(pt->beta, 1.0f / q);
+    }
+    spawn(sf, wi, &pt->o, &pt->tnear);
+    pt->d = wi;
+    pt->passes = 0;
+    return 1;
+}
+
+/* Per-pixel sums of the path samples. */
+typedef struct pixel_sums {
+    sp_v3 rgb, albedo, normal;
+    float hits, aovhits;
+} pixel_sums;
+
+/* Traces camera sample k of pixel pix (a path from the camera through (px + jx, py + jy)). */
+static void trace_sample(const render_ctx *c, int px, int py, size_t pix, int k, pixel_sums *ps,
+                         uint64_t *nrays, uint64_t *nshadow)
+{
+    const rt_settings *st = c->st;
+    rt_sampler smp = rt_sampler_make(st->seed, pix, (uint32_t)k);
+    float jx, jy;
+    rt_sampler_2d(&smp, &jx, &jy);
+    path pt;
+    memset(&pt, 0, sizeof pt);
+    pt.o = c->cam_o;
+    pt.d = sp_v3_norm(cam_dir(c->cam, (float)px + jx, (float)py + jy));
+    pt.L = v3(0, 0, 0);
+    pt.beta = v3(1, 1, 1);
+    pt.prev_delta = 1;
+    int aov_done = 0;
+    for (;;) {
+        hit h = trace(c->s, pt.o, pt.d, pt.tnear, INFINITY);
+        pt.rays++;
+        if (!h.valid) {
+            path_miss(c, &pt);
+            break;
+        }
+        if (pt.depth == 0 && pt.passes == 0) ps->hits += 1.0f;
+        surf sf;
+        surf_from_hit(c->s, &h, pt.o, pt.d, &sf);
+        sp_v3 wo = sp_v3_scale(pt.d, -1.0f);
+        /* Dielectrics after a non-specular vertex are crossed straight ("caustics off"). */
+        if (sf.m->type == RT_MAT_DIELECTRIC && pt.nonspec) {
+            if (++pt.passes > MAX_PASS) break;
+            spawn(&sf, pt.d, &pt.o, &pt.tnear);
+            continue;
+        }
+        rt_bsdf b;
+        sp_v3 an;
+        sp_v3 alb = setup_bsdf(&sf, wo, &b, &an);
+        if (!aov_done && !(sf.m->flags & RT_MATF_AOV_TRANSPARENT)) {
+            aov_done = 1;
+            ps->aovhits += 1.0f;
+            ps->albedo = sp_v3_add(ps->albedo, alb);
+            ps->normal = sp_v3_add(ps->normal, an);
+        }
+        if (pt.depth >= st->max_depth) break;
+        if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY)
+            path_nee_env(c, &pt, &sf, &b, wo, &smp);
+        if (!rt_bsdf_is_delta(&b) && c->key_on) path_nee_key(c, &pt, &sf, &b, wo);
+        if (!path_continue(c, &pt, &sf, &b, wo, &smp)) break;
+    }
+    if (finite3(pt.L)) ps->rgb = sp_v3_add(ps->rgb, pt.L);
+    *nrays += pt.rays;
+    *nshadow += pt.shadow;
+}
+
 static void shade_pixel(const render_ctx *c, int px, int py, int thread)
 {
     uint64_t nrays = 0, nshadow = 0;
-    const rt_scene *s = c->s;
     const rt_settings *st = c->st;
-    const rt_camera *cam = c->cam;
-    size_t pix = (size_t)py * (size_t)cam->width + (size_t)px;
-    sp_v3 sum = v3(0, 0, 0), asum = v3(0, 0, 0), nsum = v3(0, 0, 0);
-    float hits = 0, aovhits = 0;
-    for (int k = 0; k < st->spp; k++) {
-        rt_sampler smp = rt_sampler_make(st->seed, pix, (uint32_t)k);
-        float jx, jy;
-        rt_sampler_2d(&smp, &jx, &jy);
-        sp_v3 o = c->cam_o;
-        sp_v3 d = sp_v3_norm(cam_dir(cam, (float)px + jx, (float)py + jy));
-        float tnear = 0;
-        sp_v3 L = v3(0, 0, 0), beta = v3(1, 1, 1);
-        int depth = 0, nonspec = 0, prev_delta = 1, aov_done = 0, passes = 0;
-        float prev_pdf = 0;
-        for (;;) {
-            hit h = trace(s, o, d, tnear, INFINITY);
-            nrays++;
-            if (!h.valid) {
-                sp_v3 Le;
-                float epdf = 0;
-                if (depth == 0 && passes == 0 && st->background != RT_BG_ENV)
-                    Le = st->background == RT_BG_COLOR ? v3(st->bg_color[0], st->bg_color[1], st->bg_color[2]) : v3(0, 0, 0);
-                else if (!nonspec) /* seen by the camera, directly or in a mirror: smooth */
-                    Le = sp_v3_scale(rt_env_lookup_smooth(c->env, sp_m3_apply(c->env_rot_inv, d)), c->env_scale);
-                else
-                    Le = env_radiance_pdf(c, d, &epdf);
-                float w = 1.0f;
-                if (!prev_delta) {
-                    if (st->strategy == RT_STRATEGY_MIS) w = power_heuristic(prev_pdf, epdf);
-                    else if (st->strategy == RT_STRATEGY_LIGHT_ONLY) w = 0.0f;
-                }
-                sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(Le, w));
-                if (depth > 0 && st->clamp_indirect > 0 && max3(contrib) > st->clamp_indirect)
-                    contrib = sp_v3_scale(contrib, st->clamp_indirect / max3(contrib));
-                L = sp_v3_add(L, contrib);
-                break;
-            }
-            if (depth == 0 && passes == 0) hits += 1.0f;
-            surf sf;
-            surf_from_hit(s, &h, o, d, &sf);
-            sp_v3 wo = sp_v3_scale(d, -1.0f);
-            /* Dielectrics after a non-specular vertex are crossed straight ("caustics off"). */
-            if (sf.m->type == RT_MAT_DIELECTRIC && nonspec) {
-                if (++passes > MAX_PASS) break;
-                spawn(&sf, d, &o, &tnear);
-                continue;
-            }
-            rt_bsdf b;
-            sp_v3 an;
-            sp_v3 alb = setup_bsdf(&sf, wo, &b, &an);
-            if (!aov_done && !(sf.m->flags & RT_MATF_AOV_TRANSPARENT)) {
-                aov_done = 1;
-                aovhits += 1.0f;
-                asum = sp_v3_add(asum, alb);
-                nsum = sp_v3_add(nsum, an);
-            }
-            if (depth >= st->max_depth) break;
-            if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY) {
-                /* NEE: environment */
-                /* (row, column) stratified together; the alias coins in a second pair */
-                float ul[4];
-                rt_sampler_2d(&smp, &ul[0], &ul[2]);
-                rt_sampler_2d(&smp, &ul[1], &ul[3]);
-                sp_v3 ld;
-                float lpdf;
-                sp_v3 Le = rt_env_sample(c->env, ul, &ld, &lpdf);
-                ld = sp_m3_apply(c->env_rot, ld);
-                if (lpdf > 0) {
-                    float bpdf;
-                    sp_v3 f = rt_bsdf_eval(&b, wo, ld, &bpdf);
-                    if (max3(f) > 0) {
-                        sp_v3 so;
-                        float sn;
-                        spawn(&sf, ld, &so, &sn);
-                        nshadow++;
-                        if (!occluded(s, so, ld, sn, INFINITY)) {
-                            float w = st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
-                            sp_v3 contrib = sp_v3_mul(beta, sp_v3_scale(sp_v3_mul(f, Le), c->env_scale * w / lpdf));
-                            if (depth > 0 && st->clamp_indirect > 0 && max3(contrib) > st->clamp_indirect)
-                                contrib = sp_v3_scale(contrib, st->clamp_indirect / max3(contrib));
-                            L = sp_v3_add(L, contrib);
-                        }
-                    }
-                }
-            }
-            if (!rt_bsdf_is_delta(&b) && c->key_on) { /* NEE: the distant key light (a delta) */
-                float bpdf;
-                sp_v3 f = rt_bsdf_eval(&b, wo, c->key_dir, &bpdf);
-                if (max3(f) > 0) {
-                    sp_v3 so;
-                    float sn;
-                    spawn(&sf, c->key_dir, &so, &sn);
-                    nshadow++;
-                    if (!occluded(s, so, c->key_dir, sn, INFINITY))
-                        L = sp_v3_add(L, sp_v3_mul(beta, sp_v3_mul(f, c->key_E)));
-                }
-            }
-            /* BSDF sampling */
-            /* the direction pair stratified together; lobe choice and the hair's 4th number */
-            float u[4];
-            rt_sampler_2d(&smp, &u[1], &u[2]);
-            rt_sampler_2d(&smp, &u[0], &u[3]);
-            sp_v3 wi, wt;
-            float pdf;
-            int delta;
-            if (!rt_bsdf_sample(&b, wo, u, &wi, &wt, &pdf, &delta)) break;
-            if (!finite3(wt) || max3(wt) <= 0) break;
-            beta = sp_v3_mul(beta, wt);
-            prev_delta = delta;
-            prev_pdf = pdf;
-            if (!delta) nonspec = 1;
-            depth++;
-            if (depth >= st->rr_depth) {
-                float q = max3(beta);
-                q = q > 0.95f ? 0.95f : q;
-                if (sp_rng_f01(&smp.rng) >= q) break;
-                beta = sp_v3_scale(beta, 1.0f / q);
-            }
-            spawn(&sf, wi, &o, &tnear);
-            d = wi;
-            passes = 0;
-        }
-        if (finite3(L)) sum = sp_v3_add(sum, L);
-    }
+    size_t pix = (size_t)py * (size_t)c->cam->width + (size_t)px;
+    pixel_sums ps;
+    memset(&ps, 0, sizeof ps);
+    ps.rgb = ps.albedo = ps.normal = v3(0, 0, 0);
+    for (int k = 0; k < st->spp; k++) trace_sample(c, px, py, pix, k, &ps, &nrays, &nshadow);
     c->count[thread].rays += nrays;
     c->count[thread].shadow += nshadow;
     float inv = 1.0f / (float)st->spp;
-    c->out->rgb[3 * pix + 0] = sum.x * inv;
-    c->out->rgb[3 * pix + 1] = sum.y * inv;
-    c->out->rgb[3 * pix + 2] = sum.z * inv;
-    c->out->alpha[pix] = hits * inv;
-    if (aovhits > 0) {
-        c->out->albedo[3 * pix + 0] = asum.x / aovhits;
-        c->out->albedo[3 * pix + 1] = asum.y / aovhits;
-        c->out->albedo[3 * pix + 2] = asum.z / aovhits;
-        sp_v3 n = sp_v3_norm(nsum);
+    c->out->rgb[3 * pix + 0] = ps.rgb.x * inv;
+    c->out->rgb[3 * pix + 1] = ps.rgb.y * inv;
+    c->out->rgb[3 * pix + 2] = ps.rgb.z * inv;
+    c->out->alpha[pix] = ps.hits * inv;
+    if (ps.aovhits > 0) {
+        c->out->albedo[3 * pix + 0] = ps.albedo.x / ps.aovhits;
+        c->out->albedo[3 * pix + 1] = ps.albedo.y / ps.aovhits;
+        c->out->albedo[3 * pix + 2] = ps.albedo.z / ps.aovhits;
+        sp_v3 n = sp_v3_norm(ps.normal);
         c->out->normal[3 * pix + 0] = n.x;
         c->out->normal[3 * pix + 1] = n.y;
         c->out->normal[3 * pix + 2] = n.z;
