@@ -4,7 +4,11 @@
  * not per image. A job is a count of items (image tiles) handed out by an atomic-style counter
  * under the pool mutex; which thread renders which tile does not matter for the result, since
  * every pixel's randomness is a function of (seed, pixel, sample) only. Every pool thread and
- * the caller set FTZ/DAZ before working (denormals are slow and never matter here). */
+ * the caller set FTZ/DAZ before working (denormals are slow and never matter here).
+ *
+ * Embree errors: the device's error callback (which Embree may call on any thread, its build
+ * threads included) keeps the last code and message under a mutex; rt_device_error hands them
+ * to the rt_ call that checks after its Embree work, which reports them in its sp_err. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -159,7 +163,8 @@ int rt_device_error(rt_device *dev, sp_err *err, const char *what)
     dev->err_msg[0] = 0;
     pthread_mutex_unlock(&dev->err_mu);
     if (code == RTC_ERROR_NONE && e == RTC_ERROR_NONE) return 0;
-    if (code == RTC_ERROR_NONE) return sp_err_set(err, "%s: Embree error %s", what, embree_error_name((int)e));
+    if (code == RTC_ERROR_NONE)
+        return sp_err_set(err, "%s: Embree error %s", what, embree_error_name((int)e));
     return sp_err_set(err, "%s: Embree error %s: %s", what, embree_error_name(code), msg);
 }
 
