@@ -13,6 +13,7 @@
 #include "exr.h"
 #include "sp_err.h"
 #include "sp_file.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 #include "sp_test.h"
 
@@ -145,7 +146,7 @@ static void test_roundtrip(const char *dir)
 /* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
 static int test_blender_hdri(void)
 {
-    const char *p = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
+    const char *p = SP_BLENDER_HDRI_DIR "/forest.exr";
     if (!sp_path_exists(p)) {
         printf("SKIP the Blender HDRI case: %s is missing (install blender-data)\n", p);
         return 0;
@@ -169,7 +170,7 @@ static int test_blender_hdri(void)
     }
     double sum = 0, mx = 0;
     size_t bad = 0;
-    for (size_t i = 0; i < (size_t)w * h; i++) {
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
         float v = ((float *)data)[i];
         if (!isfinite(v) || v < 0) bad++;
         sum += v;

@@ -86,13 +86,13 @@ static void test_layered(const char *name, rt_material m, float theta_o)
     for (int k = 0; k < NT * NP; k++) {
         double e = expct[k] * N;
         if (e < 5) { pool_e += e; pool_o += count[k]; continue; }
-        chi2 += (count[k] - e) * (count[k] - e) / e;
+        chi2 += ((double)count[k] - e) * ((double)count[k] - e) / e;
         dof++;
     }
     double ef = (1.0 - pint) * N;
     pool_e += ef;
     pool_o += fails;
-    if (pool_e > 5) { chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e; dof++; }
+    if (pool_e > 5) { chi2 += ((double)pool_o - pool_e) * ((double)pool_o - pool_e) / pool_e; dof++; }
     dof -= 1;
     double p = chi2_pvalue(chi2, dof);
     double acc_frac = 1.0 - (double)fails / N;
@@ -142,19 +142,19 @@ int main(void)
 {
     rt_material m = rt_material_default(RT_MAT_DIFFUSE);
     test_layered("diffuse", m, 0.5f);
-    m = rt_material_default(RT_MAT_GLOSSY);
+    m = tu_layered(TU_GLOSSY);
     m.roughness = 0.5f;
     test_layered("glossy", m, 0.2f);
     test_layered("glossy", m, 1.2f);
-    m = rt_material_default(RT_MAT_SKIN);
+    m = tu_layered(TU_SKIN);
     test_layered("skin", m, 0.0f);
     test_layered("skin", m, 1.0f);
-    m = rt_material_default(RT_MAT_TEETH);
+    m = tu_layered(TU_TEETH);
     test_layered("teeth", m, 0.7f);
-    m = rt_material_default(RT_MAT_WET);
+    m = tu_layered(TU_WET);
     m.roughness = 0.35f;
     test_layered("wet", m, 0.6f);
-    m = rt_material_default(RT_MAT_GLOSSY);
+    m = tu_layered(TU_GLOSSY);
     m.albedo[0] = m.albedo[1] = m.albedo[2] = 0.02f; /* spec-dominated */
     test_layered("dark glossy", m, 0.9f);
     test_dielectric(1.376f, 0.3f);

@@ -6,12 +6,15 @@
  * - the solid-angle pdf integrates to 1 over the sphere;
  * - a diffuse sphere under a real HDRI (Blender's forest.exr through img_read_float) converges
  *   to the same image with light sampling only, BSDF sampling only and MIS, and MIS has the
- *   lowest noise. */
+ *   lowest noise (when the HDRI is not installed: exit code 77, a ctest skip, after the other
+ *   cases). */
 #include <stdio.h>
 
 #include "img.h"
 #include "rt_internal.h"
 #include "rt_testutil.h"
+#include "sp_file.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 
 static double chi2_pvalue(double chi2, int dof)
@@ -42,7 +45,7 @@ static void test_sampling(void)
     float img[3 * W * H];
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            float v = 0.1f + 0.05f * x + (y == 5 && x == 20 ? 40.0f : 0.0f) + (y == 12 ? 3.0f : 0.0f);
+            float v = 0.1f + 0.05f * (float)x + (y == 5 && x == 20 ? 40.0f : 0.0f) + (y == 12 ? 3.0f : 0.0f);
             img[3 * (y * W + x)] = v;
             img[3 * (y * W + x) + 1] = 0.5f * v;
             img[3 * (y * W + x) + 2] = x < 4 ? 0.0f : v;
@@ -96,7 +99,7 @@ static void test_sampling(void)
     for (int k = 0; k < W * H; k++) {
         double ex = (double)e->tex[k].prob * N;
         if (ex < 5) continue;
-        chi2 += (cnt[k] - ex) * (cnt[k] - ex) / ex;
+        chi2 += ((double)cnt[k] - ex) * ((double)cnt[k] - ex) / ex;
         dof++;
     }
     /* the table itself is luminance * sin(theta) (up to the tiny floor) */
@@ -130,25 +133,30 @@ static void render_strategy(rt_device *dev, rt_env *env, enum rt_strategy strat,
     st.max_depth = 1; /* direct light only: the strategies then differ only in env sampling */
     st.strategy = strat;
     st.env_rotation_deg = 30.0f;
-    rt_frame *f = rt_frame_new(16, 16);
+    rt_frame *f = rt_frame_new(16, 16, &err);
     REQUIRE(rt_render(s, &cam, env, &st, f, &err) == 0, "%s", err.msg);
     for (int i = 0; i < 16 * 16; i++) out[i] = f->alpha[i] == 1.0f ? f->rgb[3 * i + 1] : -1.0f;
     rt_frame_free(f);
     rt_scene_free(s);
 }
 
-static void test_mis(void)
+/* 1 if run, 0 if skipped (the Blender HDRI is not installed). */
+static int test_mis(void)
 {
-    char path[] = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
+    const char *path = SP_BLENDER_HDRI_DIR "/forest.exr";
+    if (!sp_path_exists(path)) {
+        printf("SKIP the MIS case: %s is missing (install blender-data)\n", path);
+        return 0;
+    }
     int w, h, ch;
     float *data;
     sp_err err;
     if (img_read_float(path, &w, &h, &ch, &data, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         CHECK(0, "could not read the test HDRI");
-        return;
+        return 1;
     }
-    float *rgb = malloc(sizeof(float) * 3 * w * h);
+    float *rgb = malloc(sizeof(float) * 3 * (size_t)w * (size_t)h);
     for (int i = 0; i < w * h; i++)
         for (int c = 0; c < 3; c++) rgb[3 * i + c] = data[ch * i + (ch >= 3 ? c : 0)];
     free(data);
@@ -180,12 +188,17 @@ static void test_mis(void)
           "MIS (%.4f) should not be noisier than light (%.4f) or BSDF sampling (%.4f)", rmse[0], rmse[1], rmse[2]);
     rt_device_free(dev);
     rt_env_free(env);
+    return 1;
 }
 
 int main(void)
 {
     test_convention();
     test_sampling();
-    test_mis();
+    int ran = test_mis();
+    if (!ran && sp_test_result() == 0) {
+        printf("SKIP: all other cases passed, the MIS case did not run (see above)\n");
+        return 77;
+    }
     return sp_test_result();
 }
