@@ -105,3 +105,31 @@ int sp_model_path(const char *explicit_path, char *out, size_t n, const char **s
     if (source) *source = "default";
     return sp_root_path("assets/sphear-head.safetensors", out, n, err);
 }
+
+static int ends_with(const char *s, const char *e)
+{
+    size_t a = strlen(s), b = strlen(e);
+    return a >= b && !strcmp(s + a - b, e);
+}
+
+int sp_find_hdri(const char *item, const char *const *dirs, int ndirs, char *out, size_t n, sp_err *err)
+{
+    if (strchr(item, '/') || ends_with(item, ".exr") || ends_with(item, ".hdr")) {
+        if (snprintf(out, n, "%s", item) >= (int)n) return sp_err_input(err, "HDRI path too long: %s", item);
+        return 0;
+    }
+    for (int i = 0; i < ndirs; i++) {
+        struct stat st;
+        if (snprintf(out, n, "%s/%s.exr", dirs[i], item) >= (int)n) continue;
+        if (stat(out, &st) == 0 && S_ISREG(st.st_mode)) return 0;
+    }
+    char list[600] = "";
+    size_t o = 0;
+    for (int i = 0; i < ndirs && o + 8 < sizeof list; i++) {
+        int w = snprintf(list + o, sizeof list - o, "%s%s", i ? ", " : "", dirs[i]);
+        if (w < 0 || (size_t)w >= sizeof list - o) break;
+        o += (size_t)w;
+    }
+    return sp_err_input(err, "no HDRI %s.exr in %s%s", item, ndirs ? list : "(no search folders)",
+                        ndirs ? "; is the blender-data package installed?" : "");
+}

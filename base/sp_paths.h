@@ -12,7 +12,8 @@
  *
  * The head model file: the path given (--model), else $SPHEAR_MODEL, else
  * <root>/assets/sphear-head.safetensors. Blender's HDRIs (the default lighting.search_path):
- * SP_BLENDER_HDRI_DIR, the folder Debian's blender-data package installs them to. */
+ * SP_BLENDER_HDRI_DIR, the folder Debian's blender-data package installs them to; sp_find_hdri
+ * finds an HDRI by name in such folders. */
 #ifndef SP_PATHS_H
 #define SP_PATHS_H
 
@@ -33,5 +34,11 @@ int sp_root_path(const char *rel, char *out, size_t n, sp_err *err);
  * non-empty), else <root>/assets/sphear-head.safetensors. Does not check that it exists.
  * *source (may be NULL) gets "--model", "$SPHEAR_MODEL" or "default", for messages. */
 int sp_model_path(const char *explicit_path, char *out, size_t n, const char **source, sp_err *err);
+
+/* An HDRI by name or path: item is a path (returned as is) if it holds a '/' or ends in .exr or
+ * .hdr; a bare NAME is NAME.exr in the first of dirs[0..ndirs) that has it. -1 with err (kind
+ * input) naming the folders if none has it, or if the result does not fit. Callers pass their
+ * search folders (a recipe's lighting.search_path; else SP_BLENDER_HDRI_DIR). */
+int sp_find_hdri(const char *item, const char *const *dirs, int ndirs, char *out, size_t n, sp_err *err);
 
 #endif

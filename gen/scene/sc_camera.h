@@ -1,0 +1,43 @@
+/* sc_camera: the one look-at camera, and framing a face from its landmarks.
+ *
+ * An orbit camera: it sits at target + dist * (sin yaw cos pitch, sin pitch, cos yaw cos pitch)
+ * (yaw about world +y from +z, the face's front; pitch up), looks at the target with world +y
+ * up, rolled about its optical axis; a pinhole with square pixels whose vertical field of view
+ * is fov_deg, principal point at the image centre plus an offset in pixels. Cameras follow
+ * rt.h (OpenCV: x right, y down, z forward). Yaw 0, pitch 0, roll 0 is the frontal view: image
+ * right is world +x (the subject's left).
+ *
+ * Framing (the dataset's camera.framing = "face_fill"): the target is the mean of the 468 face
+ * landmarks and the distance the one where forehead point 10 to chin point 152 spans a given
+ * fraction of the image height. */
+#ifndef SC_CAMERA_H
+#define SC_CAMERA_H
+
+#include "hm.h"
+#include "rt.h"
+
+typedef struct sc_orbit {
+    float target[3];   /* looked-at point (world) */
+    float yaw_deg, pitch_deg, roll_deg;
+    float dist;        /* camera centre to target, world units */
+    float fov_deg;     /* vertical field of view */
+    float principal[2]; /* principal point offset from the image centre, pixels */
+} sc_orbit;
+
+/* Fills cam (width x height) and, if cam_pos is non-NULL, the camera centre. */
+void sc_camera_orbit(rt_camera *cam, int width, int height, const sc_orbit *o, float cam_pos[3]);
+
+/* Focal length in pixels of a vertical field of view over height pixels. */
+float sc_camera_focal(int height, float fov_deg);
+
+/* The face's centre (mean of the 468 face landmarks) and height (point 10 to point 152). */
+void sc_face_frame(const hm_head *h, float centre[3], float *face_height);
+
+/* The distance at which a face of face_height fills `fill` of an image height pixels high
+ * with focal length fy. */
+float sc_face_fill_distance(float face_height, float fy, float fill, int height);
+
+/* The face's height on screen (point 10 to point 152, pixels): the hair level of detail. */
+float sc_face_pixels(const rt_camera *cam, const hm_head *h);
+
+#endif
