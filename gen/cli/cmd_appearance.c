@@ -7,10 +7,13 @@
  *                        (healthy, yellowed, stained, eroded, cavities, missing teeth).
  *   maps -o DIR          every map of one sample as EXR (linear) and PNG (sRGB preview).
  *
- * The surface is the real head model when one loads (--model, $SPHEAR_MODEL, or the build's
- * assets/sphear-head.safetensors), else ap_surface_synthetic (the same tile layout on a
- * parametric face), and the command says which it used. The sheet shows the maps themselves
- * (in UV layout), not renders of the head. */
+ * The surface is the real head model when one loads (--model, $SPHEAR_MODEL, or the data
+ * root's assets/sphear-head.safetensors: sp_model_path), else ap_surface_synthetic (the same
+ * tile layout on a parametric face), and the command says which it used. With the model the
+ * sheet renders the head with each sample's maps (the scene gen/scene builds for the dataset,
+ * lit by --hdri, default Blender's studio world normalised to a mean luminance of 1, or a grey
+ * environment where that is not installed); with the synthetic surface or --maps-only it shows
+ * the maps themselves in UV layout. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,11 +22,15 @@
 
 #include "ap.h"
 #include "cmd.h"
-#include "pipeline.h"
 #include "hm.h"
 #include "img.h"
 #include "rt.h"
+#include "sc_camera.h"
+#include "sc_env.h"
+#include "sc_hair.h"
+#include "sc_head.h"
 #include "sp_file.h"
+#include "sp_paths.h"
 
 static double progress_now_ap(void)
 {
@@ -43,9 +50,11 @@ typedef struct ap_src {
 static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
 {
     memset(s, 0, sizeof *s);
-    const char *path = model_path;
-    if (!path || !*path) path = getenv("SPHEAR_MODEL");
-    if (path && *path && sp_path_exists(path)) {
+    char path[4096];
+    const char *source = NULL;
+    sp_err e1 = {{0}, SP_ERR_RUNTIME};
+    int found = sp_model_path(model_path, path, sizeof path, &source, &e1) == 0 && sp_path_exists(path);
+    if (found) {
         sp_err e2 = {{0}, SP_ERR_RUNTIME};
         if (hm_model_load(path, &s->model, &e2) == 0) {
             s->head = hm_head_new(s->model);
@@ -64,9 +73,9 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
         s->head = NULL;
         s->model = NULL;
     } else if (model_path && *model_path) {
-        return sp_err_set(err, "%s: no such model file", model_path);
+        return sp_err_input(err, "%s: no such model file", model_path);
     } else {
-        fprintf(stderr, "appearance: no model file; using the synthetic surface\n");
+        fprintf(stderr, "appearance: no model file (%s); using the synthetic surface\n", e1.msg[0] ? e1.msg : path);
     }
     return ap_surface_synthetic(&s->surf, &s->synth, err);
 }
@@ -127,53 +136,24 @@ typedef struct ap_view {
     float fov_deg;
 } ap_view;
 
-/* Renders the head (already evaluated) with the maps into a size x size linear RGB image. */
+/* Renders the head (already evaluated) with the maps, from the front, into a size x size
+ * linear RGB image: the scene is what the dataset builds for the same head and maps
+ * (gen/scene), in a scene of its own per cell. */
 static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const rt_env *env, const ap_view *v,
                        int size, int spp, float *rgb_out, sp_err *err)
 {
     rt_scene *sc = rt_scene_new(dev, NULL, err);
     if (!sc) return -1;
-    int ids[PL_MAT_COUNT], rc = -1;
-    uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
-    int32_t *mat = malloc(sizeof(int32_t) * (size_t)h->ntris);
-    uint16_t *lab = malloc(sizeof(uint16_t) * (size_t)h->ntris);
+    int rc = -1;
     rt_frame *fr = rt_frame_new(size, size);
-    if (!tris || !mat || !lab || !fr) { sp_err_set(err, "out of memory"); goto done; }
-    if (pl_add_materials(sc, h, m, ids, err)) goto done;
-    int nk = 0;
-    for (int t = 0; t < h->ntris; t++) {
-        int part = h->tri_part[t];
-        if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH && m->teeth[part - HM_PART_TOOTH0].missing) continue;
-        int mm = pl_part_material(part, ids);
-        if (mm < 0) continue;
-        memcpy(tris + 3 * nk, h->tris + 3 * t, 3 * sizeof(uint32_t));
-        mat[nk] = mm;
-        lab[nk] = h->tri_label[t];
-        nk++;
-    }
-    rt_mesh_desc md;
-    memset(&md, 0, sizeof md);
-    md.num_vertices = h->nverts;
-    md.num_triangles = nk;
-    md.positions = h->pos;
-    md.normals = h->nrm;
-    md.uvs = h->uv;
-    md.attrib = h->tmpl;
-    md.triangles = tris;
-    md.tri_material = mat;
-    md.tri_label = lab;
-    if (rt_scene_add_mesh(sc, &md, err) < 0 || rt_scene_commit(sc, err)) goto done;
+    if (!fr) { sp_err_set(err, "out of memory"); goto done; }
+    uint8_t missing[HM_N_TEETH];
+    sc_teeth_missing_of_maps(m, missing);
+    sc_head_desc hd = {h, m, missing, NULL, 0, SC_HAIR_BASIS};
+    if (sc_add_head(sc, &hd, err) || rt_scene_commit(sc, err)) goto done;
     rt_camera cam;
-    memset(&cam, 0, sizeof cam);
-    cam.width = cam.height = size;
-    cam.fx = cam.fy = 0.5f * (float)size / tanf(0.5f * v->fov_deg * 3.14159265f / 180.0f);
-    cam.cx = cam.cy = 0.5f * (float)size;
-    /* on +z looking at -z: x_c = +x_w (the subject's left on the image's right), y_c = -y_w */
-    cam.R[0][0] = 1.0f;
-    cam.R[1][1] = -1.0f;
-    cam.R[2][2] = -1.0f;
-    float pos[3] = {v->target[0], v->target[1], v->target[2] + v->dist};
-    for (int i = 0; i < 3; i++) cam.t[i] = -(cam.R[i][0] * pos[0] + cam.R[i][1] * pos[1] + cam.R[i][2] * pos[2]);
+    sc_orbit front = {{v->target[0], v->target[1], v->target[2]}, 0.f, 0.f, 0.f, v->dist, v->fov_deg, {0.f, 0.f}};
+    sc_camera_orbit(&cam, size, size, &front, NULL);
     rt_settings st = rt_settings_default();
     st.spp = spp;
     st.seed = 1;
@@ -181,47 +161,28 @@ static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const
     st.bg_color[0] = st.bg_color[1] = st.bg_color[2] = 0.05f;
     st.clamp_indirect = 8.0f;
     if (rt_render(sc, &cam, env, &st, fr, err)) goto done;
-    memcpy(rgb_out, fr->rgb, sizeof(float) * 3 * (size_t)size * size);
+    memcpy(rgb_out, fr->rgb, sizeof(float) * 3 * (size_t)size * (size_t)size);
     rc = 0;
 done:
-    free(tris);
-    free(mat);
-    free(lab);
     rt_frame_free(fr);
     rt_scene_free(sc);
     return rc;
 }
 
-static rt_env *load_env(sp_err *err)
+/* The sheet's light: the named HDRI (default Blender's studio world) normalised to a mean
+ * luminance of 1 so albedo reads true; a uniform grey when the default is not installed. A
+ * named HDRI that is missing or invalid is an error. */
+static sc_env *load_env(const char *hdri, sp_err *err)
 {
-    const char *p = "/usr/share/blender/datafiles/studiolights/world/studio.exr";
-    int w, h, c;
-    float *d = NULL;
-    if (sp_path_exists(p) && img_read_float(p, &w, &h, &c, &d, err) == 0 && c >= 3) {
-        float *rgb = malloc(sizeof(float) * 3 * (size_t)w * h);
-        rt_env *env = NULL;
-        if (rgb) {
-            /* normalise to a mean (solid-angle weighted) luminance of 1, so albedo reads true */
-            double lum = 0, wsum = 0;
-            for (int y = 0; y < h; y++) {
-                double sw = sin(3.14159265 * (y + 0.5) / h);
-                for (int x = 0; x < w; x++) {
-                    const float *q = &d[((size_t)y * w + x) * c];
-                    lum += sw * (0.2126 * q[0] + 0.7152 * q[1] + 0.0722 * q[2]);
-                    wsum += sw;
-                }
-            }
-            float sc = lum > 0 ? (float)(wsum / lum) : 1.0f;
-            for (size_t k = 0; k < (size_t)w * h; k++)
-                for (int ch = 0; ch < 3; ch++) rgb[3 * k + ch] = sc * d[k * c + ch];
-            env = rt_env_new_image(rgb, w, h, err);
+    char path[4096];
+    if (sc_hdri_path(hdri ? hdri : "studio", NULL, 0, path, sizeof path, err) || !sp_path_exists(path)) {
+        if (hdri) {
+            if (err->msg[0] == 0) sp_err_input(err, "HDRI %s not found", path);
+            return NULL;
         }
-        free(rgb);
-        free(d);
-        if (env) return env;
+        return sc_env_constant(0.8f, 0.8f, 0.8f, err);
     }
-    free(d);
-    return rt_env_new_constant(0.8f, 0.8f, 0.8f);
+    return sc_env_load(path, SC_ENV_NORMALISE, err);
 }
 
 static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const float *rgb)
@@ -231,13 +192,15 @@ static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const floa
 }
 
 /* The rendered contact sheet: needs the real model. */
-static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src, int spp)
+static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src, int spp, const char *hdri)
 {
     sp_err err = {{0}, SP_ERR_RUNTIME};
     const int S = 192, W = S * 7, H = S * 8;
     ap_raster *r = NULL;
     rt_device *dev = NULL;
-    rt_env *env = NULL;
+    sc_env *env = NULL;
+    ap_maps m;
+    memset(&m, 0, sizeof m); /* before the first goto done: it is freed there */
     float *canvas = calloc((size_t)W * H * 3, sizeof(float)), *cell = malloc(sizeof(float) * 3 * S * S);
     int rc = CMD_EXIT_FAIL;
     double t_gen = 0, t_ren = 0;
@@ -246,7 +209,10 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
     for (size_t k = 0; k < (size_t)W * H * 3; k++) canvas[k] = 0.05f;
     if (ap_surface_raster(&src->surf, res, &r, &err)) goto done;
     if (!(dev = rt_device_new(0, &err))) goto done;
-    if (!(env = load_env(&err))) goto done;
+    if (!(env = load_env(hdri, &err))) {
+        rc = err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        goto done;
+    }
     hm_params hp;
     hm_params_neutral(&hp);
     hm_head *h = src->head;
@@ -256,8 +222,6 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
     ap_view veye = {{h->eye_centre[HM_EYE_RIGHT][0], h->eye_centre[HM_EYE_RIGHT][1], h->eye_centre[HM_EYE_RIGHT][2]}, 0.25f, 9.0f};
     memcpy(face, vface.target, sizeof face);
     static const float ages[4] = {20, 40, 60, 80};
-    ap_maps m;
-    memset(&m, 0, sizeof m);
     for (int type = 1; type <= 6; type++)
         for (int a = 0; a < 5; a++) {
             ap_params p;
@@ -272,7 +236,7 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
             t_gen += progress_now_ap() - t0;
             ngen++;
             t0 = progress_now_ap();
-            if (render_head(dev, h, &m, env, a < 4 ? &vface : &veye, S, spp, cell, &err)) goto done;
+            if (render_head(dev, h, &m, sc_env_rt(env), a < 4 ? &vface : &veye, S, spp, cell, &err)) goto done;
             t_ren += progress_now_ap() - t0;
             blit_rgb(canvas, W, a * S, (type - 1) * S, S, cell);
             if (a == 4) {
@@ -287,7 +251,7 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
         p.resolution = res;
         p.iris = c;
         if (ap_generate(&p, seed + 200u + (uint64_t)c, r, 2, &m, &err)) goto done;
-        if (render_head(dev, h, &m, env, &veye, S, spp, cell, &err)) goto done;
+        if (render_head(dev, h, &m, sc_env_rt(env), &veye, S, spp, cell, &err)) goto done;
         blit_rgb(canvas, W, c * S, 6 * S, S, cell);
     }
     /* teeth conditions: open mouth */
@@ -313,7 +277,7 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
             if (t == 4) p.teeth_cavities = 0.6f;
             if (t == 5) p.teeth_missing = 0.25f;
             if (ap_generate(&p, seed + 100u + (uint64_t)t, r, 2, &m, &err) ||
-                render_head(dev, hh, &m, env, &vm, S, spp, cell, &err)) { hm_head_free(hh); goto done; }
+                render_head(dev, hh, &m, sc_env_rt(env), &vm, S, spp, cell, &err)) { hm_head_free(hh); goto done; }
             blit_rgb(canvas, W, t * S, 7 * S, S, cell);
         }
         hm_head_free(hh);
@@ -330,19 +294,20 @@ done:
     ap_maps_free(&m);
     free(canvas);
     free(cell);
-    rt_env_free(env);
+    sc_env_free(env);
     rt_device_free(dev);
     ap_raster_free(r);
     return rc;
 }
 
-static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model, int maps_only, int spp)
+static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model, int maps_only, int spp,
+                     const char *hdri)
 {
     sp_err err = {{0}, SP_ERR_RUNTIME};
     ap_src src;
     if (ap_src_open(&src, model, &err)) { fprintf(stderr, "sphear-gen appearance: %s\n", err.msg); return CMD_EXIT_INPUT; }
     if (src.real && !maps_only) {
-        int rc = cmd_render_sheet(out, res, seed, &src, spp);
+        int rc = cmd_render_sheet(out, res, seed, &src, spp, hdri);
         ap_src_close(&src);
         return rc;
     }
@@ -478,6 +443,7 @@ static int cmd_maps(const char *dir, int res, uint64_t seed, int type, const cha
 
 static const char usage_ap[] =
     "usage: sphear-gen appearance sheet -o SHEET.png [--res N] [--seed S] [--model FILE] [--maps-only] [--spp N]\n"
+    "              [--hdri NAME|PATH]\n"
     "       sphear-gen appearance maps -o DIR [--type 1..6] [--res N] [--seed S] [--model FILE]\n";
 
 int cmd_appearance(int argc, char **argv)
@@ -486,7 +452,7 @@ int cmd_appearance(int argc, char **argv)
         fputs(usage_ap, argc < 2 ? stderr : stdout);
         return argc < 2 ? CMD_EXIT_USAGE : CMD_EXIT_OK;
     }
-    const char *sub = argv[1], *out = NULL, *model = NULL;
+    const char *sub = argv[1], *out = NULL, *model = NULL, *hdri = NULL;
     int res = 512, type = 3, maps_only = 0, spp = 32;
     unsigned long long seed = 1;
     for (int i = 2; i < argc; i++) {
@@ -501,6 +467,7 @@ int cmd_appearance(int argc, char **argv)
             i++;
         }
         else if (!strcmp(a, "--model") && v) { model = v; i++; }
+        else if (!strcmp(a, "--hdri") && v) { hdri = v; i++; }
         else if (!strcmp(a, "--res") && v) {
             long x = strtol(v, &end, 10);
             if (*end || x < 64 || x > 4096) { fprintf(stderr, "sphear-gen appearance: --res %s: expected 64..4096\n", v); return CMD_EXIT_USAGE; }
@@ -521,7 +488,7 @@ int cmd_appearance(int argc, char **argv)
         }
     }
     if (!out) { fprintf(stderr, "sphear-gen appearance %s: -o is required\n%s", sub, usage_ap); return CMD_EXIT_USAGE; }
-    if (!strcmp(sub, "sheet")) return cmd_sheet(out, res, seed, model, maps_only, spp);
+    if (!strcmp(sub, "sheet")) return cmd_sheet(out, res, seed, model, maps_only, spp, hdri);
     if (!strcmp(sub, "maps")) return cmd_maps(out, res, seed, type, model);
     fprintf(stderr, "sphear-gen appearance: unknown subcommand '%s'\n%s", sub, usage_ap);
     return CMD_EXIT_USAGE;
