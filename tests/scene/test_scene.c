@@ -28,6 +28,7 @@
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "sp_test.h"
+#include "tooth_of.h"
 
 enum { S = 160 };
 
@@ -169,25 +170,17 @@ static void check_parts(const world *w, const rt_frame *fr, const uint8_t *drop)
         CHECK(n[want[k]] > 0, "label %s does not show", sp_label_name(want[k]));
     CHECK(n[SP_LABEL_TEAR_LINE] == 0, "the tear film shows in the labels (%d px)", n[SP_LABEL_TEAR_LINE]);
 
-    /* teeth pixels: the nearest tooth vertex (template coordinates) is never a dropped tooth's */
+    /* teeth pixels: never on a dropped tooth (by the template-coordinate AOV) */
     int in_dropped = 0, teeth_px = 0;
     for (int i = 0; i < S * S; i++) {
         if (fr->label[i] != SP_LABEL_TEETH) continue;
         teeth_px++;
-        const float *q = fr->tmpl + 3 * (size_t)i;
-        float best = 1e30f;
-        int bk = -1;
-        for (int k = 0; k < HM_N_TEETH; k++)
-            for (int t = h->tooth_first[k]; t < h->tooth_first[k] + h->tooth_count[k]; t++) {
-                const float *p = h->tmpl + 3 * h->tris[3 * t];
-                float dd = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
-                if (dd < best) { best = dd; bk = k; }
-            }
-        if (bk >= 0 && drop[bk]) in_dropped++;
+        int k = tooth_of(h, fr->tmpl + 3 * (size_t)i);
+        if (k >= 0 && drop[k]) in_dropped++;
     }
-    printf("teeth pixels %d, %d of them nearest a dropped tooth\n", teeth_px, in_dropped);
+    printf("teeth pixels %d, %d of them on a dropped tooth\n", teeth_px, in_dropped);
     CHECK(teeth_px > 20, "teeth pixels %d", teeth_px);
-    CHECK(in_dropped * 20 <= teeth_px, "%d of %d teeth pixels show a dropped tooth", in_dropped, teeth_px);
+    CHECK(in_dropped == 0, "%d of %d teeth pixels show a dropped tooth", in_dropped, teeth_px);
 }
 
 /* The cornea and the tear film are transparent for labels and depth: the frame's label and
