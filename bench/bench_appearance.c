@@ -1,7 +1,8 @@
 /* bench_appearance: how long one sample's appearance maps take.
  * Prints the median of several runs of ap_generate at a few resolutions (the raster is built
  * once per model and timed separately), and the time of the chromophore albedo alone.
- * Uses the real model when $SPHEAR_MODEL loads, else the synthetic surface (says which).
+ * Uses the real model when one loads ($SPHEAR_MODEL or the data root's, sp_model_path), else the
+ * synthetic surface (says which).
  * Run from the build directory: ./bench/bench_appearance */
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 
 #include "ap.h"
 #include "hm.h"
+#include "sp_paths.h"
 
 static double now(void)
 {
@@ -38,8 +40,9 @@ int main(void)
     void *synth = NULL;
     hm_model *model = NULL;
     hm_head *head = NULL;
-    const char *mp = getenv("SPHEAR_MODEL");
-    if (mp && hm_model_load(mp, &model, &err) == 0 && (head = hm_head_new(model))) {
+    char mp[4096];
+    if (sp_model_path(NULL, mp, sizeof mp, NULL, &err) == 0 && hm_model_load(mp, &model, &err) == 0 &&
+        (head = hm_head_new(model))) {
         hm_params hp;
         hm_params_neutral(&hp);
         if (hm_eval(model, &hp, head, &err) == 0) ap_surface_from_head(head, &surf);
@@ -47,7 +50,7 @@ int main(void)
     }
     if (!head) {
         if (ap_surface_synthetic(&surf, &synth, &err)) { fprintf(stderr, "%s\n", err.msg); return 1; }
-        printf("surface: synthetic (no usable model at $SPHEAR_MODEL)\n");
+        printf("surface: synthetic (no usable model: %s)\n", err.msg);
     } else {
         printf("surface: model %s (%d triangles)\n", mp, surf.ntris);
     }

@@ -17,6 +17,7 @@
 #include "progress.h"
 #include "recipe.h"
 #include "sample.h"
+#include "sp_paths.h"
 
 /* A "VmRSS:" / "VmHWM:" figure of /proc/self/status in kB, or -1. */
 static long status_kb(const char *key)
@@ -38,7 +39,11 @@ static long peak_kb(void) { return status_kb("VmHWM:"); }
 int main(int argc, char **argv)
 {
     char def[4096];
-    snprintf(def, sizeof def, "%s/recipes/landmarks.toml", SPHEAR_SOURCE_DIR);
+    sp_err rerr;
+    if (argc < 2 && sp_root_path("recipes/landmarks.toml", def, sizeof def, &rerr)) {
+        fprintf(stderr, "%s\n", rerr.msg);
+        return 1;
+    }
     const char *recipe = argc > 1 ? argv[1] : def;
     int n = argc > 2 ? atoi(argv[2]) : 200;
     int threads = argc > 3 ? atoi(argv[3]) : 0;

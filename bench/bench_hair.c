@@ -4,8 +4,10 @@
  * Legendre decode of 20k strands at 12 points, full scalp evaluation of 20k strands at 12
  * points (locate, decode, clumping, obstacle push-out), the posed-head obstacle build, face
  * hair; then render time of the head alone vs. with hair at 256^2 and 512^2 (round and flat
- * curves, and with LOD to a strand budget), one thread, as CPU seconds of the process.
- * Run from the build directory: ./bench/bench_hair [model.safetensors] */
+ * curves, and with LOD to a strand budget), one thread, as CPU seconds of the process. The
+ * scenes are gen/scene's (the plain head preset, one HAIR material per melanin bin, the
+ * dataset's curve basis SC_HAIR_BASIS), so the figures are what the dataset pays.
+ * Run from the build directory: ./bench/bench_hair [model.safetensors] (default: sp_model_path) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,7 +18,11 @@
 #include "hr_gen.h"
 #include "hr_hm.h"
 #include "rt.h"
+#include "sc_camera.h"
+#include "sc_hair.h"
+#include "sc_head.h"
 #include "sp_labels.h"
+#include "sp_paths.h"
 
 /* CPU time of the process (all its threads): the machine this runs on is shared, and wall
  * time there measures the neighbours; every figure below uses one thread. */
@@ -25,85 +31,6 @@ static double now(void)
     struct timespec t;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static int add_head(rt_scene *sc, const hm_head *h, sp_err *err)
-{
-    rt_material m = rt_material_default(RT_MAT_SKIN);
-    int id = rt_scene_add_material(sc, &m, err);
-    if (id < 0) return -1;
-    uint32_t *tris = malloc(sizeof(uint32_t) * 3 * (size_t)h->ntris);
-    int nk = 0;
-    for (int t = 0; t < h->ntris; t++) {
-        int part = h->tri_part[t];
-        if (part >= HM_PART_LACRIMAL_LEFT || part == HM_PART_CORNEA_LEFT || part == HM_PART_CORNEA_RIGHT) continue;
-        memcpy(tris + 3 * nk++, h->tris + 3 * t, 3 * sizeof(uint32_t));
-    }
-    rt_mesh_desc md = {0};
-    md.num_vertices = h->nverts;
-    md.num_triangles = nk;
-    md.positions = h->pos;
-    md.normals = h->nrm;
-    md.triangles = tris;
-    md.material = id;
-    md.label = SP_LABEL_SKIN;
-    int rc = rt_scene_add_mesh(sc, &md, err) < 0 ? -1 : 0;
-    free(tris);
-    return rc;
-}
-
-static int add_hair(rt_scene *sc, const hr_strands *s, int flat, sp_err *err)
-{
-    rt_material m = rt_material_default(RT_MAT_HAIR);
-    m.eumelanin = 1.3f;
-    m.pheomelanin = 0.2f;
-    int id = rt_scene_add_material(sc, &m, err);
-    if (id < 0) return -1;
-    int32_t *cnt = malloc(sizeof(int32_t) * (size_t)s->nstrands);
-    uint16_t *lab = malloc(sizeof(uint16_t) * (size_t)s->nstrands);
-    float *pts = malloc(sizeof(float) * 4 * (size_t)s->npoints);
-    for (int i = 0; i < s->nstrands; i++) {
-        cnt[i] = s->count[i];
-        lab[i] = s->label[i];
-    }
-    for (long q = 0; q < s->npoints; q++) {
-        memcpy(pts + 4 * q, s->xyz + 3 * q, 12);
-        pts[4 * q + 3] = s->radius[q];
-    }
-    rt_curves_desc cd = {0};
-    cd.num_strands = s->nstrands;
-    cd.strand_points = cnt;
-    cd.points = pts;
-    cd.strand_label = lab;
-    cd.material = id;
-    cd.shape = flat ? RT_CURVE_FLAT : RT_CURVE_ROUND;
-    cd.basis = RT_CURVE_CATMULL_ROM;
-    int rc = rt_scene_add_curves(sc, &cd, err) < 0 ? -1 : 0;
-    free(cnt);
-    free(lab);
-    free(pts);
-    return rc;
-}
-
-static void camera(rt_camera *cam, int size)
-{
-    /* 35 degrees to the subject's left, 0.95 m away, 30 degree field of view */
-    float yaw = 35.f * 3.14159265f / 180.f, d = 0.95f;
-    float dir[3] = {sinf(yaw), 0.f, cosf(yaw)}, tgt[3] = {0.f, 0.005f, 0.01f};
-    float pos[3] = {tgt[0] + d * dir[0], tgt[1], tgt[2] + d * dir[2]};
-    float zc[3] = {-dir[0], 0.f, -dir[2]}, xc[3] = {-zc[2], 0.f, zc[0]}, yc[3] = {0.f, -1.f, 0.f};
-    /* yc = zc x xc */
-    yc[0] = zc[1] * xc[2] - zc[2] * xc[1];
-    yc[1] = zc[2] * xc[0] - zc[0] * xc[2];
-    yc[2] = zc[0] * xc[1] - zc[1] * xc[0];
-    cam->width = cam->height = size;
-    cam->fx = cam->fy = 0.5f * size / tanf(15.f * 3.14159265f / 180.f);
-    cam->cx = cam->cy = 0.5f * size;
-    const float *rows[3] = {xc, yc, zc};
-    for (int i = 0; i < 3; i++) {
-        for (int k = 0; k < 3; k++) cam->R[i][k] = rows[i][k];
-        cam->t[i] = -(rows[i][0] * pos[0] + rows[i][1] * pos[1] + rows[i][2] * pos[2]);
-    }
 }
 
 /* Build + render seconds for the head with (optionally) strands s. */
@@ -115,7 +42,8 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
     rt_scene *sc = rt_scene_new(dev, &so, &err);
     if (!sc) { fprintf(stderr, "%s\n", err.msg); return -1; }
     double t0 = now();
-    if (add_head(sc, h, &err) || (s && add_hair(sc, s, flat, &err)) || rt_scene_commit(sc, &err)) {
+    sc_head_desc hd = {h, NULL, NULL, s, flat, SC_HAIR_BASIS};
+    if (sc_add_head(sc, &hd, &err) || rt_scene_commit(sc, &err)) {
         fprintf(stderr, "%s\n", err.msg);
         rt_scene_free(sc);
         return -1;
@@ -123,7 +51,9 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
     *build_s = now() - t0;
     rt_env *env = rt_env_new_constant(0.8f, 0.8f, 0.8f);
     rt_camera cam;
-    camera(&cam, size);
+    /* 35 degrees to the subject's left, 0.95 m away, 30 degree field of view */
+    sc_orbit view = {{0.f, 0.005f, 0.01f}, 35.f, 0.f, 0.f, 0.95f, 30.f, {0.f, 0.f}};
+    sc_camera_orbit(&cam, size, size, &view, NULL);
     rt_settings st = rt_settings_default();
     st.spp = spp;
     st.max_depth = 6;
@@ -144,15 +74,13 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
 
 int main(int argc, char **argv)
 {
-    char def[4096];
-    const char *mp = argc > 1 ? argv[1] : getenv("SPHEAR_MODEL");
-    if (!mp) {
-        snprintf(def, sizeof def, "%s/assets/sphear-head.safetensors", SPHEAR_SOURCE_DIR);
-        mp = def;
-    }
+    char mp[4096];
     sp_err err;
     hm_model *model;
-    if (hm_model_load(mp, &model, &err)) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    if (sp_model_path(argc > 1 ? argv[1] : NULL, mp, sizeof mp, NULL, &err) || hm_model_load(mp, &model, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
     hm_head *head = hm_head_new(model);
     hm_params hp;
     hm_params_neutral(&hp);

@@ -9,6 +9,7 @@
 #include "hm.h"
 #include "hm_internal.h"
 #include "sp_file.h"
+#include "sp_paths.h"
 
 static double now_s(void)
 {
@@ -42,11 +43,13 @@ static double load_time(const char *path, int reps)
 
 int main(int argc, char **argv)
 {
-    const char *path = argc > 1 ? argv[1] : getenv("SPHEAR_MODEL");
-    if (!path) path = "assets/sphear-head.safetensors";
+    char path[4096];
     hm_model *m;
     sp_err err;
-    if (hm_model_load(path, &m, &err)) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    if (sp_model_path(argc > 1 ? argv[1] : NULL, path, sizeof path, NULL, &err) || hm_model_load(path, &m, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
 
     /* float16 copy of the same model, to compare load times */
     const char *p16 = "bench-model-f16.safetensors";

@@ -1,14 +1,15 @@
 /* bench_render: speed and noise of the path tracer on a head-like scene.
  *
- * Loads the ICT-FaceKit neutral mesh straight from its OBJ (a minimal reader: v and f records,
- * polygons fanned, one material per usemtl part; normals by area-weighted averaging), gives
- * each part its material (skin, wet gums/tongue, teeth, eyeball under a refracting cornea,
- * thin tear line), lights it with a Blender studio HDRI and renders at 256x256 and 512x512 with
+ * The head is the dataset's: the model's neutral head (sp_model_path) with appearance maps and
+ * the head material presets of gen/scene (textured skin, wet mouth, teeth, eyeball under a
+ * refracting cornea, thin tear film), lit by Blender's studio HDRI (sc_env); it renders at
+ * 256x256 and 512x512 with
  * 16 and 64 spp. Prints, per image: seconds (median of runs), Mrays/s, the ratio to Embree's
  * raw single-ray throughput on the same scene (camera rays only, rtcIntersect1 on the same
  * pool: the practical upper bound), and the RMSE against a high-spp reference of the same view.
  * Also the BVH build choices (build quality, compact flag, refit vs rebuild), the HDRI
- * table build, and the cost of 20k random round/flat hair strands.
+ * table build, and the cost of 20k strands of a generated shoulder-length style as round or flat
+ * curves of the dataset's basis.
  *
  *   bench_render [--threads N] [--quick] [--png DIR]
  * --quick: fewer runs and a cheaper reference (a smoke run); --png: write the renders there. */
@@ -17,11 +18,21 @@
 #include <string.h>
 #include <time.h>
 
+#include "ap.h"
+#include "hm.h"
+#include "hr_gen.h"
+#include "hr_hm.h"
+#include "hr_scalp.h"
 #include "img.h"
 #include "rt.h"
 #include "rt_internal.h"
+#include "sc_camera.h"
+#include "sc_env.h"
+#include "sc_hair.h"
+#include "sc_head.h"
 #include "sp_file.h"
 #include "sp_labels.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 
 static double now(void)
@@ -31,252 +42,77 @@ static double now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* ---- minimal OBJ ---- */
-typedef struct part {
-    char name[64];
-    int first_tri, ntri;
-} part;
+/* ---- the head: model, maps and hair, through gen/scene ---- */
+typedef struct bench_head {
+    hm_model *model;
+    hm_head *head;
+    ap_raster *raster;
+    ap_maps maps;
+    hr_head_view view;
+    hr_scalp *scalp;
+    hr_face *face;
+    hr_strands hair; /* 20k scalp strands of the shoulder-length style, widened */
+} bench_head;
 
-typedef struct objmesh {
-    float *pos, *nrm;
-    int nv;
-    uint32_t *tri;
-    int nt, cap;
-    part parts[32];
-    int nparts;
-} objmesh;
-
-static int obj_load(const char *path, objmesh *m, sp_err *err)
+static int head_load(bench_head *b, sp_err *err)
 {
-    char *txt;
-    size_t len;
-    if (sp_file_read_all(path, &txt, &len, err) != 0) return -1;
-    memset(m, 0, sizeof *m);
-    int capv = 1 << 15;
-    m->pos = malloc(sizeof(float) * 3 * capv);
-    m->cap = 1 << 16;
-    m->tri = malloc(sizeof(uint32_t) * 3 * m->cap);
-    char *line = txt;
-    int lineno = 0;
-    while (line && *line) {
-        char *next = strchr(line, '\n');
-        if (next) *next++ = 0;
-        lineno++;
-        if (line[0] == 'v' && line[1] == ' ') {
-            if (m->nv == capv) { capv *= 2; m->pos = realloc(m->pos, sizeof(float) * 3 * capv); }
-            float *p = m->pos + 3 * m->nv++;
-            if (sscanf(line + 2, "%f %f %f", p, p + 1, p + 2) != 3) {
-                free(txt);
-                return sp_err_set(err, "%s:%d: expected 'v x y z'", path, lineno);
-            }
-        } else if (!strncmp(line, "usemtl ", 7)) {
-            if (m->nparts < 32) {
-                part *pt = &m->parts[m->nparts++];
-                snprintf(pt->name, sizeof pt->name, "%s", line + 7);
-                char *cr = strchr(pt->name, '\r');
-                if (cr) *cr = 0;
-                pt->first_tri = m->nt;
-            }
-        } else if (line[0] == 'f' && line[1] == ' ') {
-            int idx[16], n = 0;
-            char *s = line + 2;
-            while (*s && n < 16) {
-                while (*s == ' ') s++;
-                if (!*s || *s == '\r') break;
-                idx[n++] = atoi(s) - 1;
-                while (*s && *s != ' ') s++;
-            }
-            for (int k = 1; k + 1 < n; k++) {
-                if (m->nt == m->cap) { m->cap *= 2; m->tri = realloc(m->tri, sizeof(uint32_t) * 3 * m->cap); }
-                m->tri[3 * m->nt] = idx[0];
-                m->tri[3 * m->nt + 1] = idx[k];
-                m->tri[3 * m->nt + 2] = idx[k + 1];
-                m->nt++;
-            }
-        }
-        line = next;
-    }
-    free(txt);
-    for (int i = 0; i < m->nparts; i++)
-        m->parts[i].ntri = (i + 1 < m->nparts ? m->parts[i + 1].first_tri : m->nt) - m->parts[i].first_tri;
-    m->nrm = calloc((size_t)3 * m->nv, sizeof(float));
-    for (int t = 0; t < m->nt; t++) {
-        const float *a = m->pos + 3 * m->tri[3 * t], *b = m->pos + 3 * m->tri[3 * t + 1], *c = m->pos + 3 * m->tri[3 * t + 2];
-        sp_v3 n = sp_v3_cross(sp_v3_make(b[0] - a[0], b[1] - a[1], b[2] - a[2]), sp_v3_make(c[0] - a[0], c[1] - a[1], c[2] - a[2]));
-        for (int k = 0; k < 3; k++) {
-            float *q = m->nrm + 3 * m->tri[3 * t + k];
-            q[0] += n.x; q[1] += n.y; q[2] += n.z;
-        }
-    }
-    for (int i = 0; i < m->nv; i++) {
-        sp_v3 n = sp_v3_norm(sp_v3_make(m->nrm[3 * i], m->nrm[3 * i + 1], m->nrm[3 * i + 2]));
-        m->nrm[3 * i] = n.x; m->nrm[3 * i + 1] = n.y; m->nrm[3 * i + 2] = n.z;
-    }
+    char mp[4096];
+    memset(b, 0, sizeof *b);
+    if (sp_model_path(NULL, mp, sizeof mp, NULL, err) || hm_model_load(mp, &b->model, err)) return -1;
+    if (!(b->head = hm_head_new(b->model))) return sp_err_set(err, "out of memory");
+    hm_params hp;
+    hm_params_neutral(&hp);
+    if (hm_eval(b->model, &hp, b->head, err)) return -1;
+    ap_surface surf;
+    ap_surface_from_head(b->head, &surf);
+    ap_params ap;
+    ap_params_default(&ap);
+    ap.resolution = 512;
+    if (ap_surface_raster(&surf, ap.resolution, &b->raster, err) || ap_generate(&ap, 1, b->raster, 2, &b->maps, err))
+        return -1;
+    if (hr_head_view_make(b->model, b->head, &b->view, err) || hr_scalp_build(&b->view.mesh, &b->scalp, err) ||
+        hr_face_build(&b->view.mesh, &b->view.marks, &b->face, err))
+        return -1;
+    hr_params p;
+    hr_params_default(&p, HR_STYLE_SHOULDER);
+    p.strand_count = 20000;
+    if (hr_generate(&p, b->scalp, b->face, &b->view.mesh, &b->hair, err)) return -1;
+    sc_hair_widen(&b->hair);
     return 0;
 }
 
-/* ---- scene ---- */
-typedef struct bench_scene {
-    rt_scene *s;
-    int mesh_id;
-    int ntris;
-} bench_scene;
-
-static void part_centroid(const objmesh *m, const part *p, float c[3])
+static void head_free(bench_head *b)
 {
-    double acc[3] = {0, 0, 0};
-    int n = 0;
-    for (int t = p->first_tri; t < p->first_tri + p->ntri; t++)
-        for (int k = 0; k < 3; k++) {
-            const float *q = m->pos + 3 * m->tri[3 * t + k];
-            acc[0] += q[0]; acc[1] += q[1]; acc[2] += q[2];
-            n++;
-        }
-    for (int k = 0; k < 3; k++) c[k] = n ? (float)(acc[k] / n) : 0;
+    hr_strands_free(&b->hair);
+    hr_face_free(b->face);
+    hr_scalp_free(b->scalp);
+    hr_head_view_free(&b->view);
+    ap_maps_free(&b->maps);
+    ap_raster_free(b->raster);
+    if (b->head) hm_head_free(b->head);
+    if (b->model) hm_model_free(b->model);
 }
 
-static int add_head(rt_scene *s, const objmesh *m, sp_err *err)
+/* The dataset's head (maps, all parts, no teeth dropped) and optionally its hair; the mesh id. */
+static int add_head(rt_scene *s, const bench_head *b, int hair, int flat, sp_err *err)
 {
-    int32_t *tmat = malloc(sizeof(int32_t) * m->nt);
-    uint16_t *tlab = malloc(sizeof(uint16_t) * m->nt);
-    uint32_t *tri = malloc(sizeof(uint32_t) * 3 * m->nt);
-    int nt = 0;
-    rt_material skin = rt_material_default(getenv("BENCH_DIFFUSE") ? RT_MAT_DIFFUSE : RT_MAT_SKIN);
-    int mskin = rt_scene_add_material(s, &skin, err);
-    rt_material wet = rt_material_default(RT_MAT_WET);
-    int mwet = rt_scene_add_material(s, &wet, err);
-    rt_material teeth = rt_material_default(RT_MAT_TEETH);
-    int mteeth = rt_scene_add_material(s, &teeth, err);
-    rt_material cornea = rt_material_default(RT_MAT_DIELECTRIC);
-    int mcornea = rt_scene_add_material(s, &cornea, err);
-    rt_material tear = rt_material_default(RT_MAT_DIELECTRIC);
-    tear.flags |= RT_MATF_THIN;
-    int mtear = rt_scene_add_material(s, &tear, err);
-    for (int i = 0; i < m->nparts; i++) {
-        const part *p = &m->parts[i];
-        int mat = -1;
-        uint16_t lab = SP_LABEL_SKIN;
-        if (!strcmp(p->name, "M_Face")) mat = mskin;
-        else if (!strcmp(p->name, "M_BackHead")) { mat = mskin; lab = SP_LABEL_NECK; }
-        else if (!strcmp(p->name, "M_GumsTongue")) { mat = mwet; lab = SP_LABEL_GUMS; }
-        else if (!strcmp(p->name, "M_Teeth")) { mat = mteeth; lab = SP_LABEL_TEETH; }
-        else if (!strcmp(p->name, "M_ScleraLeft") || !strcmp(p->name, "M_ScleraRight")) { mat = mcornea; lab = 0; }
-        else if (!strcmp(p->name, "M_LacrimalFluid")) { mat = mtear; lab = SP_LABEL_TEAR_LINE; }
-        else if (!strcmp(p->name, "M_IrisLeft") || !strcmp(p->name, "M_IrisRight")) {
-            rt_material eye = rt_material_default(RT_MAT_EYE);
-            part_centroid(m, p, eye.eye_center);
-            eye.eye_axis[0] = 0; eye.eye_axis[1] = 0; eye.eye_axis[2] = 1;
-            eye.pupil_angle = 0.17f;
-            eye.iris_angle = 0.50f;
-            eye.iris_color[0] = 0.12f; eye.iris_color[1] = 0.22f; eye.iris_color[2] = 0.30f;
-            mat = rt_scene_add_material(s, &eye, err);
-            lab = p->name[6] == 'L' ? SP_LABEL_IRIS_LEFT : SP_LABEL_IRIS_RIGHT;
-        }
-        if (mat < 0) continue; /* EyeBlend, EyeOcclusion, EyeLashes: blend layers / untextured strips */
-        for (int t = p->first_tri; t < p->first_tri + p->ntri; t++) {
-            memcpy(tri + 3 * nt, m->tri + 3 * t, 3 * sizeof(uint32_t));
-            tmat[nt] = mat;
-            tlab[nt] = lab;
-            nt++;
-        }
-    }
-    rt_mesh_desc d;
-    memset(&d, 0, sizeof d);
-    d.num_vertices = m->nv;
-    d.num_triangles = nt;
-    d.positions = m->pos;
-    d.normals = m->nrm;
-    d.attrib = m->pos;
-    d.triangles = tri;
-    d.tri_material = tmat;
-    d.tri_label = tlab;
-    int id = rt_scene_add_mesh(s, &d, err);
-    free(tmat); free(tlab); free(tri);
+    sc_builder *bl = sc_builder_new();
+    if (!bl) return sp_err_set(err, "out of memory");
+    sc_head_desc d = {b->head, &b->maps, NULL, hair ? &b->hair : NULL, flat, SC_HAIR_BASIS};
+    int id = sc_builder_add(bl, s, &d, err) ? -1 : sc_builder_mesh_id(bl);
+    sc_builder_free(bl);
     return id;
 }
 
-/* Random strands on the upper back of the head: roots on skull vertices above the ears,
- * growing along the normal and drooping under gravity. */
-static int add_hair(rt_scene *s, const objmesh *m, int nstrands, enum rt_curve_shape shape, sp_err *err)
+/* 20 degrees to the subject's left, a little from above, 75 cm from the face centre, a ~30
+ * degree field of view */
+static rt_camera head_camera(const hm_head *h, int w)
 {
-    const part *back = NULL;
-    for (int i = 0; i < m->nparts; i++)
-        if (!strcmp(m->parts[i].name, "M_BackHead")) back = &m->parts[i];
-    if (!back) return sp_err_set(err, "no M_BackHead part");
-    float lo[3] = {1e9f, 1e9f, 1e9f}, hi[3] = {-1e9f, -1e9f, -1e9f};
-    for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fminf(lo[k], m->pos[3 * i + k]);
-            hi[k] = fmaxf(hi[k], m->pos[3 * i + k]);
-        }
-    float ycut = lo[1] + 0.70f * (hi[1] - lo[1]);
-    int *roots = malloc(sizeof(int) * 3 * back->ntri);
-    int nroots = 0;
-    for (int t = back->first_tri; t < back->first_tri + back->ntri; t++) {
-        int v = m->tri[3 * t];
-        if (m->pos[3 * v + 1] > ycut) roots[nroots++] = v;
-    }
-    if (!nroots) { free(roots); return sp_err_set(err, "no scalp vertices"); }
-    enum { NP = 12 };
-    float *pts = malloc(sizeof(float) * 4 * NP * nstrands);
-    int32_t *cnt = malloc(sizeof(int32_t) * nstrands);
-    sp_rng r = sp_rng_make(2024, 1);
-    for (int i = 0; i < nstrands; i++) {
-        int v = roots[sp_rng_below(&r, (uint32_t)nroots)];
-        sp_v3 p = sp_v3_make(m->pos[3 * v], m->pos[3 * v + 1], m->pos[3 * v + 2]);
-        sp_v3 n = sp_v3_make(m->nrm[3 * v], m->nrm[3 * v + 1], m->nrm[3 * v + 2]);
-        float len = 6.0f + 6.0f * sp_rng_f01(&r);
-        sp_v3 dir = n;
-        cnt[i] = NP;
-        for (int k = 0; k < NP; k++) {
-            float *q = pts + 4 * (i * NP + k);
-            q[0] = p.x; q[1] = p.y; q[2] = p.z;
-            q[3] = 0.004f;
-            dir = sp_v3_norm(sp_v3_add(dir, sp_v3_make(0, -0.25f, 0)));
-            p = sp_v3_add(p, sp_v3_scale(dir, len / NP));
-        }
-    }
-    rt_material hair = rt_material_default(RT_MAT_HAIR);
-    hair.eumelanin = 1.3f;
-    int mh = rt_scene_add_material(s, &hair, err);
-    rt_curves_desc cd;
-    memset(&cd, 0, sizeof cd);
-    cd.num_strands = nstrands;
-    cd.strand_points = cnt;
-    cd.points = pts;
-    cd.material = mh;
-    cd.label = SP_LABEL_HAIR;
-    cd.shape = shape;
-    cd.basis = RT_CURVE_BSPLINE;
-    int id = rt_scene_add_curves(s, &cd, err);
-    free(pts); free(cnt); free(roots);
-    return id;
-}
-
-static rt_camera head_camera(const objmesh *m, int w)
-{
-    float lo[3] = {1e9f, 1e9f, 1e9f}, hi[3] = {-1e9f, -1e9f, -1e9f};
-    for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fminf(lo[k], m->pos[3 * i + k]);
-            hi[k] = fmaxf(hi[k], m->pos[3 * i + k]);
-        }
-    float c[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]) + 2.0f, 0.5f * (lo[2] + hi[2])};
+    float c[3], fh;
+    sc_face_frame(h, c, &fh);
+    sc_orbit o = {{c[0], c[1], c[2]}, 20.f, 5.7f, 0.f, 0.75f, 29.5f, {0.f, 0.f}};
     rt_camera cam;
-    memset(&cam, 0, sizeof cam);
-    cam.width = cam.height = w;
-    cam.fx = cam.fy = 1.9f * w; /* ~30 degree field of view */
-    cam.cx = cam.cy = 0.5f * w;
-    /* a camera 75 cm in front (+z), slightly to the side, looking at the head centre */
-    sp_m3 R = sp_m3_mul(sp_m3_rot_y(0.35f), sp_m3_rot_x(-0.1f));
-    /* base: camera x = world x, y = -world y, z = -world z; then yaw */
-    sp_m3 base = {{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}};
-    sp_m3 Rwc = sp_m3_mul(base, R);
-    sp_v3 C = sp_v3_add(sp_v3_make(c[0], c[1], c[2]), sp_m3_apply(sp_m3_transpose(R), sp_v3_make(0, 0, 75.0f)));
-    sp_v3 t = sp_v3_scale(sp_m3_apply(Rwc, C), -1.0f);
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) cam.R[i][j] = Rwc.m[i][j];
-    cam.t[0] = t.x; cam.t[1] = t.y; cam.t[2] = t.z;
+    sc_camera_orbit(&cam, w, w, &o, NULL);
     return cam;
 }
 
@@ -406,27 +242,18 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--profile")) profile = 1;
     }
     sp_err err;
-    const char *obj = "/work/shared/ict-facekit/FaceXModel/generic_neutral_mesh.obj.gz";
-    const char *hdri = "/usr/share/blender/datafiles/studiolights/world/studio.exr";
-    objmesh m;
+    bench_head m;
     double t0 = now();
-    if (obj_load(obj, &m, &err) != 0) { fprintf(stderr, "%s\n", err.msg); return 1; }
-    printf("mesh: %d vertices, %d triangles, %d parts (OBJ read %.3f s)\n", m.nv, m.nt, m.nparts, now() - t0);
-    int w, h, ch;
-    float *data;
+    if (head_load(&m, &err) != 0) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    printf("head: %d vertices, %d triangles, %d hair strands (model, maps and hair %.3f s)\n", m.head->nverts,
+           m.head->ntris, m.hair.nstrands, now() - t0);
+    char hdri[4096];
+    if (sc_hdri_path("studio", NULL, 0, hdri, sizeof hdri, &err)) { fprintf(stderr, "%s\n", err.msg); return 1; }
     t0 = now();
-    if (img_read_float(hdri, &w, &h, &ch, &data, &err) != 0) { fprintf(stderr, "%s\n", err.msg); return 1; }
-    double t_read = now() - t0;
-    float *rgb = malloc(sizeof(float) * 3 * w * h);
-    for (int i = 0; i < w * h; i++)
-        for (int c = 0; c < 3; c++) rgb[3 * i + c] = data[ch * i + (ch >= 3 ? c : 0)];
-    free(data);
-    t0 = now();
-    rt_env *env = rt_env_new_image(rgb, w, h, &err);
-    double t_env = now() - t0;
-    free(rgb);
-    if (!env) { fprintf(stderr, "%s\n", err.msg); return 1; }
-    printf("hdri: %s %dx%d, read %.3f s, importance tables %.4f s\n", hdri, w, h, t_read, t_env);
+    sc_env *hdr = sc_env_load(hdri, 0, &err);
+    if (!hdr) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    const rt_env *env = sc_env_rt(hdr);
+    printf("hdri: %s, read + importance tables %.3f s\n", hdri, now() - t0);
     t0 = now();
     rt_device *dev = rt_device_new(threads, &err);
     if (!dev) { fprintf(stderr, "%s\n", err.msg); return 1; }
@@ -436,7 +263,7 @@ int main(int argc, char **argv)
     if (pngdir) sp_mkdirs(pngdir, &err);
     if (profile) { /* just the 256x256 16 spp render, for perf */
         rt_scene *s = rt_scene_new(dev, NULL, &err);
-        add_head(s, &m, &err);
+        add_head(s, &m, 0, 0, &err);
         rt_scene_commit(s, &err);
         rt_settings st = rt_settings_default();
         st.max_depth = 4;
@@ -444,7 +271,7 @@ int main(int argc, char **argv)
         st.spp = 16;
         if (getenv("BENCH_DEPTH")) st.max_depth = atoi(getenv("BENCH_DEPTH"));
         if (getenv("BENCH_STRATEGY")) st.strategy = (enum rt_strategy)atoi(getenv("BENCH_STRATEGY"));
-        rt_camera cam = head_camera(&m, 256);
+        rt_camera cam = head_camera(m.head, 256);
         rt_frame *f = rt_frame_new(256, 256);
         double sec, mr;
         render_timed(s, &cam, env, st, 5, f, &sec, &mr);
@@ -464,9 +291,9 @@ int main(int argc, char **argv)
         rt_frame_free(f);
         rt_scene_free(s);
         rt_device_free(dev);
-        rt_env_free(env);
+        sc_env_free(hdr);
         col_display_free(disp);
-        free(m.pos); free(m.nrm); free(m.tri);
+        head_free(&m);
         return 0;
     }
     /* BVH build choices */
@@ -476,11 +303,11 @@ int main(int argc, char **argv)
             rt_scene_opts o = {(enum rt_build)(q == 3 ? RT_BUILD_MEDIUM : q), compact, q == 3};
             rt_scene *s = rt_scene_new(dev, &o, &err);
             double ta = now();
-            add_head(s, &m, &err);
+            add_head(s, &m, 0, 0, &err);
             double tb = now();
             rt_scene_commit(s, &err);
             double tc = now();
-            rt_camera cam = head_camera(&m, 256);
+            rt_camera cam = head_camera(m.head, 256);
             double raw = raw_mrays(s, &cam, quick ? 4 : 16);
             printf("build %-6s compact %d: add %.4f s, commit %.4f s, raw camera rays %.2f Mrays/s\n", qn[q], compact,
                    tb - ta, tc - tb, raw);
@@ -490,14 +317,14 @@ int main(int argc, char **argv)
     {
         rt_scene_opts o = {RT_BUILD_MEDIUM, 0, 1};
         rt_scene *s = rt_scene_new(dev, &o, &err);
-        int id = add_head(s, &m, &err);
+        int id = add_head(s, &m, 0, 0, &err);
         rt_scene_commit(s, &err);
-        float *p2 = malloc(sizeof(float) * 3 * m.nv);
-        for (int i = 0; i < 3 * m.nv; i++) p2[i] = m.pos[i] * 1.01f;
+        float *p2 = malloc(sizeof(float) * 3 * (size_t)m.head->nverts);
+        for (int i = 0; i < 3 * m.head->nverts; i++) p2[i] = m.head->pos[i] * 1.01f;
         double ta = now();
         int reps = 10;
         for (int r = 0; r < reps; r++) {
-            rt_scene_update_mesh(s, id, r % 2 ? m.pos : p2, NULL, &err);
+            rt_scene_update_mesh(s, id, r % 2 ? m.head->pos : p2, NULL, &err);
             rt_scene_commit(s, &err);
         }
         double trefit = (now() - ta) / reps;
@@ -506,7 +333,7 @@ int main(int argc, char **argv)
         ta = now();
         for (int r = 0; r < reps; r++) {
             rt_scene *s2 = rt_scene_new(dev, &o, &err);
-            add_head(s2, &m, &err);
+            add_head(s2, &m, 0, 0, &err);
             rt_scene_commit(s2, &err);
             rt_scene_free(s2);
         }
@@ -517,7 +344,7 @@ int main(int argc, char **argv)
 
     /* the renders */
     rt_scene *s = rt_scene_new(dev, NULL, &err);
-    add_head(s, &m, &err);
+    add_head(s, &m, 0, 0, &err);
     rt_scene_commit(s, &err);
     rt_settings st = rt_settings_default();
     st.max_depth = 4;
@@ -529,7 +356,7 @@ int main(int argc, char **argv)
     printf("\nrenders (max_depth %d, median of %d runs, %d threads):\n", st.max_depth, runs, rt_device_threads(dev));
     for (int si = 0; si < 2; si++) {
         int W = sizes[si];
-        rt_camera cam = head_camera(&m, W);
+        rt_camera cam = head_camera(m.head, W);
         rt_frame *ref = rt_frame_new(W, W), *f = rt_frame_new(W, W);
         rt_settings rs = st;
         rs.spp = quick ? 128 : (W == 256 ? 1024 : 256);
@@ -563,16 +390,15 @@ int main(int argc, char **argv)
     for (int shape = 0; shape < 2; shape++) {
         rt_scene_opts o = {RT_BUILD_MEDIUM, 1, 0};
         rt_scene *sh = rt_scene_new(dev, &o, &err);
-        add_head(sh, &m, &err);
         double ta = now();
-        if (add_hair(sh, &m, 20000, shape ? RT_CURVE_FLAT : RT_CURVE_ROUND, &err) < 0) {
+        if (add_head(sh, &m, 1, shape, &err) < 0) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
         }
         double tb = now();
         rt_scene_commit(sh, &err);
         double tc = now();
-        rt_camera cam = head_camera(&m, 256);
+        rt_camera cam = head_camera(m.head, 256);
         rt_frame *f = rt_frame_new(256, 256);
         double raw = raw_mrays(sh, &cam, quick ? 4 : 16);
         rt_settings ss = st;
@@ -587,7 +413,7 @@ int main(int argc, char **argv)
     }
     col_display_free(disp);
     rt_device_free(dev);
-    rt_env_free(env);
-    free(m.pos); free(m.nrm); free(m.tri);
+    sc_env_free(hdr);
+    head_free(&m);
     return 0;
 }

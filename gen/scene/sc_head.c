@@ -20,6 +20,7 @@ struct sc_builder {
     uint16_t *label;
     int cap;
     rt_mesh_desc md; /* the last head added */
+    int mesh_id;
 };
 
 static rt_texture *tex_of(const ap_image *im)
@@ -155,7 +156,9 @@ void sc_teeth_missing_of_maps(const ap_maps *maps, uint8_t missing[HM_N_TEETH])
 
 sc_builder *sc_builder_new(void)
 {
-    return calloc(1, sizeof(sc_builder));
+    sc_builder *b = calloc(1, sizeof(sc_builder));
+    if (b) b->mesh_id = -1;
+    return b;
 }
 
 void sc_builder_free(sc_builder *b)
@@ -185,6 +188,7 @@ int sc_builder_add(sc_builder *b, rt_scene *scene, const sc_head_desc *d, sp_err
 {
     const hm_head *h = d->head;
     memset(&b->md, 0, sizeof b->md);
+    b->mesh_id = -1;
     int ids[SC_MAT_COUNT];
     if (reserve(b, h->ntris, err) || sc_head_materials(scene, h, d->maps, ids, err)) return -1;
     int nk = 0;
@@ -210,7 +214,7 @@ int sc_builder_add(sc_builder *b, rt_scene *scene, const sc_head_desc *d, sp_err
     md->triangles = b->tris;
     md->tri_material = b->mat;
     md->tri_label = b->label;
-    if (rt_scene_add_mesh(scene, md, err) < 0) return -1;
+    if ((b->mesh_id = rt_scene_add_mesh(scene, md, err)) < 0) return -1;
     if (d->strands && d->strands->nstrands > 0 &&
         sc_add_strands(scene, d->strands, d->flat_strands, d->strand_basis, err) < 0)
         return -1;
@@ -225,6 +229,7 @@ int sc_builder_add_again(sc_builder *b, rt_scene *scene, int material, sp_err *e
 }
 
 int sc_builder_triangles(const sc_builder *b) { return b->md.num_triangles; }
+int sc_builder_mesh_id(const sc_builder *b) { return b->mesh_id; }
 
 int sc_add_head(rt_scene *scene, const sc_head_desc *d, sp_err *err)
 {

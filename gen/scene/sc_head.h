@@ -73,8 +73,9 @@ int sc_builder_add(sc_builder *b, rt_scene *scene, const sc_head_desc *d, sp_err
  * labels-only copy of the head without strands in a second scene). */
 int sc_builder_add_again(sc_builder *b, rt_scene *scene, int material, sp_err *err);
 
-/* Triangles kept by the last sc_builder_add. */
+/* Triangles kept by the last sc_builder_add, and the mesh id it got (for rt_scene_update_mesh). */
 int sc_builder_triangles(const sc_builder *b);
+int sc_builder_mesh_id(const sc_builder *b);
 
 /* sc_builder_add with a builder of its own (for one-off scenes). */
 int sc_add_head(rt_scene *scene, const sc_head_desc *d, sp_err *err);
