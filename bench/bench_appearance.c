@@ -56,7 +56,7 @@ int main(void)
     }
     double t0 = now();
     float rgb[3];
-    for (int i = 0; i < 100; i++) ap_skin_albedo(0.01f + 0.004f * i, 0.7f, 0.02f, 0.75f, rgb);
+    for (int i = 0; i < 100; i++) ap_skin_albedo(0.01f + 0.004f * (float)i, 0.7f, 0.02f, 0.75f, rgb);
     printf("ap_skin_albedo (41 wavelengths): %.1f us per call\n", (now() - t0) / 100 * 1e6);
     static const int res[] = {256, 512, 1024};
     for (int ri = 0; ri < 3; ri++) {

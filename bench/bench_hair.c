@@ -30,7 +30,7 @@ static double now(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 /* Build + render seconds for the head with (optionally) strands s. */
@@ -136,7 +136,7 @@ int main(int argc, char **argv)
         double acc = 0;
         t0 = now();
         for (int i = 0; i < 20000; i++) {
-            for (int k = 0; k < HR_NCOEF; k++) coef[k] = keep.coef[(size_t)(i % (keep.res * keep.res)) * HR_NCOEF + k];
+            for (int k = 0; k < HR_NCOEF; k++) coef[k] = keep.coef[(size_t)(i % (keep.res * keep.res)) * HR_NCOEF + (size_t)k];
             hr_strand_eval_tbn(coef, 12, w, out);
             acc += out[35];
         }

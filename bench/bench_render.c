@@ -39,7 +39,7 @@ static double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- the head: model, maps and hair, through gen/scene ---- */
@@ -132,8 +132,8 @@ static void raw_job(void *vctx, int item, int thread)
     int y = item;
     for (int x = 0; x < w; x++)
         for (int k = 0; k < c->spp; k++) {
-            sp_rng r = sp_rng_make(sp_hash3(1, (uint64_t)y * w + x, k), 7);
-            float u = x + sp_rng_f01(&r), v = y + sp_rng_f01(&r);
+            sp_rng r = sp_rng_make(sp_hash3(1, (uint64_t)y * (uint64_t)w + (uint64_t)x, (uint64_t)k), 7);
+            float u = (float)x + sp_rng_f01(&r), v = (float)y + sp_rng_f01(&r);
             float xc = (u - c->cam->cx) / c->cam->fx, yc = (v - c->cam->cy) / c->cam->fy;
             const float(*R)[3] = c->cam->R;
             sp_v3 d = sp_v3_norm(sp_v3_make(R[0][0] * xc + R[1][0] * yc + R[2][0], R[0][1] * xc + R[1][1] * yc + R[2][1],
@@ -174,20 +174,20 @@ static int cmp_d(const void *a, const void *b)
  * environment itself: its only noise is anti-aliasing), and the head's mean, for scale. */
 static double rmse(const rt_frame *a, const rt_frame *ref, double *mean)
 {
-    size_t n = (size_t)a->width * a->height;
+    size_t n = (size_t)a->width * (size_t)a->height;
     double e = 0, m = 0;
     size_t cnt = 0;
     for (size_t i = 0; i < n; i++) {
         if (ref->alpha[i] < 1.0f) continue;
         for (int c = 0; c < 3; c++) {
-            double d = a->rgb[3 * i + c] - ref->rgb[3 * i + c];
+            double d = a->rgb[3 * i + (size_t)c] - ref->rgb[3 * i + (size_t)c];
             e += d * d;
-            m += ref->rgb[3 * i + c];
+            m += ref->rgb[3 * i + (size_t)c];
         }
         cnt += 3;
     }
-    *mean = cnt ? m / cnt : 0;
-    return cnt ? sqrt(e / cnt) : 0;
+    *mean = cnt ? m / (double)cnt : 0;
+    return cnt ? sqrt(e / (double)cnt) : 0;
 }
 
 static void write_png(const char *dir, const char *name, const rt_frame *f, const col_display *disp)
@@ -195,7 +195,7 @@ static void write_png(const char *dir, const char *name, const rt_frame *f, cons
     if (!dir || !disp) return;
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.png", dir, name);
-    size_t n = (size_t)f->width * f->height;
+    size_t n = (size_t)f->width * (size_t)f->height;
     uint8_t *px = malloc(n * 3);
     col_display_apply(disp, f->rgb, NULL, (int)n, px);
     sp_err err;
@@ -207,7 +207,7 @@ static double cpu_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Median wall-clock seconds and Mrays/s; *cpu: median CPU seconds of the process (all threads),
@@ -376,7 +376,7 @@ int main(int argc, char **argv)
             double e = rmse(f, ref, &hm);
             printf("  %dx%d %3d spp: %.3f s (cpu %.3f s), %.2f Mrays/s (%.0f%% shadow), raw camera rays %.2f Mrays/s, "
                    "ratio %.2f, head RMSE %.4f (head mean %.3f) vs %d spp ref (%.1f s)\n",
-                   W, W, ss.spp, sec, g_cpu, mr, 100.0 * f->shadow_rays / f->rays, raw, mr / raw, e, hm,
+                   W, W, ss.spp, sec, g_cpu, mr, 100.0 * (double)f->shadow_rays / (double)f->rays, raw, mr / raw, e, hm,
                    rs.spp, tref);
             snprintf(name, sizeof name, "head_%d_%dspp", W, ss.spp);
             write_png(pngdir, name, f, disp);

@@ -101,10 +101,10 @@ static void blit(float *canvas, int cw, int ch, int x0, int y0, int size, const 
             for (int y = sy0; y < sy1; y++)
                 for (int x = sx0; x < sx1; x++, n++)
                     for (int c = 0; c < 3; c++)
-                        acc[c] += im->data[((size_t)y * im->w + x) * im->channels + (im->channels >= 3 ? c : 0)];
+                        acc[c] += im->data[((size_t)y * (size_t)im->w + (size_t)x) * (size_t)im->channels + (size_t)(im->channels >= 3 ? c : 0)];
             int X = x0 + i, Y = y0 + j;
             if (X < 0 || Y < 0 || X >= cw || Y >= ch) continue;
-            for (int c = 0; c < 3; c++) canvas[3 * ((size_t)Y * cw + X) + c] = (float)(acc[c] / n);
+            for (int c = 0; c < 3; c++) canvas[3 * ((size_t)Y * (size_t)cw + (size_t)X) + (size_t)c] = (float)(acc[c] / n);
         }
 }
 
@@ -112,7 +112,7 @@ static int write_srgb_png(const char *path, int w, int h, const float *rgb, sp_e
 {
     col_display *d = col_display_new("srgb", err);
     if (!d) return -1;
-    uint8_t *px = malloc((size_t)w * h * 3);
+    uint8_t *px = malloc((size_t)w * (size_t)h * 3);
     if (!px) { col_display_free(d); return sp_err_set(err, "out of memory"); }
     col_display_apply(d, rgb, NULL, w * h, px);
     int rc = img_write_u8(path, w, h, 3, px, 0, err);
@@ -188,7 +188,8 @@ static sc_env *load_env(const char *hdri, sp_err *err)
 static void blit_rgb(float *canvas, int cw, int x0, int y0, int size, const float *rgb)
 {
     for (int j = 0; j < size; j++)
-        memcpy(&canvas[3 * ((size_t)(y0 + j) * cw + x0)], &rgb[3 * (size_t)j * size], sizeof(float) * 3 * (size_t)size);
+        memcpy(&canvas[3 * ((size_t)(y0 + j) * (size_t)cw + (size_t)x0)], &rgb[3 * (size_t)j * (size_t)size],
+               sizeof(float) * 3 * (size_t)size);
 }
 
 /* The rendered contact sheet: needs the real model. */
@@ -201,12 +202,12 @@ static int cmd_render_sheet(const char *out, int res, uint64_t seed, ap_src *src
     sc_env *env = NULL;
     ap_maps m;
     memset(&m, 0, sizeof m); /* before the first goto done: it is freed there */
-    float *canvas = calloc((size_t)W * H * 3, sizeof(float)), *cell = malloc(sizeof(float) * 3 * S * S);
+    float *canvas = calloc((size_t)W * (size_t)H * 3, sizeof(float)), *cell = malloc(sizeof(float) * 3 * (size_t)S * (size_t)S);
     int rc = CMD_EXIT_FAIL;
     double t_gen = 0, t_ren = 0;
     int ngen = 0;
     if (!canvas || !cell) goto done;
-    for (size_t k = 0; k < (size_t)W * H * 3; k++) canvas[k] = 0.05f;
+    for (size_t k = 0; k < (size_t)W * (size_t)H * 3; k++) canvas[k] = 0.05f;
     if (ap_surface_raster(&src->surf, res, &r, &err)) goto done;
     if (!(dev = rt_device_new(0, &err))) goto done;
     if (!(env = load_env(hdri, &err))) {
@@ -318,9 +319,9 @@ static int cmd_sheet(const char *out, int res, uint64_t seed, const char *model,
         return CMD_EXIT_FAIL;
     }
     const int S = 160, cols = 7, W = S * cols, H = S * 8;
-    float *canvas = calloc((size_t)W * H * 3, sizeof(float));
+    float *canvas = calloc((size_t)W * (size_t)H * 3, sizeof(float));
     if (!canvas) { ap_raster_free(r); ap_src_close(&src); return CMD_EXIT_FAIL; }
-    for (size_t k = 0; k < (size_t)W * H * 3; k++) canvas[k] = 0.18f;
+    for (size_t k = 0; k < (size_t)W * (size_t)H * 3; k++) canvas[k] = 0.18f;
     static const float ages[4] = {20, 40, 60, 80};
     int rc = CMD_EXIT_OK;
     double tsum = 0;

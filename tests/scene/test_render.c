@@ -81,7 +81,7 @@ int main(void)
     REQUIRE(hm_eval(model, &hp, h, &err) == 0, "%s", err.msg);
     float mouth[3] = {0, 0, 0};
     for (int t = 0; t < HM_N_TEETH; t++)
-        for (int c = 0; c < 3; c++) mouth[c] += h->pos[3 * h->tris[3 * h->tooth_first[t]] + c] / HM_N_TEETH;
+        for (int c = 0; c < 3; c++) mouth[c] += h->pos[3 * h->tris[3 * h->tooth_first[t]] + (uint32_t)c] / HM_N_TEETH;
 
     rt_device *dev = rt_device_new(2, &err);
     REQUIRE(dev, "%s", err.msg);

@@ -138,7 +138,7 @@ static void check_parts(const world *w, const rt_frame *fr, const uint8_t *drop)
             continue;
         float c[3] = {0, 0, 0};
         for (int k = 0; k < 3; k++)
-            for (int q = 0; q < 3; q++) c[q] += h->pos[3 * h->tris[3 * t + k] + q] / 3.0f;
+            for (int q = 0; q < 3; q++) c[q] += h->pos[3 * h->tris[3 * t + k] + (uint32_t)q] / 3.0f;
         float u, v, z;
         if (!rt_camera_project(&w->cam, c, &u, &v, &z) || u < 0 || v < 0 || u >= S || v >= S) continue;
         size_t i = (size_t)v * S + (size_t)u;
