@@ -49,7 +49,7 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
         return -1;
     }
     *build_s = now() - t0;
-    rt_env *env = rt_env_new_constant(0.8f, 0.8f, 0.8f);
+    rt_env *env = rt_env_new_constant(0.8f, 0.8f, 0.8f, &err);
     rt_camera cam;
     /* 35 degrees to the subject's left, 0.95 m away, 30 degree field of view */
     sc_orbit view = {{0.f, 0.005f, 0.01f}, 35.f, 0.f, 0.f, 0.95f, 30.f, {0.f, 0.f}};
@@ -57,7 +57,7 @@ static int render_cost(rt_device *dev, const hm_head *h, const hr_strands *s, in
     rt_settings st = rt_settings_default();
     st.spp = spp;
     st.max_depth = 6;
-    rt_frame *fr = rt_frame_new(size, size);
+    rt_frame *fr = rt_frame_new(size, size, &err);
     t0 = now();
     int rc = rt_render(sc, &cam, env, &st, fr, &err);
     *render_s = now() - t0;

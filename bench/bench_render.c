@@ -272,12 +272,12 @@ int main(int argc, char **argv)
         if (getenv("BENCH_DEPTH")) st.max_depth = atoi(getenv("BENCH_DEPTH"));
         if (getenv("BENCH_STRATEGY")) st.strategy = (enum rt_strategy)atoi(getenv("BENCH_STRATEGY"));
         rt_camera cam = head_camera(m.head, 256);
-        rt_frame *f = rt_frame_new(256, 256);
+        rt_frame *f = rt_frame_new(256, 256, &err);
         double sec, mr;
         render_timed(s, &cam, env, st, 5, f, &sec, &mr);
         printf("256x256 16 spp: %.3f s (cpu %.3f s), %.2f Mrays/s, %llu rays\n", sec, g_cpu, mr, (unsigned long long)f->rays);
         if (getenv("BENCH_NOISE")) {
-            rt_frame *ref = rt_frame_new(256, 256);
+            rt_frame *ref = rt_frame_new(256, 256, &err);
             rt_settings rs = st;
             rs.spp = 512;
             rs.seed = 77;
@@ -357,7 +357,7 @@ int main(int argc, char **argv)
     for (int si = 0; si < 2; si++) {
         int W = sizes[si];
         rt_camera cam = head_camera(m.head, W);
-        rt_frame *ref = rt_frame_new(W, W), *f = rt_frame_new(W, W);
+        rt_frame *ref = rt_frame_new(W, W, &err), *f = rt_frame_new(W, W, &err);
         rt_settings rs = st;
         rs.spp = quick ? 128 : (W == 256 ? 1024 : 256);
         rs.seed = 999;
@@ -399,7 +399,7 @@ int main(int argc, char **argv)
         rt_scene_commit(sh, &err);
         double tc = now();
         rt_camera cam = head_camera(m.head, 256);
-        rt_frame *f = rt_frame_new(256, 256);
+        rt_frame *f = rt_frame_new(256, 256, &err);
         double raw = raw_mrays(sh, &cam, quick ? 4 : 16);
         rt_settings ss = st;
         ss.spp = 64;

@@ -145,8 +145,8 @@ static int render_head(rt_device *dev, const hm_head *h, const ap_maps *m, const
     rt_scene *sc = rt_scene_new(dev, NULL, err);
     if (!sc) return -1;
     int rc = -1;
-    rt_frame *fr = rt_frame_new(size, size);
-    if (!fr) { sp_err_set(err, "out of memory"); goto done; }
+    rt_frame *fr = rt_frame_new(size, size, err);
+    if (!fr) goto done;
     uint8_t missing[HM_N_TEETH];
     sc_teeth_missing_of_maps(m, missing);
     sc_head_desc hd = {h, m, missing, NULL, 0, SC_HAIR_BASIS};

@@ -148,7 +148,7 @@ static int hair_image(const hair_opts *o, const hm_head *head, const hr_strands 
     set.key_dir[0] = 0.6f;
     set.key_dir[1] = 0.8f;
     set.key_dir[2] = 0.7f;
-    if (!(fr = rt_frame_new(o->size, o->size))) { sp_err_set(err, "out of memory"); goto done; }
+    if (!(fr = rt_frame_new(o->size, o->size, err))) goto done;
     if (rt_render(sc, &cam, sc_env_rt(env), &set, fr, err)) goto done;
     if (!(disp = col_display_new("srgb", err))) goto done;
     if (!(px = malloc(3 * (size_t)o->size * (size_t)o->size))) { sp_err_set(err, "out of memory"); goto done; }

@@ -130,10 +130,12 @@ sc_env *sc_env_load(const char *path, unsigned flags, sp_err *err)
 sc_env *sc_env_constant(float r, float g, float b, sp_err *err)
 {
     sc_env *e = calloc(1, sizeof *e);
-    if (e) e->env = rt_env_new_constant(r, g, b);
-    if (!e || !e->env) {
-        free(e);
+    if (!e) {
         sp_err_set(err, "out of memory (environment)");
+        return NULL;
+    }
+    if (!(e->env = rt_env_new_constant(r, g, b, err))) {
+        free(e);
         return NULL;
     }
     return e;

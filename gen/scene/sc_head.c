@@ -1,7 +1,8 @@
 /* sc_head: the head's material presets, the part filter and the mesh descriptor; see sc_head.h.
  *
  * The presets hold the head's names and numbers (which part is wet, which refracts, how dark a
- * socket is): the renderer only knows BSDFs. The maps version is what the dataset renders; the
+ * socket is) as parameter sets of the renderer's generic BSDFs (LAYERED, DIELECTRIC, DIFFUSE):
+ * render/ knows no heads. The maps version is what the dataset renders; the
  * plain version is the look of `sphear-gen hair render`, where the hair is the subject.
  * The builder keeps the kept-triangle arrays between calls (a head's triangle count is fixed
  * per model, so after the first sample nothing is allocated) and the last descriptor, so a
@@ -23,42 +24,85 @@ struct sc_builder {
     int mesh_id;
 };
 
-static rt_texture *tex_of(const ap_image *im)
+static rt_texture *tex_of(const ap_image *im, int *bad, sp_err *err)
 {
-    return im->data ? rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0) : NULL;
+    if (!im->data) return NULL;
+    rt_texture *t = rt_texture_new(im->w, im->h, im->channels, im->data, RT_WRAP_REPEAT, 0, err);
+    if (!t) *bad = 1;
+    return t;
 }
 
-/* The look of the hair renders: one skin colour, a procedural brown iris, no tear film. */
-static int plain_materials(rt_scene *scene, const hm_head *h, int ids[SC_MAT_COUNT], sp_err *err)
+/* Skin: a Lambert base with a red grazing tint (the cheap look of light that travelled under
+ * the skin at the terminator) under two GGX lobes (the oily sheen and the broader one). */
+static rt_material mat_skin(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.70f;
+    k.albedo[1] = 0.48f;
+    k.albedo[2] = 0.38f;
+    k.roughness = 0.55f;
+    k.roughness2 = 0.3f;
+    k.lobe_mix = 0.15f;
+    k.ior = 1.4f;
+    k.grazing_tint[0] = 1.0f;
+    k.grazing_tint[1] = 0.45f;
+    k.grazing_tint[2] = 0.35f;
+    k.grazing_strength = 0.6f;
+    return k;
+}
+
+/* Wet tissue (mouth, gums, tongue): one sharp lobe over a Lambert base. */
+static rt_material mat_wet(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.60f;
+    k.albedo[1] = 0.25f;
+    k.albedo[2] = 0.25f;
+    k.roughness = 0.2f;
+    k.ior = 1.37f;
+    return k;
+}
+
+/* Enamel: one lobe at the IOR of enamel, blue-grey translucent edges. */
+static rt_material mat_teeth(void)
+{
+    rt_material k = rt_material_default(RT_MAT_LAYERED);
+    k.albedo[0] = 0.85f;
+    k.albedo[1] = 0.82f;
+    k.albedo[2] = 0.72f;
+    k.roughness = 0.35f;
+    k.ior = 1.54f;
+    k.grazing_tint[0] = 0.75f;
+    k.grazing_tint[1] = 0.80f;
+    k.grazing_tint[2] = 0.95f;
+    k.grazing_strength = 0.4f;
+    return k;
+}
+
+/* The look of the hair renders: one skin colour, plain sclera-coloured eyeballs, no tear film. */
+static int plain_materials(rt_scene *scene, int ids[SC_MAT_COUNT], sp_err *err)
 {
     enum { P_SKIN, P_SOCKET, P_MOUTH, P_TEETH, P_CORNEA, P_EYE_R, P_EYE_L, P_COUNT };
     rt_material m[P_COUNT];
-    m[P_SKIN] = rt_material_default(RT_MAT_SKIN);
+    m[P_SKIN] = mat_skin();
     m[P_SKIN].albedo[0] = 0.56f;
     m[P_SKIN].albedo[1] = 0.38f;
     m[P_SKIN].albedo[2] = 0.30f;
-    m[P_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    m[P_SOCKET] = m[P_SKIN];
     for (int k = 0; k < 3; k++) m[P_SOCKET].albedo[k] = m[P_SKIN].albedo[k] * 0.35f;
-    m[P_MOUTH] = rt_material_default(RT_MAT_WET);
+    m[P_MOUTH] = mat_wet();
     m[P_MOUTH].albedo[0] = 0.1f;
     m[P_MOUTH].albedo[1] = 0.015f;
     m[P_MOUTH].albedo[2] = 0.015f;
-    m[P_TEETH] = rt_material_default(RT_MAT_TEETH);
+    m[P_TEETH] = mat_teeth();
     m[P_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
     m[P_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
     for (int e = 0; e < 2; e++) {
         rt_material *em = &m[e == HM_EYE_RIGHT ? P_EYE_R : P_EYE_L];
-        *em = rt_material_default(RT_MAT_EYE);
-        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
-        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = 0.52f;
-        em->pupil_angle = 0.18f;
-        em->iris_color[0] = 0.12f;
-        em->iris_color[1] = 0.07f;
-        em->iris_color[2] = 0.03f;
-        em->sclera_color[0] = 0.8f;
-        em->sclera_color[1] = 0.75f;
-        em->sclera_color[2] = 0.7f;
+        *em = rt_material_default(RT_MAT_DIFFUSE);
+        em->albedo[0] = 0.8f;
+        em->albedo[1] = 0.75f;
+        em->albedo[2] = 0.7f;
     }
     int id[P_COUNT];
     for (int i = 0; i < P_COUNT; i++)
@@ -74,56 +118,52 @@ static int plain_materials(rt_scene *scene, const hm_head *h, int ids[SC_MAT_COU
     return 0;
 }
 
-int sc_head_materials(rt_scene *scene, const hm_head *h, const ap_maps *m, int ids[SC_MAT_COUNT], sp_err *err)
+int sc_head_materials(rt_scene *scene, const ap_maps *m, int ids[SC_MAT_COUNT], sp_err *err)
 {
-    if (!m) return plain_materials(scene, h, ids, err);
+    if (!m) return plain_materials(scene, ids, err);
     rt_material mt[SC_MAT_COUNT];
     rt_texture *tx[16];
-    int nt = 0;
+    int nt = 0, bad = 0;
     for (int t = 0; t < 2; t++) {
         rt_material *k = &mt[t == 0 ? SC_MAT_FACE : SC_MAT_HEAD];
-        *k = rt_material_default(RT_MAT_SKIN);
+        *k = mat_skin();
         k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
         k->roughness = 1.0f; /* the map holds absolute roughness */
-        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t]);
-        k->normal_tex = tx[nt++] = tex_of(&m->normal[t]);
-        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t]);
+        k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t], &bad, err);
+        k->normal_tex = tx[nt++] = tex_of(&m->normal[t], &bad, err);
+        k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t], &bad, err);
     }
-    mt[SC_MAT_SOCKET] = rt_material_default(RT_MAT_SKIN);
+    mt[SC_MAT_SOCKET] = mat_skin();
     for (int c = 0; c < 3; c++) mt[SC_MAT_SOCKET].albedo[c] = 0.35f * m->skin_mean_albedo[c];
-    mt[SC_MAT_MOUTH] = rt_material_default(RT_MAT_WET);
+    mt[SC_MAT_MOUTH] = mat_wet();
     mt[SC_MAT_MOUTH].albedo[0] = 0.10f;
     mt[SC_MAT_MOUTH].albedo[1] = 0.012f;
     mt[SC_MAT_MOUTH].albedo[2] = 0.014f;
-    mt[SC_MAT_GUMS] = rt_material_default(RT_MAT_WET);
+    mt[SC_MAT_GUMS] = mat_wet();
     mt[SC_MAT_GUMS].albedo[0] = mt[SC_MAT_GUMS].albedo[1] = mt[SC_MAT_GUMS].albedo[2] = 1.0f;
     mt[SC_MAT_GUMS].roughness = 1.0f;
-    mt[SC_MAT_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH]);
-    mt[SC_MAT_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH]);
-    mt[SC_MAT_TEETH] = rt_material_default(RT_MAT_TEETH);
+    mt[SC_MAT_GUMS].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_MOUTH], &bad, err);
+    mt[SC_MAT_GUMS].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_MOUTH], &bad, err);
+    mt[SC_MAT_TEETH] = mat_teeth();
     mt[SC_MAT_TEETH].albedo[0] = mt[SC_MAT_TEETH].albedo[1] = mt[SC_MAT_TEETH].albedo[2] = 1.0f;
     mt[SC_MAT_TEETH].roughness = 1.0f;
-    mt[SC_MAT_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH]);
-    mt[SC_MAT_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH]);
-    memcpy(mt[SC_MAT_TEETH].tint, m->teeth[8].edge_tint, sizeof mt[SC_MAT_TEETH].tint);
-    mt[SC_MAT_TEETH].tint_strength = m->teeth[8].translucency;
+    mt[SC_MAT_TEETH].albedo_tex = tx[nt++] = tex_of(&m->albedo[AP_TILE_TEETH], &bad, err);
+    mt[SC_MAT_TEETH].roughness_tex = tx[nt++] = tex_of(&m->roughness[AP_TILE_TEETH], &bad, err);
+    memcpy(mt[SC_MAT_TEETH].grazing_tint, m->teeth[8].edge_tint, sizeof mt[SC_MAT_TEETH].grazing_tint);
+    mt[SC_MAT_TEETH].grazing_strength = m->teeth[8].translucency;
     mt[SC_MAT_CORNEA] = rt_material_default(RT_MAT_DIELECTRIC);
     mt[SC_MAT_CORNEA].flags |= RT_MATF_AOV_TRANSPARENT;
     mt[SC_MAT_TEAR] = rt_material_default(RT_MAT_DIELECTRIC);
     mt[SC_MAT_TEAR].flags |= RT_MATF_AOV_TRANSPARENT | RT_MATF_THIN;
-    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE]);
+    rt_texture *eye = tx[nt++] = tex_of(&m->albedo[AP_TILE_EYE], &bad, err);
     for (int e = 0; e < 2; e++) {
+        /* the inner eyeball: Lambert under the cornea, albedo 0.8 x the eye tile (iris, pupil and
+         * sclera painted by the appearance maps) */
         rt_material *em = &mt[e == HM_EYE_RIGHT ? SC_MAT_EYE_R : SC_MAT_EYE_L];
-        *em = rt_material_default(RT_MAT_EYE);
-        memcpy(em->eye_center, h->eye_centre[e], sizeof em->eye_center);
-        memcpy(em->eye_axis, h->gaze_dir[e], sizeof em->eye_axis);
-        em->iris_angle = m->iris_angle;
-        em->pupil_angle = m->pupil_angle;
-        memcpy(em->iris_color, m->iris_color, sizeof em->iris_color);
-        memcpy(em->sclera_color, m->sclera_color, sizeof em->sclera_color);
+        *em = rt_material_default(RT_MAT_DIFFUSE);
         em->albedo_tex = eye;
     }
-    int rc = 0;
+    int rc = bad ? -1 : 0;
     for (int i = 0; i < SC_MAT_COUNT && rc == 0; i++) {
         ids[i] = rt_scene_add_material(scene, &mt[i], err);
         if (ids[i] < 0) rc = -1;
@@ -190,7 +230,7 @@ int sc_builder_add(sc_builder *b, rt_scene *scene, const sc_head_desc *d, sp_err
     memset(&b->md, 0, sizeof b->md);
     b->mesh_id = -1;
     int ids[SC_MAT_COUNT];
-    if (reserve(b, h->ntris, err) || sc_head_materials(scene, h, d->maps, ids, err)) return -1;
+    if (reserve(b, h->ntris, err) || sc_head_materials(scene, d->maps, ids, err)) return -1;
     int nk = 0;
     for (int t = 0; t < h->ntris; t++) {
         int part = h->tri_part[t];

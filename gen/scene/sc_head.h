@@ -9,7 +9,7 @@
  *   mouth tissue, textured gums/tongue and teeth, a refracting cornea and a thin tear film
  *   (both transparent for labels, depth and visibility), and the inner eyeball with the iris
  *   texture; without maps the plain untextured preset of `sphear-gen hair render` (one skin
- *   colour, a procedural iris, no tear film);
+ *   colour, sclera-coloured eyeballs, no tear film);
  * - the part filter: each triangle gets its part's material and the model's label; parts
  *   without material (ICT's eyelash strips: lashes are strands) and dropped teeth are left out;
  * - the strands (sc_hair.h), after the materials and the mesh.
@@ -38,10 +38,8 @@ enum {
 };
 
 /* Adds the head's materials to scene; ids[] receives their indices (-1: slot unused). maps
- * NULL: the plain preset (see above). Needs h for the eyes' centres and gaze (the procedural
- * iris of the plain preset). Textures are retained by the materials. */
-int sc_head_materials(rt_scene *scene, const hm_head *h, const ap_maps *maps, int ids[SC_MAT_COUNT],
-                      sp_err *err);
+ * NULL: the plain preset (see above). Textures are retained by the materials. */
+int sc_head_materials(rt_scene *scene, const ap_maps *maps, int ids[SC_MAT_COUNT], sp_err *err);
 
 /* The material index of an hm_part from those ids, or -1 for parts that are not rendered. */
 int sc_part_material(int part, const int ids[SC_MAT_COUNT]);

@@ -85,12 +85,14 @@ int main(void)
 
     rt_device *dev = rt_device_new(2, &err);
     REQUIRE(dev, "%s", err.msg);
-    rt_env *env = rt_env_new_constant(1, 1, 1);
+    rt_env *env = rt_env_new_constant(1, 1, 1, &err);
+    REQUIRE(env, "%s", err.msg);
     const int S = 160;
     rt_camera cam = front_camera(mouth, 0.30f, 14.0f, S);
     rt_settings st = rt_settings_default();
     st.spp = 1;
-    rt_frame *fr = rt_frame_new(S, S);
+    rt_frame *fr = rt_frame_new(S, S, &err);
+    REQUIRE(fr, "%s", err.msg);
     int hits_kept = 0, hits_dropped = 0;
     for (int pass = 0; pass < 2; pass++) {
         sc_head_desc d = {h, &m, pass ? drop : NULL, NULL, 0, SC_HAIR_BASIS};
@@ -120,7 +122,8 @@ int main(void)
     float face[3] = {0.5f * (h0->eye_centre[0][0] + h0->eye_centre[1][0]), 0.5f * (h0->eye_centre[0][1] + h0->eye_centre[1][1]) - 0.04f,
                      0.5f * (h0->eye_centre[0][2] + h0->eye_centre[1][2])};
     rt_camera fc = front_camera(face, 0.6f, 14.0f, 64);
-    rt_frame *ff = rt_frame_new(64, 64);
+    rt_frame *ff = rt_frame_new(64, 64, &err);
+    REQUIRE(ff, "%s", err.msg);
     st.spp = 4;
     for (int t = 1; t <= 6; t++) {
         ap_params q;

@@ -71,7 +71,7 @@ static int build_ref(rt_scene *sc, const sc_head_desc *d, int opaque_shells, sp_
 {
     const hm_head *h = d->head;
     int ids[SC_MAT_COUNT];
-    if (sc_head_materials(sc, h, d->maps, ids, err)) return -1;
+    if (sc_head_materials(sc, d->maps, ids, err)) return -1;
     int shell = -1;
     if (opaque_shells) {
         rt_material dm = rt_material_default(RT_MAT_DIFFUSE);
@@ -189,8 +189,8 @@ static void check_parts(const world *w, const rt_frame *fr, const uint8_t *drop)
 static void check_shells(world *w, const sc_head_desc *d, const rt_frame *fa)
 {
     sp_err err = {{0}, SP_ERR_RUNTIME};
-    rt_frame *f = rt_frame_new(S, S);
-    REQUIRE(f, "oom");
+    rt_frame *f = rt_frame_new(S, S, &err);
+    REQUIRE(f, "%s", err.msg);
     REQUIRE(render_ref(w, d, 0, f, &err) == 0, "%s", err.msg);
     int lab = 0, dep = 0, eye = 0;
     for (int i = 0; i < S * S; i++) {
@@ -291,7 +291,8 @@ int main(void)
     sc_camera_orbit(&w.cam, S, S, &o, NULL);
     w.dev = rt_device_new(2, &err);
     REQUIRE(w.dev, "%s", err.msg);
-    w.env = rt_env_new_constant(1, 1, 1);
+    w.env = rt_env_new_constant(1, 1, 1, &err);
+    REQUIRE(w.env, "%s", err.msg);
     w.st = rt_settings_default();
     w.st.spp = 2;
     w.st.seed = 3;
@@ -299,8 +300,8 @@ int main(void)
     rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
     sc_head_desc d = {w.h, &m, drop, &hs, 1, SC_HAIR_BASIS};
     sc_head_desc other = {w.h0, &m2, NULL, &hs2, 0, RT_CURVE_CATMULL_ROM};
-    rt_frame *fa = rt_frame_new(S, S), *fb = rt_frame_new(S, S);
-    REQUIRE(fa && fb, "oom");
+    rt_frame *fa = rt_frame_new(S, S, &err), *fb = rt_frame_new(S, S, &err);
+    REQUIRE(fa && fb, "%s", err.msg);
     REQUIRE(render(&w, &so, &d, NULL, NULL, fa, &err) == 0, "%s", err.msg);
     check_parts(&w, fa, drop);
     check_shells(&w, &d, fa);
