@@ -9,7 +9,9 @@
  *
  * Framing (the dataset's camera.framing = "face_fill"): the target is the mean of the 468 face
  * landmarks and the distance the one where forehead point 10 to chin point 152 spans a given
- * fraction of the image height. */
+ * fraction of the image height.
+ *
+ * Ownership: plain values in and out; nothing is allocated or kept. */
 #ifndef SC_CAMERA_H
 #define SC_CAMERA_H
 
