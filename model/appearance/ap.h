@@ -164,28 +164,50 @@ typedef struct ap_anchors {
 } ap_anchors;
 
 /* Anchors from the 478 MediaPipe landmarks of the neutral head in template coordinates,
- * and the eyeball centres (e.g. hm_head.lm3d and eye_centre at neutral parameters). */
+ * and the eyeball centres (e.g. a neutral head's landmarks and eye centres). */
 void ap_anchors_from_landmarks(const float lm[3 * 478], const float eye_centre[2][3], ap_anchors *a);
 
-/* A triangle surface with per-vertex UVs and template positions and per-triangle part and
- * label: exactly what model/head/hm.h's hm_head holds (arrays are borrowed, not copied). */
+/* What a triangle is, as far as appearance is concerned (ap_surface.tri_kind). Teeth are kinds
+ * AP_KIND_TOOTH0 + k, k in ap_teeth_missing's tooth order. Each kind but OTHER is textured by
+ * one tile: FACE by AP_TILE_FACE, HEAD_NECK by HEAD, GUMS_TONGUE by MOUTH, the teeth by TEETH,
+ * EYEBALL_RIGHT by EYE (the left eyeball shares its UV layout, and so its texture, but is not
+ * rasterised). */
+enum ap_kind {
+    AP_KIND_FACE = 0,
+    AP_KIND_HEAD_NECK,
+    AP_KIND_GUMS_TONGUE,
+    AP_KIND_TOOTH0,                                     /* 32 kinds, one per tooth */
+    AP_KIND_EYEBALL_RIGHT = AP_KIND_TOOTH0 + AP_N_TEETH, /* inner opaque shell (iris + sclera) */
+    AP_KIND_EYEBALL_LEFT,
+    AP_KIND_OTHER,                                      /* not textured here: sockets, corneas, ... */
+    AP_KIND_COUNT
+};
+
+/* Per-triangle region bits (ap_surface.tri_region). */
+enum ap_region {
+    AP_REGION_BEARD = 1u << 0 /* cheeks, jaw, chin, upper lip, upper neck: where stubble grows */
+};
+
+/* A triangle surface with per-vertex UVs and template positions and per-triangle kind, label
+ * and region bits (arrays are borrowed, not copied). gen/scene's sc_surface makes one from an
+ * evaluated head. */
 typedef struct ap_surface {
     int nverts;
     const float *uv;   /* [2*nverts] */
     const float *tmpl; /* [3*nverts] */
     int ntris;
     const uint32_t *tris;      /* [3*ntris] */
-    const uint8_t *tri_part;   /* [ntris] enum hm_part */
+    const uint8_t *tri_kind;   /* [ntris] enum ap_kind */
     const uint8_t *tri_label;  /* [ntris] enum sp_label */
-    const uint8_t *tri_region; /* [ntris] enum hm_region bits, or NULL */
+    const uint8_t *tri_region; /* [ntris] enum ap_region bits, or NULL */
     ap_anchors anchors;
 } ap_surface;
 
-struct hm_head;
-/* The surface of an evaluated head (model/head/hm.h) - evaluate it at neutral parameters (hm_params_
- * neutral), so that its landmarks and eye centres are in template coordinates. Borrows the
- * head's arrays: keep the head alive while the surface is used. */
-void ap_surface_from_head(const struct hm_head *head, ap_surface *out);
+/* Anchors from the surface's geometry alone, for heads whose landmarks are not registered: the
+ * eye centres given, the nose tip as the frontmost FACE point near the midline, and average
+ * facial proportions in units of the interocular distance, snapped to the FACE triangles.
+ * Reads nverts, tmpl, ntris, tris and tri_kind of s. */
+void ap_anchors_from_geometry(const ap_surface *s, const float eye_centre[2][3], ap_anchors *a);
 
 /* A synthetic stand-in with ICT's tile layout (a face sheet, a head band, a right eyeball,
  * gums, tongue and 32 teeth quads) and anchors, for tools and tests that run before a model
@@ -193,7 +215,7 @@ void ap_surface_from_head(const struct hm_head *head, ap_surface *out);
 int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err);
 void ap_surface_synthetic_free(void *storage);
 
-typedef struct ap_raster ap_raster; /* opaque: per-texel template position, part, label */
+typedef struct ap_raster ap_raster; /* opaque: per-texel template position, kind, label */
 
 /* Rasterises the surface into the UV tiles the maps use, at the resolutions of `resolution`
  * (see ap_params.resolution). Texels no triangle covers are filled from their nearest covered

@@ -5,10 +5,10 @@
 #include "ap.h"
 
 /* One texel of a tile: template position (EYE tile: relative to the right eye's centre),
- * part, label, region bits, and coverage (0 empty, 2 covered, 3+ filled by dilation). */
+ * kind (enum ap_kind), label, region bits, and coverage (0 empty, 2 covered, 3+ filled by dilation). */
 typedef struct ap_texel {
     float p[3];
-    uint8_t part, label, region, cov;
+    uint8_t kind, label, region, cov;
 } ap_texel;
 
 /* Sample-independent anatomy of a skin texel (see ap_geom_texel). */

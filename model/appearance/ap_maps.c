@@ -24,7 +24,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "hm.h"
 #include "sp_labels.h"
 
 /* ---- noise ----------------------------------------------------------------------------- */
@@ -54,13 +53,11 @@ static inline float ap_fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f
 #define AP_NP 1024
 static uint16_t k_perm[2 * AP_NP];
 static float k_val[AP_NP];
-static int k_noise_ready = 0;
+static pthread_once_t k_noise_once = PTHREAD_ONCE_INIT;
 
-static void ap_noise_init(void)
+/* deterministic constant tables (same for every process), built once on first use */
+static void ap_noise_build(void)
 {
-    /* deterministic constant tables (same for every process), built on first use; written
-     * before the flag, and every writer writes identical values, so a race is harmless */
-    if (k_noise_ready) return;
     sp_rng r = sp_rng_make(0x5eed5eedull, 0xa11ce);
     uint16_t p[AP_NP];
     for (int i = 0; i < AP_NP; i++) p[i] = (uint16_t)i;
@@ -70,7 +67,11 @@ static void ap_noise_init(void)
     }
     for (int i = 0; i < 2 * AP_NP; i++) k_perm[i] = p[i & (AP_NP - 1)];
     for (int i = 0; i < AP_NP; i++) k_val[i] = sp_rng_f01(&r);
-    k_noise_ready = 1;
+}
+
+static void ap_noise_init(void)
+{
+    pthread_once(&k_noise_once, ap_noise_build);
 }
 
 static float ap_noise(float x, float y, float z, uint32_t seed)
@@ -279,7 +280,7 @@ void ap_geom_texel(const ap_anchors *A, const ap_texel *tx, int has_lips, int ha
     }
     if (lid) g->eyering = fmaxf(g->eyering, 0.7f);
     g->fore = ap_g(p, A->forehead, 0.04f);
-    g->beard = (tx->region & HM_REGION_BEARD) ? 1.0f : 0.0f;
+    g->beard = (tx->region & AP_REGION_BEARD) ? 1.0f : 0.0f;
     if (!has_lips) { /* an ellipse about the lip centre, spanning the mouth corners */
         float hw = 0.5f * fabsf(A->mouth_corner[1][0] - A->mouth_corner[0][0]) + 0.002f;
         float lx = (p[0] - A->lip_centre[0]) / hw, ly = (p[1] - A->lip_centre[1]) / 0.0105f;
@@ -609,7 +610,7 @@ static void ap_teeth_band(const ap_params *P, uint32_t seed, const ap_raster *R,
     ap_image *alb = &M->albedo[AP_TILE_TEETH], *rgh = &M->roughness[AP_TILE_TEETH];
     for (int k = j0 * rt->w; k < j1 * rt->w; k++) {
         const ap_texel *tx = &rt->tex[k];
-        int tooth = tx->part - HM_PART_TOOTH0;
+        int tooth = tx->kind - AP_KIND_TOOTH0;
         float rgb[3] = {0.75f, 0.70f, 0.6f}, rough = 0.3f;
         if (tx->cov && tooth >= 0 && tooth < AP_N_TEETH) {
             const ap_tooth *t = &M->teeth[tooth];

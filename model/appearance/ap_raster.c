@@ -4,7 +4,7 @@
  * so that features land at anatomical places and noise is continuous across UV seams. The
  * maps, however, are images in ICT's UV tiles. This file bridges the two once per model:
  * every triangle of the parts a tile holds is scan-converted in UV space and each covered
- * texel centre stores the interpolated template position, the triangle's part, label and
+ * texel centre stores the interpolated template position, the triangle's kind, label and
  * region bits. Uncovered texels next to islands are then filled from covered neighbours
  * (AP_DILATE rings), so bilinear lookups at island borders never blend in empty texels.
  *
@@ -20,18 +20,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "hm.h"
 #include "sp_labels.h"
 
 #define AP_DILATE 4
 
-static int ap_tile_of_part(int part)
+static int ap_tile_of_kind(int kind)
 {
-    if (part == HM_PART_FACE) return AP_TILE_FACE;
-    if (part == HM_PART_HEAD_NECK) return AP_TILE_HEAD;
-    if (part == HM_PART_GUMS_TONGUE) return AP_TILE_MOUTH;
-    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) return AP_TILE_TEETH;
-    if (part == HM_PART_EYEBALL_RIGHT) return AP_TILE_EYE;
+    if (kind == AP_KIND_FACE) return AP_TILE_FACE;
+    if (kind == AP_KIND_HEAD_NECK) return AP_TILE_HEAD;
+    if (kind == AP_KIND_GUMS_TONGUE) return AP_TILE_MOUTH;
+    if (kind >= AP_KIND_TOOTH0 && kind < AP_KIND_TOOTH0 + AP_N_TEETH) return AP_TILE_TEETH;
+    if (kind == AP_KIND_EYEBALL_RIGHT) return AP_TILE_EYE;
     return -1;
 }
 
@@ -42,7 +41,7 @@ int ap_tile_res(int tile, int resolution)
     return r < 32 ? 32 : r;
 }
 
-static void ap_raster_tri(ap_rtile *t, const float *uv[3], const float *p[3], int part, int label, int region)
+static void ap_raster_tri(ap_rtile *t, const float *uv[3], const float *p[3], int kind, int label, int region)
 {
     int W = t->w, H = t->h;
     float x[3], y[3];
@@ -68,7 +67,7 @@ static void ap_raster_tri(ap_rtile *t, const float *uv[3], const float *p[3], in
             if (w0 < eps || w1 < eps || w2 < eps) continue;
             ap_texel *tx = &t->tex[(size_t)j * W + i];
             for (int c = 0; c < 3; c++) tx->p[c] = w0 * p[0][c] + w1 * p[1][c] + w2 * p[2][c];
-            tx->part = (uint8_t)part;
+            tx->kind = (uint8_t)kind;
             tx->label = (uint8_t)label;
             tx->region = (uint8_t)region;
             tx->cov = 2;
@@ -104,7 +103,7 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
     *out = NULL;
     if (resolution < 64 || resolution > 4096)
         return sp_err_set(err, "appearance: resolution %d outside [64, 4096]", resolution);
-    if (!s || s->nverts <= 0 || s->ntris <= 0 || !s->uv || !s->tmpl || !s->tris || !s->tri_part || !s->tri_label)
+    if (!s || s->nverts <= 0 || s->ntris <= 0 || !s->uv || !s->tmpl || !s->tris || !s->tri_kind || !s->tri_label)
         return sp_err_set(err, "appearance: empty or incomplete surface");
     ap_raster *r = calloc(1, sizeof *r);
     if (!r) return sp_err_set(err, "appearance: out of memory");
@@ -117,14 +116,14 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
     for (int k = 0; k < AP_N_TEETH; k++)
         for (int c = 0; c < 3; c++) { tmin[k][c] = 1e30f; tmax[k][c] = -1e30f; }
     for (int f = 0; f < s->ntris; f++) {
-        int tile = ap_tile_of_part(s->tri_part[f]);
+        int tile = ap_tile_of_kind(s->tri_kind[f]);
         if (tile < 0) continue;
         for (int k = 0; k < 3; k++) {
             uint32_t v = s->tris[3 * f + k];
             if ((int)v >= s->nverts) { ap_raster_free(r); return sp_err_set(err, "appearance: triangle %d has vertex %u >= %d", f, v, s->nverts); }
             usum[tile] += s->uv[2 * v];
             ucount[tile]++;
-            int tooth = s->tri_part[f] - HM_PART_TOOTH0;
+            int tooth = s->tri_kind[f] - AP_KIND_TOOTH0;
             if (tile == AP_TILE_TEETH)
                 for (int c = 0; c < 3; c++) {
                     float q = s->tmpl[3 * v + c];
@@ -148,10 +147,10 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
     }
     for (int f = 0; f < s->ntris; f++) {
         if (s->tri_label[f] == SP_LABEL_LIP_UPPER || s->tri_label[f] == SP_LABEL_LIP_LOWER) r->has_lip_labels = 1;
-        if (s->tri_region && (s->tri_region[f] & HM_REGION_BEARD)) r->has_beard_region = 1;
+        if (s->tri_region && (s->tri_region[f] & AP_REGION_BEARD)) r->has_beard_region = 1;
     }
     for (int f = 0; f < s->ntris; f++) {
-        int tile = ap_tile_of_part(s->tri_part[f]);
+        int tile = ap_tile_of_kind(s->tri_kind[f]);
         if (tile < 0) continue;
         const float *uv[3], *p[3];
         float pe[3][3];
@@ -164,7 +163,7 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
                 p[k] = pe[k];
             }
         }
-        ap_raster_tri(&r->tile[tile], uv, p, s->tri_part[f], s->tri_label[f], s->tri_region ? s->tri_region[f] : 0);
+        ap_raster_tri(&r->tile[tile], uv, p, s->tri_kind[f], s->tri_label[f], s->tri_region ? s->tri_region[f] : 0);
     }
     for (int t = 0; t < AP_N_TILES; t++) {
         ap_rtile *rt = &r->tile[t];
@@ -175,7 +174,7 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
         for (int j = 0; j + 1 < rt->h; j += 4)
             for (int i = 0; i + 1 < rt->w; i += 4) {
                 const ap_texel *a = &rt->tex[(size_t)j * rt->w + i], *b = &rt->tex[(size_t)j * rt->w + i + 1];
-                if (a->cov != 2 || b->cov != 2 || a->part != b->part) continue;
+                if (a->cov != 2 || b->cov != 2 || a->kind != b->kind) continue;
                 double dx = a->p[0] - b->p[0], dy = a->p[1] - b->p[1], dz = a->p[2] - b->p[2];
                 double d = sqrt(dx * dx + dy * dy + dz * dz);
                 if (d < 0.01) { sum += d; n++; }
@@ -244,68 +243,45 @@ void ap_anchors_from_landmarks(const float lm[3 * 478], const float eye_centre[2
 }
 
 /* Face vertex nearest (x, y) in the x-y plane among the frontmost: the surface point there. */
-static void ap_surface_point(const hm_head *h, float x, float y, float out[3])
+static void ap_surface_point(const ap_surface *s, const float eye_centre[2][3], float x, float y, float out[3])
 {
     float best = 1e30f;
     out[0] = x;
     out[1] = y;
     out[2] = 0;
-    for (int f = 0; f < h->ntris; f++) {
-        if (h->tri_part[f] != HM_PART_FACE) continue;
-        const float *q = &h->tmpl[3 * h->tris[3 * f]];
+    for (int f = 0; f < s->ntris; f++) {
+        if (s->tri_kind[f] != AP_KIND_FACE) continue;
+        const float *q = &s->tmpl[3 * s->tris[3 * f]];
         /* front points only: nothing 3 cm or more behind the eye centres */
         float d = (q[0] - x) * (q[0] - x) + (q[1] - y) * (q[1] - y);
-        if (q[2] < h->eye_centre[0][2] - 0.03f) d += 1.0f;
+        if (q[2] < eye_centre[0][2] - 0.03f) d += 1.0f;
         if (d < best) { best = d; memcpy(out, q, 3 * sizeof(float)); }
     }
 }
 
-/* Anchors from the head's geometry alone (eye centres, the nose tip as the frontmost face point
- * near the midline, and average facial proportions in units of the interocular distance),
- * for models whose landmarks are not registered. */
-static void ap_anchors_from_geometry(const hm_head *h, ap_anchors *a)
+void ap_anchors_from_geometry(const ap_surface *s, const float eye_centre[2][3], ap_anchors *a)
 {
     memset(a, 0, sizeof *a);
-    for (int e = 0; e < 2; e++) ap_cp3(a->eye[e], h->eye_centre[e]);
-    float ex = 0.5f * fabsf(h->eye_centre[1][0] - h->eye_centre[0][0]), ey = 0.5f * (h->eye_centre[0][1] + h->eye_centre[1][1]);
+    for (int e = 0; e < 2; e++) ap_cp3(a->eye[e], eye_centre[e]);
+    float ex = 0.5f * fabsf(eye_centre[1][0] - eye_centre[0][0]), ey = 0.5f * (eye_centre[0][1] + eye_centre[1][1]);
     float iod = 2.0f * ex;
     float zmax = -1e30f;
-    for (int f = 0; f < h->ntris; f++) {
-        if (h->tri_part[f] != HM_PART_FACE) continue;
-        const float *q = &h->tmpl[3 * h->tris[3 * f]];
+    for (int f = 0; f < s->ntris; f++) {
+        if (s->tri_kind[f] != AP_KIND_FACE) continue;
+        const float *q = &s->tmpl[3 * s->tris[3 * f]];
         if (fabsf(q[0]) < 0.01f && q[1] < ey && q[1] > ey - 1.2f * iod && q[2] > zmax) { zmax = q[2]; ap_cp3(a->nose_tip, q); }
     }
     for (int e = 0; e < 2; e++) {
-        float s = h->eye_centre[e][0] < 0 ? -1.0f : 1.0f;
-        ap_surface_point(h, h->eye_centre[e][0] + s * 0.24f * iod, ey, a->eye_outer[e]);
-        ap_surface_point(h, h->eye_centre[e][0] - s * 0.24f * iod, ey, a->eye_inner[e]);
-        ap_surface_point(h, s * 0.40f * iod, ey - 1.12f * iod, a->mouth_corner[e]);
-        ap_surface_point(h, s * 0.75f * iod, ey - 0.62f * iod, a->cheek[e]);
+        float sx = eye_centre[e][0] < 0 ? -1.0f : 1.0f;
+        ap_surface_point(s, eye_centre, eye_centre[e][0] + sx * 0.24f * iod, ey, a->eye_outer[e]);
+        ap_surface_point(s, eye_centre, eye_centre[e][0] - sx * 0.24f * iod, ey, a->eye_inner[e]);
+        ap_surface_point(s, eye_centre, sx * 0.40f * iod, ey - 1.12f * iod, a->mouth_corner[e]);
+        ap_surface_point(s, eye_centre, sx * 0.75f * iod, ey - 0.62f * iod, a->cheek[e]);
     }
-    ap_surface_point(h, 0.0f, ey - 1.12f * iod, a->lip_centre);
-    ap_surface_point(h, 0.0f, ey - 1.85f * iod, a->chin);
-    ap_surface_point(h, 0.0f, ey + 0.75f * iod, a->forehead);
+    ap_surface_point(s, eye_centre, 0.0f, ey - 1.12f * iod, a->lip_centre);
+    ap_surface_point(s, eye_centre, 0.0f, ey - 1.85f * iod, a->chin);
+    ap_surface_point(s, eye_centre, 0.0f, ey + 0.75f * iod, a->forehead);
     a->iris_angle = 0.44f; /* ~25 deg: ICT's limbus (0.6 cm) seen from its eye centre */
-}
-
-void ap_surface_from_head(const hm_head *h, ap_surface *s)
-{
-    memset(s, 0, sizeof *s);
-    s->nverts = h->nverts;
-    s->uv = h->uv;
-    s->tmpl = h->tmpl;
-    s->ntris = h->ntris;
-    s->tris = h->tris;
-    s->tri_part = h->tri_part;
-    s->tri_label = h->tri_label;
-    s->tri_region = h->tri_region;
-    /* hm's eye index: HM_EYE_RIGHT = 0, as ap_anchors'. Landmarks are used when they look
-     * registered (outer eye corners a plausible distance apart), else the geometry. */
-    const float *l33 = &h->lm3d[3 * 33], *l263 = &h->lm3d[3 * 263];
-    float dx = l263[0] - l33[0], dy = l263[1] - l33[1], dz = l263[2] - l33[2];
-    float d = sqrtf(dx * dx + dy * dy + dz * dz);
-    if (d > 0.06f && d < 0.14f) ap_anchors_from_landmarks(h->lm3d, (const float(*)[3])h->eye_centre, &s->anchors);
-    else ap_anchors_from_geometry(h, &s->anchors);
 }
 
 /* ---- synthetic stand-in surface -------------------------------------------------------- */
@@ -317,7 +293,7 @@ typedef struct ap_synth {
     ap_surface s;
     float *uv, *tmpl;
     uint32_t *tris;
-    uint8_t *part, *label, *region;
+    uint8_t *kind, *label, *region;
     int nv, nt, cap_v, cap_t;
 } ap_synth;
 
@@ -365,7 +341,7 @@ static void ap_box_pos(float u, float v, const void *ctx, float p[3])
 }
 
 static int ap_synth_patch(ap_synth *S, int n, float u0, float v0, float u1, float v1, ap_patch_fn fn,
-                          const void *ctx, int part, int label)
+                          const void *ctx, int kind, int label)
 {
     int nv = (n + 1) * (n + 1), nt = 2 * n * n;
     if (S->nv + nv > S->cap_v || S->nt + nt > S->cap_t) return -1;
@@ -385,7 +361,7 @@ static int ap_synth_patch(ap_synth *S, int n, float u0, float v0, float u1, floa
             uint32_t q[6] = {a, b, d, a, d, c};
             for (int k = 0; k < 2; k++) {
                 memcpy(&S->tris[3 * S->nt], &q[3 * k], 3 * sizeof(uint32_t));
-                S->part[S->nt] = (uint8_t)part;
+                S->kind[S->nt] = (uint8_t)kind;
                 S->label[S->nt] = (uint8_t)label;
                 S->region[S->nt] = 0;
                 S->nt++;
@@ -405,29 +381,29 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
     S->uv = malloc(sizeof(float) * 2 * S->cap_v);
     S->tmpl = malloc(sizeof(float) * 3 * S->cap_v);
     S->tris = malloc(sizeof(uint32_t) * 3 * S->cap_t);
-    S->part = malloc((size_t)S->cap_t);
+    S->kind = malloc((size_t)S->cap_t);
     S->label = malloc((size_t)S->cap_t);
     S->region = malloc((size_t)S->cap_t);
-    if (!S->uv || !S->tmpl || !S->tris || !S->part || !S->label || !S->region) {
+    if (!S->uv || !S->tmpl || !S->tris || !S->kind || !S->label || !S->region) {
         ap_surface_synthetic_free(S);
         return sp_err_set(err, "appearance: out of memory");
     }
     float z0 = 0.09f;
     float eyes[2][3] = {{-0.032f, 0.03f, z0 - 0.025f}, {0.032f, 0.03f, z0 - 0.025f}};
     int bad = 0;
-    bad |= ap_synth_patch(S, 96, 0.0f, 0.0f, 1.0f, 1.0f, ap_face_pos, NULL, HM_PART_FACE, SP_LABEL_SKIN);
-    bad |= ap_synth_patch(S, 48, 1.0f, 0.0f, 2.0f, 1.0f, ap_head_pos, NULL, HM_PART_HEAD_NECK, SP_LABEL_SCALP);
-    bad |= ap_synth_patch(S, 48, 0.0f, 0.0f, 1.0f, 1.0f, ap_eye_pos, eyes[0], HM_PART_EYEBALL_RIGHT, SP_LABEL_SCLERA_RIGHT);
+    bad |= ap_synth_patch(S, 96, 0.0f, 0.0f, 1.0f, 1.0f, ap_face_pos, NULL, AP_KIND_FACE, SP_LABEL_SKIN);
+    bad |= ap_synth_patch(S, 48, 1.0f, 0.0f, 2.0f, 1.0f, ap_head_pos, NULL, AP_KIND_HEAD_NECK, SP_LABEL_SCALP);
+    bad |= ap_synth_patch(S, 48, 0.0f, 0.0f, 1.0f, 1.0f, ap_eye_pos, eyes[0], AP_KIND_EYEBALL_RIGHT, SP_LABEL_SCLERA_RIGHT);
     ap_box_ctx gum = {{0.0f, -0.03f, 0.06f}, {0.06f, 0.03f, 0}}, tongue = {{0.0f, -0.05f, 0.05f}, {0.05f, 0.03f, 0}};
-    bad |= ap_synth_patch(S, 16, 2.0f, 0.5f, 3.0f, 1.0f, ap_box_pos, &gum, HM_PART_GUMS_TONGUE, SP_LABEL_GUMS);
-    bad |= ap_synth_patch(S, 16, 2.0f, 0.0f, 3.0f, 0.5f, ap_box_pos, &tongue, HM_PART_GUMS_TONGUE, SP_LABEL_TONGUE);
+    bad |= ap_synth_patch(S, 16, 2.0f, 0.5f, 3.0f, 1.0f, ap_box_pos, &gum, AP_KIND_GUMS_TONGUE, SP_LABEL_GUMS);
+    bad |= ap_synth_patch(S, 16, 2.0f, 0.0f, 3.0f, 0.5f, ap_box_pos, &tongue, AP_KIND_GUMS_TONGUE, SP_LABEL_TONGUE);
     for (int k = 0; k < AP_N_TEETH; k++) {
         int col = k % 8, row = k / 8;
         int upper = k < 16, j = k % 16; /* position along the arch, 0 = subject's left molar */
         ap_box_ctx t = {{(7.5f - (float)j) * 0.004f, upper ? -0.028f : -0.036f, 0.06f}, {0.0035f, 0.008f, 0}};
         float u0 = 3.0f + col / 8.0f, v0 = row / 4.0f;
         bad |= ap_synth_patch(S, 4, u0 + 0.005f, v0 + 0.01f, u0 + 0.12f, v0 + 0.24f, ap_box_pos, &t,
-                              HM_PART_TOOTH0 + k, SP_LABEL_TEETH);
+                              AP_KIND_TOOTH0 + k, SP_LABEL_TEETH);
     }
     if (bad) {
         ap_surface_synthetic_free(S);
@@ -453,7 +429,7 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
     ap_cp3(a->forehead, fh);
     a->iris_angle = 0.55f;
     for (int f = 0; f < S->nt; f++) {
-        if (S->part[f] != HM_PART_FACE) continue;
+        if (S->kind[f] != AP_KIND_FACE) continue;
         float c[3] = {0, 0, 0};
         for (int k = 0; k < 3; k++)
             for (int i = 0; i < 3; i++) c[i] += S->tmpl[3 * S->tris[3 * f + k] + i] / 3.0f;
@@ -466,14 +442,14 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
             if (ex * ex + ey * ey < 1.0f) S->label[f] = e ? SP_LABEL_EYELID_LEFT : SP_LABEL_EYELID_RIGHT;
         }
         if (fabsf(c[0]) > 0.075f && fabsf(c[1]) < 0.03f) S->label[f] = c[0] > 0 ? SP_LABEL_EAR_LEFT : SP_LABEL_EAR_RIGHT;
-        if (c[1] < -0.02f && fabsf(c[0]) < 0.06f && S->label[f] == SP_LABEL_SKIN) S->region[f] |= HM_REGION_BEARD;
+        if (c[1] < -0.02f && fabsf(c[0]) < 0.06f && S->label[f] == SP_LABEL_SKIN) S->region[f] |= AP_REGION_BEARD;
     }
     S->s.nverts = S->nv;
     S->s.uv = S->uv;
     S->s.tmpl = S->tmpl;
     S->s.ntris = S->nt;
     S->s.tris = S->tris;
-    S->s.tri_part = S->part;
+    S->s.tri_kind = S->kind;
     S->s.tri_label = S->label;
     S->s.tri_region = S->region;
     *out = S->s;
@@ -488,7 +464,7 @@ void ap_surface_synthetic_free(void *storage)
     free(S->uv);
     free(S->tmpl);
     free(S->tris);
-    free(S->part);
+    free(S->kind);
     free(S->label);
     free(S->region);
     free(S);

@@ -10,6 +10,7 @@
 
 #include "ap.h"
 #include "hm.h"
+#include "sc_surface.h"
 #include "rt.h"
 #include "sp_file.h"
 #include "sp_labels.h"
@@ -102,10 +103,11 @@ int main(void)
     hm_params hp;
     hm_params_neutral(&hp);
     REQUIRE(hm_eval(model, &hp, h0, &err) == 0, "%s", err.msg);
-    ap_surface surf;
-    ap_surface_from_head(h0, &surf);
+    sc_surface *surf = sc_surface_new(h0, &err);
+    REQUIRE(surf, "%s", err.msg);
     ap_raster *r = NULL;
-    REQUIRE(ap_surface_raster(&surf, 128, &r, &err) == 0, "%s", err.msg);
+    REQUIRE(ap_surface_raster(sc_surface_ap(surf), 128, &r, &err) == 0, "%s", err.msg);
+    sc_surface_free(surf);
 
     /* a seed whose selection drops at least one incisor (positions 6..9 of either arch) */
     ap_params p;
