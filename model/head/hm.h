@@ -131,7 +131,7 @@ typedef struct hm_build_report {
  * ict_dir: NULL/"" -> hm_find_ict_dir's search order (see hm_paths.h).
  * facemesh_data_path: the face_mesh_solution_packed_assets.data file or the directory holding
  *   it (with its _loader.js beside it); NULL/"" -> $SPHEAR_FACEMESH, then
- *   ${SPHEAR_SOURCE_DIR}/node_modules/@mediapipe/face_mesh/.
+ *   <root>/node_modules/@mediapipe/face_mesh/ (<root>: sp_root_dir, base/sp_paths.h).
  * rep may be NULL. */
 int hm_model_build(const char *ict_dir, const char *facemesh_data_path, const char *out_path,
                    hm_build_report *rep, sp_err *err);

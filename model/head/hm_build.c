@@ -21,6 +21,7 @@
 
 #include "fm_canon.h"
 #include "hm_paths.h"
+#include "sp_paths.h"
 #include "sp_file.h"
 #include "sp_labels.h"
 
@@ -246,8 +247,10 @@ static void eye_frame(const float *pos, int cornea_lo, int cornea_hi, int ball_l
 static int find_facemesh(const char *given, char *out, size_t n, sp_err *err)
 {
     const char *cand[3];
-    char srcdef[4096];
-    snprintf(srcdef, sizeof srcdef, "%s/node_modules/@mediapipe/face_mesh", SPHEAR_SOURCE_DIR);
+    char srcdef[4096] = "", root[4096] = "<data root>";
+    sp_err root_err = {{0}, SP_ERR_RUNTIME};
+    if (sp_root_path("node_modules/@mediapipe/face_mesh", srcdef, sizeof srcdef, &root_err)) srcdef[0] = 0;
+    if (sp_root_dir(root, sizeof root, &root_err)) snprintf(root, sizeof root, "the data root (%s)", root_err.msg);
     cand[0] = given && *given ? given : NULL;
     cand[1] = cand[0] ? NULL : getenv("SPHEAR_FACEMESH");
     cand[2] = cand[0] ? NULL : srcdef;
@@ -261,7 +264,7 @@ static int find_facemesh(const char *given, char *out, size_t n, sp_err *err)
         if (i == 0) return sp_err_set(err, "%s: face_mesh_solution_packed_assets.data not found", cand[i]);
     }
     return sp_err_set(err, "FaceMesh package not found: give --facemesh FILE, set SPHEAR_FACEMESH, or "
-                      "run `npm install` in %s (package @mediapipe/face_mesh@0.4.1657299874)", SPHEAR_SOURCE_DIR);
+                      "run `npm install` in %s (package @mediapipe/face_mesh@0.4.1657299874)", root);
 }
 
 static char *read_text(const char *path)

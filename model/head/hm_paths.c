@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "sp_file.h"
+#include "sp_paths.h"
 
 static int is_ict_dir(const char *dir)
 {
@@ -25,20 +26,21 @@ int hm_find_ict_dir(const char *user_path, char *out, size_t outsize, sp_err *er
         snprintf(out, outsize, "%s", user_path);
         return 0;
     }
-    const char *cands[4];
-    char beside[4096], fetched[4096];
-    snprintf(beside, sizeof beside, "%s/../shared/ict-facekit", SPHEAR_SOURCE_DIR);
-    snprintf(fetched, sizeof fetched, "%s/assets/ict-facekit", SPHEAR_SOURCE_DIR);
+    const char *cands[3];
+    char beside[4096] = "", fetched[4096] = "";
+    sp_err root_err = {{0}, SP_ERR_RUNTIME};
+    if (sp_root_path("../shared/ict-facekit", beside, sizeof beside, &root_err)) beside[0] = 0;
+    if (sp_root_path("assets/ict-facekit", fetched, sizeof fetched, &root_err)) fetched[0] = 0;
     cands[0] = getenv("ICT_FACEKIT_DIR");
     cands[1] = beside;
     cands[2] = fetched; /* where tools/fetch-ict.sh puts a verified download */
-    cands[3] = "/work/shared/ict-facekit";
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < 3; i++) {
         if (cands[i] && *cands[i] && is_ict_dir(cands[i])) {
             snprintf(out, outsize, "%s", cands[i]);
             return 0;
         }
     }
+    if (!beside[0]) snprintf(beside, sizeof beside, "<data root>/../shared/ict-facekit (%s)", root_err.msg);
     return sp_err_set(err, "ICT-FaceKit sources not found: give --ict DIR, set ICT_FACEKIT_DIR, "
                       "place them at %s, or download and verify them with 'bash tools/fetch-ict.sh' "
                       "(github.com/ICT-VGL/ICT-FaceKit at commit "

@@ -1,8 +1,9 @@
 /* hm_paths: where the ICT-FaceKit sources are found.
- * Order: the path the user gave, $ICT_FACEKIT_DIR, ../shared/ict-facekit beside the
- * checkout (SPHEAR_SOURCE_DIR/../shared/ict-facekit), SPHEAR_SOURCE_DIR/assets/ict-facekit
- * (a download verified by tools/fetch-ict.sh), /work/shared/ict-facekit. A directory
- * counts only if it holds FaceXModel/generic_neutral_mesh.obj(.gz). */
+ * Order: the path the user gave, $ICT_FACEKIT_DIR, <root>/../shared/ict-facekit (a shared
+ * folder beside the checkout), <root>/assets/ict-facekit (a download verified by
+ * tools/fetch-ict.sh), where <root> is the data root of base/sp_paths.h (sp_root_dir: $SPHEAR_ROOT
+ * or found from the executable). A directory counts only if it holds
+ * FaceXModel/generic_neutral_mesh.obj(.gz). */
 #ifndef HM_PATHS_H
 #define HM_PATHS_H
 

@@ -1,5 +1,6 @@
-# tests/hair/extra.cmake: hair tests skip (exit 77) when the model file is missing.
-set_tests_properties(hair.test_nonfinite PROPERTIES SKIP_RETURN_CODE 77)
+# tests/hair/extra.cmake: hair tests skip (exit 77) when the model file or an environment variable
+# ctest sets (SPHEAR_MODEL, SPHEAR_BIN) is missing.
+set_tests_properties(hair.test_nonfinite hair.test_hm hair.test_cli PROPERTIES SKIP_RETURN_CODE 77)
 
 # fuzz_hair: libFuzzer target for the .hair reader (only with -DSPHEAR_FUZZ=ON and clang), the
 # reader's sources compiled in for instrumentation; hair.fuzz_replay runs seeds and crashers once.

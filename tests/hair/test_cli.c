@@ -8,10 +8,21 @@
 #include "hr_io.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 static int run(const char *args)
 {
     char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s hair %s > hair_cli.log 2>&1", sp_test_env("SPHEAR_BIN", "./sphear-gen"), args);
+    snprintf(cmd, sizeof cmd, "%s hair %s > hair_cli.log 2>&1", need_env("SPHEAR_BIN"), args);
     int rc = system(cmd);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }

@@ -4,6 +4,7 @@
  * mouth and eye sockets), roots lie on the posed surface, lashes exist on both eyes. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "hm.h"
@@ -14,9 +15,20 @@
 #include "sp_rng.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 int main(void)
 {
-    const char *path = sp_test_env("SPHEAR_MODEL", "build/assets/sphear-head.safetensors");
+    const char *path = need_env("SPHEAR_MODEL");
     sp_err err;
     hm_model *model;
     REQUIRE(hm_model_load(path, &model, &err) == 0, "%s", err.msg);

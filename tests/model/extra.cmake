@@ -11,8 +11,11 @@ add_test(NAME model.fetch_ict
   COMMAND bash ${CMAKE_SOURCE_DIR}/tests/model/test_fetch_ict.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_fetch_ict)
 set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHEAR_TEST_ENV}")
 
-# model.test_corrupt exits 77 (skipped) when the model file is missing.
-set_tests_properties(model.test_corrupt PROPERTIES SKIP_RETURN_CODE 77)
+# Tests exit 77 (skipped) when an environment variable ctest sets (SPHEAR_MODEL, SPHEAR_BIN,
+# SPHEAR_SOURCE_DIR) is missing, test_corrupt also when the model file is missing, test_sources
+# when no ICT-FaceKit sources are found.
+set_tests_properties(model.test_corrupt model.test_export model.test_landmarks model.test_load model.test_sources
+  PROPERTIES SKIP_RETURN_CODE 77)
 
 # fuzz_model: libFuzzer target for the model-file loader (only with -DSPHEAR_FUZZ=ON and clang;
 # tests/toml/extra.cmake checks the compiler). The loader's sources are compiled into the target

@@ -10,10 +10,21 @@
 #include "sp_file.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 int main(void)
 {
-    const char *bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
-    const char *model = sp_test_env("SPHEAR_MODEL", "assets/sphear-head.safetensors");
+    const char *bin = need_env("SPHEAR_BIN");
+    const char *model = need_env("SPHEAR_MODEL");
     char cmd[8192];
     snprintf(cmd, sizeof cmd, "'%s' model export -o test-out/model/export --model '%s' --identity-seed 5 "
              "--expression smile --gaze-yaw-deg 15 --gaze-pitch-deg -5", bin, model);

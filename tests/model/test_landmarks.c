@@ -14,6 +14,17 @@
 #include "sp_labels.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 #define SP_TEST_DEG2RAD 0.017453292519943295
 
 static double dist3(const float *a, const float *b)
@@ -91,7 +102,7 @@ static void check_loop(const char *name, const float *lm, const int *ids, int n)
 
 int main(void)
 {
-    const char *path = sp_test_env("SPHEAR_MODEL", "assets/sphear-head.safetensors");
+    const char *path = need_env("SPHEAR_MODEL");
     hm_model *m;
     sp_err err;
     REQUIRE(hm_model_load(path, &m, &err) == 0, "%s", err.msg);
@@ -146,7 +157,7 @@ int main(void)
     /* mirror symmetry, pairs from the canonical mesh */
     char fmp[4096];
     snprintf(fmp, sizeof fmp, "%s/node_modules/@mediapipe/face_mesh/face_mesh_solution_packed_assets.data",
-             sp_test_env("SPHEAR_SOURCE_DIR", SPHEAR_SOURCE_DIR));
+             need_env("SPHEAR_SOURCE_DIR"));
     static fm_canon canon;
     REQUIRE(fm_canon_load(fmp, &canon, &err) == 0, "%s", err.msg);
     double msum = 0, mmax = 0;

@@ -10,6 +10,17 @@
 #include "sp_labels.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 static void random_params(hm_params *p, uint64_t seed)
 {
     hm_params_neutral(p);
@@ -24,7 +35,7 @@ static void random_params(hm_params *p, uint64_t seed)
 
 int main(void)
 {
-    const char *path = sp_test_env("SPHEAR_MODEL", "build/assets/sphear-head.safetensors");
+    const char *path = need_env("SPHEAR_MODEL");
     hm_model *m;
     sp_err err;
     REQUIRE(hm_model_load(path, &m, &err) == 0, "%s", err.msg);

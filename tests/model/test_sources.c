@@ -13,14 +13,29 @@
 #include "sp_file.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 static const char *ict_src(void)
 {
     static char buf[4096];
     const char *e = getenv("ICT_FACEKIT_DIR");
     if (e && *e) return e;
-    snprintf(buf, sizeof buf, "%s/../shared/ict-facekit", sp_test_env("SPHEAR_SOURCE_DIR", SPHEAR_SOURCE_DIR));
+    snprintf(buf, sizeof buf, "%s/../shared/ict-facekit", need_env("SPHEAR_SOURCE_DIR"));
     if (sp_path_exists(buf)) return buf;
-    return "/work/shared/ict-facekit";
+    snprintf(buf, sizeof buf, "%s/assets/ict-facekit", need_env("SPHEAR_SOURCE_DIR"));
+    if (sp_path_exists(buf)) return buf;
+    printf("SKIP: no ICT-FaceKit sources ($ICT_FACEKIT_DIR, $SPHEAR_SOURCE_DIR/../shared/ict-facekit or "
+           "$SPHEAR_SOURCE_DIR/assets/ict-facekit)\n");
+    exit(77);
 }
 
 static void clear_scratch(const char *dst)
@@ -123,7 +138,7 @@ int main(void)
     printf("missing facemesh: %s\n", err.msg);
     char fmp[4096];
     snprintf(fmp, sizeof fmp, "%s/node_modules/@mediapipe/face_mesh/face_mesh_solution_packed_assets.data",
-             sp_test_env("SPHEAR_SOURCE_DIR", SPHEAR_SOURCE_DIR));
+             need_env("SPHEAR_SOURCE_DIR"));
     static fm_canon c;
     REQUIRE(fm_canon_load(fmp, &c, &err) == 0, "%s", err.msg);
     CHECK(c.nv == 468 && c.nt == 898, "canonical mesh %d/%d", c.nv, c.nt);
