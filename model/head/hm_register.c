@@ -318,291 +318,360 @@ static void solve_disp(int n, const v3d *x0, const v3d *c, const double *w, cons
         }
 }
 
+/* The registration's working state, shared by its phases. */
+typedef struct reg {
+    const hm_reg_input *in;
+    hm_build_report *rep;
+    int n;          /* canonical vertices (FM_NV) */
+    int *sel, nsel; /* the face part's triangles */
+    grid g;         /* over the selected triangles */
+    v3d *x0, *x, *c, *d; /* similarity-placed, current, closest, displacement */
+    double *w;           /* ICP weights */
+    v3d *nrm;            /* vertex normals of the face part (ICT welded vertices) */
+    int *adj_start, *adj; /* canonical mesh adjacency (CSR) */
+    int *ctri;
+    double (*cb)[3];
+    segs sil[3][2]; /* silhouettes: right lid, left lid, lips x upper, lower */
+} reg;
+
+/* Closest points of x[] on the face: sum and max of the distances (cm). */
+static void reg_distances(reg *R, double *sum_out, double *max)
+{
+    double sum = 0, mx = 0;
+    for (int i = 0; i < R->n; i++) {
+        v3d q;
+        double dd = grid_closest(&R->g, R->x[i], &R->ctri[i], R->cb[i], &q);
+        sum += dd; mx = fmax(mx, dd);
+    }
+    *sum_out = sum;
+    *max = mx;
+}
+
+/* 1. similarity from anchor pairs: x0 */
+static void reg_similarity(reg *R)
+{
+    const hm_reg_input *in = R->in;
+    static const int fm_a[8] = {33, 133, 362, 263, 4, 61, 291, 152}, ict_a[8] = {36, 39, 42, 45, 30, 48, 54, 8};
+    v3d src[8], dst[8];
+    for (int i = 0; i < 8; i++) {
+        src[i] = vget(in->fm_v, fm_a[i]);
+        dst[i] = vget(in->pos, hm_ict_to_welded(in->ict68[ict_a[i]]));
+    }
+    double s, Rm[3][3];
+    v3d t;
+    umeyama(src, dst, 8, &s, Rm, &t);
+    R->rep->similarity_scale = s;
+    for (int i = 0; i < R->n; i++) {
+        v3d p = vget(in->fm_v, i);
+        R->x0[i] = vadd(vmul(V(Rm[0][0] * p.x + Rm[0][1] * p.y + Rm[0][2] * p.z, Rm[1][0] * p.x + Rm[1][1] * p.y + Rm[1][2] * p.z,
+                               Rm[2][0] * p.x + Rm[2][1] * p.y + Rm[2][2] * p.z), s), t);
+    }
+}
+
+/* canonical mesh edges (adjacency, both directions, deduplicated) */
+static int reg_edges(reg *R, sp_err *err)
+{
+    const hm_reg_input *in = R->in;
+    const int n = R->n;
+    int *adj_start = R->adj_start, *adj = R->adj;
+    int ne = 0;
+    int (*e)[2] = malloc(sizeof(int[2]) * 6 * FM_NT);
+    if (!e) return sp_err_set(err, "out of memory");
+    for (int t = 0; t < in->fm_nt; t++)
+        for (int k = 0; k < 3; k++) {
+            int a = (int)in->fm_tris[3 * t + k], b = (int)in->fm_tris[3 * t + (k + 1) % 3];
+            e[ne][0] = a; e[ne][1] = b; ne++;
+            e[ne][0] = b; e[ne][1] = a; ne++;
+        }
+    for (int i = 0; i < ne; i++) adj_start[e[i][0] + 1]++;
+    for (int i = 0; i < n; i++) adj_start[i + 1] += adj_start[i];
+    int *fill = calloc((size_t)n, sizeof(int));
+    if (!fill) { free(e); return sp_err_set(err, "out of memory"); }
+    for (int i = 0; i < ne; i++) {
+        int a = e[i][0], b = e[i][1], dup = 0;
+        for (int k = adj_start[a]; k < adj_start[a] + fill[a]; k++) dup |= adj[k] == b;
+        if (!dup) adj[adj_start[a] + fill[a]++] = b;
+    }
+    /* compact */
+    int o = 0;
+    int *ns = malloc(sizeof(int) * (size_t)(n + 1));
+    if (!ns) { free(e); free(fill); return sp_err_set(err, "out of memory"); }
+    for (int i = 0; i < n; i++) {
+        ns[i] = o;
+        for (int k = 0; k < fill[i]; k++) adj[o++] = adj[adj_start[i] + k];
+    }
+    ns[n] = o;
+    memcpy(adj_start, ns, sizeof(int) * (size_t)(n + 1));
+    free(ns); free(fill); free(e);
+    return 0;
+}
+
+/* 2. non-rigid ICP, stiff to loose: d, then x = x0 + d */
+static void reg_icp(reg *R)
+{
+    static const double lambdas[] = {30, 10, 3, 1, 0.5};
+    for (int li = 0; li < 5; li++)
+        for (int it = 0; it < 6; it++) {
+            for (int i = 0; i < R->n; i++) {
+                R->x[i] = vadd(R->x0[i], R->d[i]);
+                double dd = grid_closest(&R->g, R->x[i], &R->ctri[i], R->cb[i], &R->c[i]);
+                R->w[i] = dd < 1.0 ? 1.0 : 0.05; /* far points: probably no ICT counterpart */
+            }
+            solve_disp(R->n, R->x0, R->c, R->w, R->adj_start, R->adj, lambdas[li], R->d, 30);
+        }
+    for (int i = 0; i < R->n; i++) R->x[i] = vadd(R->x0[i], R->d[i]);
+}
+
+/* 3a. the lid margins' and the inner lips' silhouettes on the face */
+static int reg_silhouettes(reg *R, sp_err *err)
+{
+    const hm_reg_input *in = R->in;
+    v3d *nrm = R->nrm;
+    segs (*sil)[2] = R->sil;
+    /* vertex normals of the face part */
+    for (int s = 0; s < R->nsel; s++) {
+        const uint32_t *tv = in->wtris + 3 * R->sel[s];
+        v3d a = vget(in->pos, (int)tv[0]), b = vget(in->pos, (int)tv[1]), cc = vget(in->pos, (int)tv[2]);
+        v3d fnm = vcross(vsub(b, a), vsub(cc, a));
+        for (int k = 0; k < 3; k++) nrm[tv[k]] = vadd(nrm[tv[k]], fnm);
+    }
+    for (int i = 0; i < in->nv0; i++) nrm[i] = vnorm(nrm[i]);
+    eye_ctx ec[2];
+    for (int e = 0; e < 2; e++) {
+        const hm_eye *E = &in->eyes[e];
+        v3d s3 = V(0, 0, 0);
+        for (int i = E->rot_lo; i < E->rot_hi; i++) s3 = vadd(s3, vget(in->pos, i));
+        ec[e].c = vadd(vmul(s3, 1.0 / (E->rot_hi - E->rot_lo)), vmul(V(E->centre_off[0], E->centre_off[1], E->centre_off[2]), 100.0));
+        ec[e].a = V(E->axis[0], E->axis[1], E->axis[2]);
+        silhouette(in->pos, nrm, in->wtris, R->sel, R->nsel, ec[e].a, in_eye, &ec[e], sil[e]);
+    }
+    v3d mc0 = vget(in->pos, hm_ict_to_welded(in->ict68[48])), mc1 = vget(in->pos, hm_ict_to_welded(in->ict68[54]));
+    v3d lu = vget(in->pos, hm_ict_to_welded(in->ict68[51])), ll = vget(in->pos, hm_ict_to_welded(in->ict68[57]));
+    mouth_ctx mctx = {fmax(fabs(mc0.x), fabs(mc1.x)) + 0.2, ll.y, lu.y, fmin(mc0.z, mc1.z) - 0.3};
+    silhouette(in->pos, nrm, in->wtris, R->sel, R->nsel, V(0, 0, 1), in_mouth, &mctx, sil[2]);
+    if (getenv("HM_DEBUG_SIL")) {
+        FILE *df = fopen(getenv("HM_DEBUG_SIL"), "w");
+        for (int l = 0; df && l < 3; l++)
+            for (int u2 = 0; u2 < 2; u2++)
+                for (int i = 0; i < sil[l][u2].n; i++)
+                    fprintf(df, "%d %d %f %f %f %f %f %f\n", l, u2, sil[l][u2].a[i].x, sil[l][u2].a[i].y, sil[l][u2].a[i].z, sil[l][u2].b[i].x, sil[l][u2].b[i].y, sil[l][u2].b[i].z);
+        for (int i = 0; df && i < R->n; i++) fprintf(df, "p %d %f %f %f\n", i, R->x[i].x, R->x[i].y, R->x[i].z);
+        if (df) fclose(df);
+    }
+    for (int l = 0; l < 3; l++)
+        if (sil[l][0].n < 5 || sil[l][1].n < 5)
+            return sp_err_set(err, "landmark registration: %s silhouettes not found (%d upper, %d lower segments)",
+                              l == 2 ? "lip" : "lid", sil[l][0].n, sil[l][1].n);
+    return 0;
+}
+
+/* 3b. where each lid-margin and inner-lip point goes (fixed[i] = 1 for those) */
+static void reg_snap_targets(const reg *R, char fixed[FM_NV], v3d target[FM_NV])
+{
+    const hm_reg_input *in = R->in;
+    const segs (*sil)[2] = (const segs(*)[2])R->sil;
+    const v3d *x = R->x;
+    const int (*lists[3])[9] = {eye_r, eye_l, lips_in};
+    /* corners (33/133, 263/362, 78/308): the silhouette's lateral and medial extremes,
+     * where the upper and lower margins meet */
+    v3d ext[3][2];
+    for (int l = 0; l < 3; l++) {
+        ext[l][0] = V(1e9, 0, 0);
+        ext[l][1] = V(-1e9, 0, 0);
+        for (int u2 = 0; u2 < 2; u2++)
+            for (int i = 0; i < sil[l][u2].n; i++) {
+                v3d q[2] = {sil[l][u2].a[i], sil[l][u2].b[i]};
+                for (int j = 0; j < 2; j++) {
+                    if (q[j].x < ext[l][0].x) ext[l][0] = q[j];
+                    if (q[j].x > ext[l][1].x) ext[l][1] = q[j];
+                }
+            }
+    }
+    for (int l = 0; l < 3; l++)
+        for (int g2 = 0; g2 < 3; g2++)
+            for (int k = 0; k < (l == 2 ? lips_n : contour_n)[g2]; k++) {
+                int i = lists[l][g2][k];
+                double dd;
+                /* corners: the nearer extreme; upper points: the upper silhouette; lower: lower */
+                if (g2 == 0) {
+                    double d0 = vlen(vsub(x[i], ext[l][0])), d1 = vlen(vsub(x[i], ext[l][1]));
+                    target[i] = d0 < d1 ? ext[l][0] : ext[l][1];
+                    /* the medial canthus lies beyond the eyeball's silhouette, past the
+                     * caruncle (ICT's eye-socket part): there ICT's own corner is the
+                     * canthus (its lateral corners agree with the silhouette to 0.3 mm) */
+                    if (i == 133) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[39]));
+                    if (i == 362) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[42]));
+                } else
+                    target[i] = vertical_seg(x[i], &sil[l][g2 - 1], &dd);
+                fixed[i] = 1;
+            }
+    /* Near the mouth corners the two lips' silhouettes cross in the frontal view (the
+     * contact line runs back into the commissure): there the lips touch, and MediaPipe's
+     * upper and lower inner-lip points meet, so an upper point never ends below its lower
+     * partner. */
+    for (int k = 0; k < 9; k++) {
+        int u = lips_in[1][k], lo = lips_in[2][k];
+        if (target[u].y < target[lo].y + 0.01) {
+            v3d mid = vmul(vadd(target[u], target[lo]), 0.5);
+            target[u] = vadd(mid, V(0, 0.005, 0));
+            target[lo] = vsub(mid, V(0, 0.005, 0));
+        }
+    }
+}
+
+/* 3. snap lid margins and inner lips onto silhouettes: a constrained ICP round, snapped points
+ * held, the rest follow smoothly */
+static int reg_snap(reg *R, sp_err *err)
+{
+    if (reg_silhouettes(R, err)) return -1;
+    char fixed[FM_NV] = {0};
+    v3d target[FM_NV];
+    reg_snap_targets(R, fixed, target);
+    for (int it = 0; it < 6; it++) {
+        for (int i = 0; i < R->n; i++) {
+            R->x[i] = vadd(R->x0[i], R->d[i]);
+            if (fixed[i]) { R->c[i] = target[i]; R->w[i] = 50.0; continue; }
+            double dd = grid_closest(&R->g, R->x[i], &R->ctri[i], R->cb[i], &R->c[i]);
+            R->w[i] = dd < 1.0 ? 1.0 : 0.05;
+        }
+        solve_disp(R->n, R->x0, R->c, R->w, R->adj_start, R->adj, 0.5, R->d, 30);
+    }
+    for (int i = 0; i < R->n; i++) {
+        R->x[i] = vadd(R->x0[i], R->d[i]);
+        if (fixed[i]) R->x[i] = target[i];
+    }
+    return 0;
+}
+
+/* 4. project onto the face and store barycentrics; then the eye corners vs ICT */
+static void reg_project(reg *R, int32_t *lm_vid, float *lm_w, float *lm_out)
+{
+    const hm_reg_input *in = R->in;
+    double sum = 0, mx = 0;
+    for (int i = 0; i < R->n; i++) {
+        v3d q;
+        double dd = grid_closest(&R->g, R->x[i], &R->ctri[i], R->cb[i], &q);
+        sum += dd; mx = fmax(mx, dd);
+        const uint32_t *tv = in->wtris + 3 * R->ctri[i];
+        for (int k = 0; k < 3; k++) { lm_vid[3 * i + k] = (int32_t)tv[k]; lm_w[3 * i + k] = (float)R->cb[i][k]; }
+        lm_out[3 * i] = (float)q.x; lm_out[3 * i + 1] = (float)q.y; lm_out[3 * i + 2] = (float)q.z;
+    }
+    R->rep->snap_mean_mm = 10 * sum / R->n;
+    R->rep->snap_max_mm = 10 * mx;
+
+    static const int fm_c[4] = {33, 133, 362, 263}, ict_c[4] = {36, 39, 42, 45};
+    double s2 = 0, m2 = 0;
+    for (int k = 0; k < 4; k++) {
+        v3d p = vget(lm_out, fm_c[k]), q = vget(in->pos, hm_ict_to_welded(in->ict68[ict_c[k]]));
+        double dd = vlen(vsub(p, q));
+        s2 += dd; m2 = fmax(m2, dd);
+    }
+    R->rep->eye_corner_mean_mm = 10 * s2 / 4;
+    R->rep->eye_corner_max_mm = 10 * m2;
+}
+
+/* iris points of eye e on the opaque eyeball shell */
+static int reg_iris(const hm_reg_input *in, int e, int32_t *lm_vid, float *lm_w, float *lm_out, sp_err *err)
+{
+    const hm_eye *E = &in->eyes[e];
+    int base = e == HM_EYE_RIGHT ? 468 : 473;
+    v3d s3 = V(0, 0, 0);
+    for (int i = E->rot_lo; i < E->rot_hi; i++) s3 = vadd(s3, vget(in->pos, i));
+    v3d cc = vadd(vmul(s3, 1.0 / (E->rot_hi - E->rot_lo)), vmul(V(E->centre_off[0], E->centre_off[1], E->centre_off[2]), 100.0));
+    v3d a = V(E->axis[0], E->axis[1], E->axis[2]);
+    int part = e == HM_EYE_RIGHT ? HM_PART_EYEBALL_RIGHT : HM_PART_EYEBALL_LEFT;
+    /* plane of the iris disc: mean axial height of the shell's front between 0.45 and 0.6 cm */
+    double hs = 0;
+    int hn = 0;
+    for (int t = 0; t < in->nt; t++) {
+        if (in->tri_part[t] != part) continue;
+        for (int k = 0; k < 3; k++) {
+            v3d dv = vsub(vget(in->pos, (int)in->wtris[3 * t + k]), cc);
+            double h = vdot(dv, a), rho = vlen(vsub(dv, vmul(a, h)));
+            if (h > 0 && rho > 0.45 && rho < 0.6) { hs += h; hn++; }
+        }
+    }
+    if (!hn) return sp_err_set(err, "landmark registration: no iris disc found on eye %d", e);
+    v3d pc = vadd(cc, vmul(a, hs / hn));
+    v3d ux = vnorm(vsub(V(1, 0, 0), vmul(a, a.x))), uy = vnorm(vcross(a, ux));
+    v3d dirs[4] = {ux, uy, vmul(ux, -1), vmul(uy, -1)};
+    for (int r = 0; r < 4; r++) {
+        v3d target = vadd(pc, vmul(dirs[r], 0.6));
+        double best = DBL_MAX, bb[3] = {0};
+        int bt = -1;
+        v3d bq = target;
+        for (int t = 0; t < in->nt; t++) {
+            if (in->tri_part[t] != part) continue;
+            const uint32_t *tv = in->wtris + 3 * t;
+            double b3[3];
+            v3d q = closest_tri(target, vget(in->pos, (int)tv[0]), vget(in->pos, (int)tv[1]), vget(in->pos, (int)tv[2]), b3);
+            double dd = vlen(vsub(q, target));
+            if (dd < best) { best = dd; bt = t; memcpy(bb, b3, sizeof bb); bq = q; }
+        }
+        int li = base + 1 + r;
+        for (int k = 0; k < 3; k++) { lm_vid[3 * li + k] = (int32_t)in->wtris[3 * bt + k]; lm_w[3 * li + k] = (float)bb[k]; }
+        lm_out[3 * li] = (float)bq.x; lm_out[3 * li + 1] = (float)bq.y; lm_out[3 * li + 2] = (float)bq.z;
+    }
+    for (int k = 0; k < 3; k++) { lm_vid[3 * base + k] = -1; lm_w[3 * base + k] = 0; }
+    for (int k = 0; k < 3; k++) {
+        float s = 0;
+        for (int r = 1; r <= 4; r++) s += lm_out[3 * (base + r) + k];
+        lm_out[3 * base + k] = 0.25f * s;
+    }
+    return 0;
+}
+
+static void reg_free(reg *R)
+{
+    grid_free(&R->g);
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 2; j++) { free(R->sil[k][j].a); free(R->sil[k][j].b); }
+    free(R->sel); free(R->x0); free(R->x); free(R->c); free(R->d); free(R->w); free(R->nrm);
+    free(R->adj_start); free(R->adj); free(R->ctri); free(R->cb);
+}
+
 int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
                           float *lm_out, hm_build_report *rep, sp_err *err)
 {
     int rc = -1;
-    const int n = FM_NV;
-    int *sel = malloc(sizeof(int) * (size_t)in->nt);
-    v3d *x0 = malloc(sizeof(v3d) * n), *x = malloc(sizeof(v3d) * n), *c = malloc(sizeof(v3d) * n), *d = calloc(n, sizeof(v3d));
-    double *w = malloc(sizeof(double) * n);
-    v3d *nrm = calloc((size_t)in->nv0, sizeof(v3d));
-    int *adj_start = calloc(n + 1, sizeof(int)), *adj = malloc(sizeof(int) * 6 * FM_NT);
-    int *ctri = malloc(sizeof(int) * n);
-    double (*cb)[3] = malloc(sizeof(double[3]) * n);
-    segs sil[3][2];
-    memset(sil, 0, sizeof sil);
-    grid g;
-    memset(&g, 0, sizeof g);
-    if (!sel || !x0 || !x || !c || !d || !w || !nrm || !adj_start || !adj || !ctri || !cb) { sp_err_set(err, "out of memory"); goto done; }
-    int nsel = 0;
-    for (int t = 0; t < in->nt; t++) if (in->tri_part[t] == HM_PART_FACE) sel[nsel++] = t;
-    if (grid_build(&g, in->pos, in->wtris, sel, nsel, 0.5)) { sp_err_set(err, "out of memory"); goto done; }
+    reg R;
+    memset(&R, 0, sizeof R);
+    R.in = in;
+    R.rep = rep;
+    R.n = FM_NV;
+    const size_t n = FM_NV;
+    R.sel = malloc(sizeof(int) * (size_t)in->nt);
+    R.x0 = malloc(sizeof(v3d) * n);
+    R.x = malloc(sizeof(v3d) * n);
+    R.c = malloc(sizeof(v3d) * n);
+    R.d = calloc(n, sizeof(v3d));
+    R.w = malloc(sizeof(double) * n);
+    R.nrm = calloc((size_t)in->nv0, sizeof(v3d));
+    R.adj_start = calloc(n + 1, sizeof(int));
+    R.adj = malloc(sizeof(int) * 6 * FM_NT);
+    R.ctri = malloc(sizeof(int) * n);
+    R.cb = malloc(sizeof(double[3]) * n);
+    if (!R.sel || !R.x0 || !R.x || !R.c || !R.d || !R.w || !R.nrm || !R.adj_start || !R.adj || !R.ctri || !R.cb) { sp_err_set(err, "out of memory"); goto done; }
+    for (int t = 0; t < in->nt; t++) if (in->tri_part[t] == HM_PART_FACE) R.sel[R.nsel++] = t;
+    if (grid_build(&R.g, in->pos, in->wtris, R.sel, R.nsel, 0.5)) { sp_err_set(err, "out of memory"); goto done; }
 
-    /* 1. similarity */
-    {
-        static const int fm_a[8] = {33, 133, 362, 263, 4, 61, 291, 152}, ict_a[8] = {36, 39, 42, 45, 30, 48, 54, 8};
-        v3d src[8], dst[8];
-        for (int i = 0; i < 8; i++) {
-            src[i] = vget(in->fm_v, fm_a[i]);
-            dst[i] = vget(in->pos, hm_ict_to_welded(in->ict68[ict_a[i]]));
-        }
-        double s, R[3][3];
-        v3d t;
-        umeyama(src, dst, 8, &s, R, &t);
-        rep->similarity_scale = s;
-        for (int i = 0; i < n; i++) {
-            v3d p = vget(in->fm_v, i);
-            x0[i] = vadd(vmul(V(R[0][0] * p.x + R[0][1] * p.y + R[0][2] * p.z, R[1][0] * p.x + R[1][1] * p.y + R[1][2] * p.z,
-                                R[2][0] * p.x + R[2][1] * p.y + R[2][2] * p.z), s), t);
-        }
-    }
-    double sum = 0, mx = 0;
-    for (int i = 0; i < n; i++) {
-        v3d q;
-        double dd = grid_closest(&g, x0[i], &ctri[i], cb[i], &q);
-        sum += dd; mx = fmax(mx, dd);
-    }
-    rep->rigid_mean_mm = 10 * sum / n;
-    rep->rigid_max_mm = 10 * mx;
-
-    /* canonical mesh edges (adjacency, both directions, deduplicated) */
-    {
-        int ne = 0;
-        int (*e)[2] = malloc(sizeof(int[2]) * 6 * FM_NT);
-        if (!e) { sp_err_set(err, "out of memory"); goto done; }
-        for (int t = 0; t < in->fm_nt; t++)
-            for (int k = 0; k < 3; k++) {
-                int a = (int)in->fm_tris[3 * t + k], b = (int)in->fm_tris[3 * t + (k + 1) % 3];
-                e[ne][0] = a; e[ne][1] = b; ne++;
-                e[ne][0] = b; e[ne][1] = a; ne++;
-            }
-        for (int i = 0; i < ne; i++) adj_start[e[i][0] + 1]++;
-        for (int i = 0; i < n; i++) adj_start[i + 1] += adj_start[i];
-        int *fill = calloc(n, sizeof(int));
-        if (!fill) { free(e); sp_err_set(err, "out of memory"); goto done; }
-        for (int i = 0; i < ne; i++) {
-            int a = e[i][0], b = e[i][1], dup = 0;
-            for (int k = adj_start[a]; k < adj_start[a] + fill[a]; k++) dup |= adj[k] == b;
-            if (!dup) adj[adj_start[a] + fill[a]++] = b;
-        }
-        /* compact */
-        int o = 0;
-        int *ns = malloc(sizeof(int) * (n + 1));
-        if (!ns) { free(e); free(fill); sp_err_set(err, "out of memory"); goto done; }
-        for (int i = 0; i < n; i++) {
-            ns[i] = o;
-            for (int k = 0; k < fill[i]; k++) adj[o++] = adj[adj_start[i] + k];
-        }
-        ns[n] = o;
-        memcpy(adj_start, ns, sizeof(int) * (n + 1));
-        free(ns); free(fill); free(e);
-    }
-
-    /* 2. non-rigid ICP, stiff to loose */
-    {
-        static const double lambdas[] = {30, 10, 3, 1, 0.5};
-        for (int li = 0; li < 5; li++)
-            for (int it = 0; it < 6; it++) {
-                for (int i = 0; i < n; i++) {
-                    x[i] = vadd(x0[i], d[i]);
-                    double dd = grid_closest(&g, x[i], &ctri[i], cb[i], &c[i]);
-                    w[i] = dd < 1.0 ? 1.0 : 0.05; /* far points: probably no ICT counterpart */
-                }
-                solve_disp(n, x0, c, w, adj_start, adj, lambdas[li], d, 30);
-            }
-    }
-    sum = mx = 0;
-    for (int i = 0; i < n; i++) {
-        x[i] = vadd(x0[i], d[i]);
-        v3d q;
-        double dd = grid_closest(&g, x[i], &ctri[i], cb[i], &q);
-        sum += dd; mx = fmax(mx, dd);
-    }
-    rep->icp_mean_mm = 10 * sum / n;
-    rep->icp_max_mm = 10 * mx;
-
-    /* 3. snap lid margins and inner lips onto silhouettes */
-    {
-        /* vertex normals of the face part */
-        for (int s = 0; s < nsel; s++) {
-            const uint32_t *tv = in->wtris + 3 * sel[s];
-            v3d a = vget(in->pos, (int)tv[0]), b = vget(in->pos, (int)tv[1]), cc = vget(in->pos, (int)tv[2]);
-            v3d fnm = vcross(vsub(b, a), vsub(cc, a));
-            for (int k = 0; k < 3; k++) nrm[tv[k]] = vadd(nrm[tv[k]], fnm);
-        }
-        for (int i = 0; i < in->nv0; i++) nrm[i] = vnorm(nrm[i]);
-        eye_ctx ec[2];
-        for (int e = 0; e < 2; e++) {
-            const hm_eye *E = &in->eyes[e];
-            v3d s3 = V(0, 0, 0);
-            for (int i = E->rot_lo; i < E->rot_hi; i++) s3 = vadd(s3, vget(in->pos, i));
-            ec[e].c = vadd(vmul(s3, 1.0 / (E->rot_hi - E->rot_lo)), vmul(V(E->centre_off[0], E->centre_off[1], E->centre_off[2]), 100.0));
-            ec[e].a = V(E->axis[0], E->axis[1], E->axis[2]);
-            silhouette(in->pos, nrm, in->wtris, sel, nsel, ec[e].a, in_eye, &ec[e], sil[e]);
-        }
-        v3d mc0 = vget(in->pos, hm_ict_to_welded(in->ict68[48])), mc1 = vget(in->pos, hm_ict_to_welded(in->ict68[54]));
-        v3d lu = vget(in->pos, hm_ict_to_welded(in->ict68[51])), ll = vget(in->pos, hm_ict_to_welded(in->ict68[57]));
-        mouth_ctx mctx = {fmax(fabs(mc0.x), fabs(mc1.x)) + 0.2, ll.y, lu.y, fmin(mc0.z, mc1.z) - 0.3};
-        silhouette(in->pos, nrm, in->wtris, sel, nsel, V(0, 0, 1), in_mouth, &mctx, sil[2]);
-        if (getenv("HM_DEBUG_SIL")) {
-            FILE *df = fopen(getenv("HM_DEBUG_SIL"), "w");
-            for (int l = 0; df && l < 3; l++)
-                for (int u2 = 0; u2 < 2; u2++)
-                    for (int i = 0; i < sil[l][u2].n; i++)
-                        fprintf(df, "%d %d %f %f %f %f %f %f\n", l, u2, sil[l][u2].a[i].x, sil[l][u2].a[i].y, sil[l][u2].a[i].z, sil[l][u2].b[i].x, sil[l][u2].b[i].y, sil[l][u2].b[i].z);
-            for (int i = 0; df && i < n; i++) fprintf(df, "p %d %f %f %f\n", i, x[i].x, x[i].y, x[i].z);
-            if (df) fclose(df);
-        }
-        for (int l = 0; l < 3; l++)
-            if (sil[l][0].n < 5 || sil[l][1].n < 5) {
-                sp_err_set(err, "landmark registration: %s silhouettes not found (%d upper, %d lower segments)",
-                           l == 2 ? "lip" : "lid", sil[l][0].n, sil[l][1].n);
-                goto done;
-            }
-        char fixed[FM_NV] = {0};
-        v3d target[FM_NV];
-        const int (*lists[3])[9] = {eye_r, eye_l, lips_in};
-        /* corners (33/133, 263/362, 78/308): the silhouette's lateral and medial extremes,
-         * where the upper and lower margins meet */
-        v3d ext[3][2];
-        for (int l = 0; l < 3; l++) {
-            ext[l][0] = V(1e9, 0, 0);
-            ext[l][1] = V(-1e9, 0, 0);
-            for (int u2 = 0; u2 < 2; u2++)
-                for (int i = 0; i < sil[l][u2].n; i++) {
-                    v3d q[2] = {sil[l][u2].a[i], sil[l][u2].b[i]};
-                    for (int j = 0; j < 2; j++) {
-                        if (q[j].x < ext[l][0].x) ext[l][0] = q[j];
-                        if (q[j].x > ext[l][1].x) ext[l][1] = q[j];
-                    }
-                }
-        }
-        for (int l = 0; l < 3; l++)
-            for (int g2 = 0; g2 < 3; g2++)
-                for (int k = 0; k < (l == 2 ? lips_n : contour_n)[g2]; k++) {
-                    int i = lists[l][g2][k];
-                    double dd;
-                    /* corners: the nearer extreme; upper points: the upper silhouette; lower: lower */
-                    if (g2 == 0) {
-                        double d0 = vlen(vsub(x[i], ext[l][0])), d1 = vlen(vsub(x[i], ext[l][1]));
-                        target[i] = d0 < d1 ? ext[l][0] : ext[l][1];
-                        /* the medial canthus lies beyond the eyeball's silhouette, past the
-                         * caruncle (ICT's eye-socket part): there ICT's own corner is the
-                         * canthus (its lateral corners agree with the silhouette to 0.3 mm) */
-                        if (i == 133) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[39]));
-                        if (i == 362) target[i] = vget(in->pos, hm_ict_to_welded(in->ict68[42]));
-                    } else
-                        target[i] = vertical_seg(x[i], &sil[l][g2 - 1], &dd);
-                    fixed[i] = 1;
-                }
-        /* Near the mouth corners the two lips' silhouettes cross in the frontal view (the
-         * contact line runs back into the commissure): there the lips touch, and MediaPipe's
-         * upper and lower inner-lip points meet, so an upper point never ends below its lower
-         * partner. */
-        for (int k = 0; k < 9; k++) {
-            int u = lips_in[1][k], lo = lips_in[2][k];
-            if (target[u].y < target[lo].y + 0.01) {
-                v3d mid = vmul(vadd(target[u], target[lo]), 0.5);
-                target[u] = vadd(mid, V(0, 0.005, 0));
-                target[lo] = vsub(mid, V(0, 0.005, 0));
-            }
-        }
-        /* constrained ICP round: snapped points held, the rest follow smoothly */
-        for (int it = 0; it < 6; it++) {
-            for (int i = 0; i < n; i++) {
-                x[i] = vadd(x0[i], d[i]);
-                if (fixed[i]) { c[i] = target[i]; w[i] = 50.0; continue; }
-                double dd = grid_closest(&g, x[i], &ctri[i], cb[i], &c[i]);
-                w[i] = dd < 1.0 ? 1.0 : 0.05;
-            }
-            solve_disp(n, x0, c, w, adj_start, adj, 0.5, d, 30);
-        }
-        for (int i = 0; i < n; i++) {
-            x[i] = vadd(x0[i], d[i]);
-            if (fixed[i]) x[i] = target[i];
-        }
-    }
-
-    /* 4. project onto the face and store barycentrics */
-    sum = mx = 0;
-    for (int i = 0; i < n; i++) {
-        v3d q;
-        double dd = grid_closest(&g, x[i], &ctri[i], cb[i], &q);
-        sum += dd; mx = fmax(mx, dd);
-        const uint32_t *tv = in->wtris + 3 * ctri[i];
-        for (int k = 0; k < 3; k++) { lm_vid[3 * i + k] = (int32_t)tv[k]; lm_w[3 * i + k] = (float)cb[i][k]; }
-        lm_out[3 * i] = (float)q.x; lm_out[3 * i + 1] = (float)q.y; lm_out[3 * i + 2] = (float)q.z;
-    }
-    rep->snap_mean_mm = 10 * sum / n;
-    rep->snap_max_mm = 10 * mx;
-
-    /* eye corners vs ICT */
-    {
-        static const int fm_c[4] = {33, 133, 362, 263}, ict_c[4] = {36, 39, 42, 45};
-        double s2 = 0, m2 = 0;
-        for (int k = 0; k < 4; k++) {
-            v3d p = vget(lm_out, fm_c[k]), q = vget(in->pos, hm_ict_to_welded(in->ict68[ict_c[k]]));
-            double dd = vlen(vsub(p, q));
-            s2 += dd; m2 = fmax(m2, dd);
-        }
-        rep->eye_corner_mean_mm = 10 * s2 / 4;
-        rep->eye_corner_max_mm = 10 * m2;
-    }
-
-    /* iris points on the opaque eyeball shell */
-    for (int e = 0; e < 2; e++) {
-        const hm_eye *E = &in->eyes[e];
-        int base = e == HM_EYE_RIGHT ? 468 : 473;
-        v3d s3 = V(0, 0, 0);
-        for (int i = E->rot_lo; i < E->rot_hi; i++) s3 = vadd(s3, vget(in->pos, i));
-        v3d cc = vadd(vmul(s3, 1.0 / (E->rot_hi - E->rot_lo)), vmul(V(E->centre_off[0], E->centre_off[1], E->centre_off[2]), 100.0));
-        v3d a = V(E->axis[0], E->axis[1], E->axis[2]);
-        int part = e == HM_EYE_RIGHT ? HM_PART_EYEBALL_RIGHT : HM_PART_EYEBALL_LEFT;
-        /* plane of the iris disc: mean axial height of the shell's front between 0.45 and 0.6 cm */
-        double hs = 0;
-        int hn = 0;
-        for (int t = 0; t < in->nt; t++) {
-            if (in->tri_part[t] != part) continue;
-            for (int k = 0; k < 3; k++) {
-                v3d dv = vsub(vget(in->pos, (int)in->wtris[3 * t + k]), cc);
-                double h = vdot(dv, a), rho = vlen(vsub(dv, vmul(a, h)));
-                if (h > 0 && rho > 0.45 && rho < 0.6) { hs += h; hn++; }
-            }
-        }
-        if (!hn) { sp_err_set(err, "landmark registration: no iris disc found on eye %d", e); goto done; }
-        v3d pc = vadd(cc, vmul(a, hs / hn));
-        v3d ux = vnorm(vsub(V(1, 0, 0), vmul(a, a.x))), uy = vnorm(vcross(a, ux));
-        v3d dirs[4] = {ux, uy, vmul(ux, -1), vmul(uy, -1)};
-        for (int r = 0; r < 4; r++) {
-            v3d target = vadd(pc, vmul(dirs[r], 0.6));
-            double best = DBL_MAX, bb[3] = {0};
-            int bt = -1;
-            v3d bq = target;
-            for (int t = 0; t < in->nt; t++) {
-                if (in->tri_part[t] != part) continue;
-                const uint32_t *tv = in->wtris + 3 * t;
-                double b3[3];
-                v3d q = closest_tri(target, vget(in->pos, (int)tv[0]), vget(in->pos, (int)tv[1]), vget(in->pos, (int)tv[2]), b3);
-                double dd = vlen(vsub(q, target));
-                if (dd < best) { best = dd; bt = t; memcpy(bb, b3, sizeof bb); bq = q; }
-            }
-            int li = base + 1 + r;
-            for (int k = 0; k < 3; k++) { lm_vid[3 * li + k] = (int32_t)in->wtris[3 * bt + k]; lm_w[3 * li + k] = (float)bb[k]; }
-            lm_out[3 * li] = (float)bq.x; lm_out[3 * li + 1] = (float)bq.y; lm_out[3 * li + 2] = (float)bq.z;
-        }
-        for (int k = 0; k < 3; k++) { lm_vid[3 * base + k] = -1; lm_w[3 * base + k] = 0; }
-        for (int k = 0; k < 3; k++) {
-            float s = 0;
-            for (int r = 1; r <= 4; r++) s += lm_out[3 * (base + r) + k];
-            lm_out[3 * base + k] = 0.25f * s;
-        }
-    }
+    double sum, max;
+    reg_similarity(&R);
+    memcpy(R.x, R.x0, sizeof(v3d) * n);
+    reg_distances(&R, &sum, &max);
+    rep->rigid_mean_mm = 10 * sum / R.n;
+    rep->rigid_max_mm = 10 * max;
+    if (reg_edges(&R, err)) goto done;
+    reg_icp(&R);
+    reg_distances(&R, &sum, &max);
+    rep->icp_mean_mm = 10 * sum / R.n;
+    rep->icp_max_mm = 10 * max;
+    if (reg_snap(&R, err)) goto done;
+    reg_project(&R, lm_vid, lm_w, lm_out);
+    for (int e = 0; e < 2; e++)
+        if (reg_iris(in, e, lm_vid, lm_w, lm_out, err)) goto done;
     rc = 0;
 done:
-    grid_free(&g);
-    for (int k = 0; k < 3; k++)
-        for (int j = 0; j < 2; j++) { free(sil[k][j].a); free(sil[k][j].b); }
-    free(sel); free(x0); free(x); free(c); free(d); free(w); free(nrm); free(adj_start); free(adj); free(ctri); free(cb);
+    reg_free(&R);
     return rc;
 }
