@@ -277,6 +277,267 @@ static char *read_text(const char *path)
 
 int hm_labels_assign(hm_model *m, const float *lm_cm, sp_err *err);
 
+/* welded template and the identity, expression and pupil deltas (metres) */
+static int build_shapes(const char *dir, const hm_obj *neu, hm_model *m, sp_err *err)
+{
+    m->nv0 = HM_ICT_NV - (25350 - 24999 + 1);
+    size_t n3 = 3 * (size_t)m->nv0;
+    m->tmpl0 = malloc(n3 * sizeof(float));
+    m->id_d = calloc((size_t)HM_N_IDENTITY * n3, sizeof(float));
+    m->ex_d = calloc((size_t)HM_N_EXPRESSION * n3, sizeof(float));
+    m->pu_d = calloc((size_t)HM_N_PUPIL * n3, sizeof(float));
+    if (!m->tmpl0 || !m->id_d || !m->ex_d || !m->pu_d) return sp_err_set(err, "out of memory");
+    for (int i = 0; i < HM_ICT_NV; i++) {
+        int w = hm_ict_to_welded(i);
+        if (w >= 0) for (int k = 0; k < 3; k++) m->tmpl0[3 * w + k] = 0.01f * neu->v[3 * i + k];
+    }
+    for (int s = 0; s < HM_N_IDENTITY + HM_N_EXPRESSION + HM_N_PUPIL; s++) {
+        char name[64];
+        float *dst;
+        if (s < HM_N_IDENTITY) { snprintf(name, sizeof name, "identity%03d", s); dst = m->id_d + (size_t)s * n3; }
+        else if (s < HM_N_IDENTITY + HM_N_EXPRESSION) {
+            snprintf(name, sizeof name, "%s", hm_expression_name(s - HM_N_IDENTITY));
+            dst = m->ex_d + (size_t)(s - HM_N_IDENTITY) * n3;
+        } else {
+            snprintf(name, sizeof name, "PupilDilate_%c", s == HM_N_IDENTITY + HM_N_EXPRESSION ? 'L' : 'R');
+            dst = m->pu_d + (size_t)(s - HM_N_IDENTITY - HM_N_EXPRESSION) * n3;
+        }
+        hm_obj o;
+        if (read_obj(dir, name, 1, &o, err)) return -1;
+        for (int i = 0; i < HM_ICT_NV; i++) {
+            int w = hm_ict_to_welded(i);
+            if (w < 0) continue;
+            for (int k = 0; k < 3; k++) {
+                float d = 0.01f * (o.v[3 * i + k] - neu->v[3 * i + k]);
+                dst[3 * w + k] = fabsf(d) < 1e-7f ? 0.0f : d; /* exact zeros let eval skip ranges */
+            }
+        }
+        hm_obj_free(&o);
+    }
+    return 0;
+}
+
+/* The neutral's polygons as triangles (a-c diagonal) on welded vertices: tv (welded), tvt (UV
+ * index), tp (part), *nt of them. The arrays hold 2 * nf + 16 triangles. */
+static int build_triangulate(const hm_obj *neu, uint32_t *tv, int *tvt, uint8_t *tp, int *nt_out, sp_err *err)
+{
+    int nt = 0;
+    for (int f = 0; f < neu->nf; f++) {
+        int s = neu->f_start[f], n = neu->f_start[f + 1] - s;
+        int part = ict_face_part(f);
+        if (part < 0) continue;
+        for (int k = 0; k < n; k++)
+            if (hm_ict_to_welded(neu->f_v[s + k]) < 0)
+                return sp_err_set(err, "neutral mesh face %d (part %s) uses dropped vertex %d", f, hm_part_name(part), neu->f_v[s + k]);
+        for (int k = 1; k + 1 < n; k++) {
+            int c3[3] = {s, s + k, s + k + 1};
+            for (int j = 0; j < 3; j++) {
+                tv[3 * nt + j] = (uint32_t)hm_ict_to_welded(neu->f_v[c3[j]]);
+                tvt[3 * nt + j] = neu->f_vt[c3[j]];
+            }
+            tp[nt++] = (uint8_t)part;
+        }
+    }
+    *nt_out = nt;
+    return 0;
+}
+
+/* UV-split output vertices: one per (welded vertex, UV) pair, found through chains per welded
+ * vertex; ovt is the UV index of each triangle corner of m->wtris. Sets m->tris, out_src, uv, nv,
+ * tmpl and ict_to_out. */
+static int build_out_vertices(hm_model *m, const hm_obj *neu, const int *ovt, sp_err *err)
+{
+    int nt = m->nt;
+    int *head = malloc(sizeof(int) * (size_t)m->nv0), *next = malloc(sizeof(int) * 3 * (size_t)nt);
+    int *key_vt = malloc(sizeof(int) * 3 * (size_t)nt);
+    m->tris = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
+    m->out_src = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
+    m->uv = malloc(sizeof(float) * 6 * (size_t)nt);
+    if (!head || !next || !key_vt || !m->tris || !m->out_src || !m->uv) {
+        free(head); free(next); free(key_vt);
+        return sp_err_set(err, "out of memory");
+    }
+    for (int i = 0; i < m->nv0; i++) head[i] = -1;
+    int nv = 0;
+    for (int c = 0; c < 3 * nt; c++) {
+        int w = (int)m->wtris[c], vt = ovt[c], o = head[w];
+        float u = vt >= 0 ? neu->vt[2 * vt] : 0, v = vt >= 0 ? neu->vt[2 * vt + 1] : 0;
+        while (o >= 0 && !(m->uv[2 * o] == u && m->uv[2 * o + 1] == v)) o = next[o];
+        if (o < 0) {
+            o = nv++;
+            m->out_src[o] = (uint32_t)w;
+            m->uv[2 * o] = u;
+            m->uv[2 * o + 1] = v;
+            key_vt[o] = vt;
+            next[o] = head[w];
+            head[w] = o;
+        }
+        m->tris[c] = (uint32_t)o;
+    }
+    m->nv = nv;
+    free(head); free(next); free(key_vt);
+    m->tmpl = malloc(sizeof(float) * 3 * (size_t)nv);
+    if (!m->tmpl) return sp_err_set(err, "out of memory");
+    for (int i = 0; i < nv; i++)
+        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
+    for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
+    for (int i = nv - 1; i >= 0; i--) {
+        int w = (int)m->out_src[i];
+        m->ict_to_out[w < 24999 ? w : w + (25350 - 24999 + 1)] = i;
+    }
+    return 0;
+}
+
+/* triangles, part per triangle (every part one range), UV-split output vertices */
+static int build_triangles(const hm_obj *neu, hm_model *m, sp_err *err)
+{
+    int maxt = 2 * neu->nf + 16;
+    uint32_t *tv = malloc(sizeof(uint32_t) * 3 * (size_t)maxt);
+    int *tvt = malloc(sizeof(int) * 3 * (size_t)maxt);
+    uint8_t *tp = malloc((size_t)maxt);
+    int *ovt = NULL;
+    int nt = 0, rc = -1;
+    if (!tv || !tvt || !tp) { sp_err_set(err, "out of memory"); goto done; }
+    if (build_triangulate(neu, tv, tvt, tp, &nt, err)) goto done;
+    /* stable counting sort by part so every part is one range */
+    int cnt[HM_PART_COUNT] = {0}, first[HM_PART_COUNT];
+    for (int i = 0; i < nt; i++) cnt[tp[i]]++;
+    for (int p = 0, acc = 0; p < HM_PART_COUNT; p++) { first[p] = acc; m->part_first[p] = acc; m->part_count[p] = cnt[p]; acc += cnt[p]; }
+    m->nt = nt;
+    m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
+    m->tri_part = malloc((size_t)nt);
+    m->tri_label = calloc((size_t)nt, 1);
+    m->tri_region = calloc((size_t)nt, 1);
+    ovt = malloc(sizeof(int) * 3 * (size_t)nt);
+    if (!m->wtris || !m->tri_part || !m->tri_label || !m->tri_region || !ovt) { sp_err_set(err, "out of memory"); goto done; }
+    for (int i = 0; i < nt; i++) {
+        int d = first[tp[i]]++;
+        m->tri_part[d] = tp[i];
+        for (int j = 0; j < 3; j++) { m->wtris[3 * d + j] = tv[3 * i + j]; ovt[3 * d + j] = tvt[3 * i + j]; }
+    }
+    rc = build_out_vertices(m, neu, ovt, err);
+done:
+    free(tv); free(tvt); free(tp); free(ovt);
+    return rc;
+}
+
+/* eyes: frame on the neutral (cm), eyeLook angles, and eyeball-free eyeLook deltas */
+static int build_eyes(hm_model *m, sp_err *err)
+{
+    size_t n3 = 3 * (size_t)m->nv0;
+    float *pos_cm = malloc(n3 * sizeof(float));
+    if (!pos_cm) return sp_err_set(err, "out of memory");
+    for (size_t k = 0; k < n3; k++) pos_cm[k] = 100.0f * m->tmpl0[k];
+    /* ICT sclera (outer) / iris (inner) ranges per eye; welded == ICT below 24999 */
+    const int rng[2][4] = {{23021, 23790, 23791, 24590}, {21451, 22220, 22221, 23020}};
+    const int look[2][4] = {{HM_EXPR_EYE_LOOK_UP_R, HM_EXPR_EYE_LOOK_DOWN_R, HM_EXPR_EYE_LOOK_IN_R, HM_EXPR_EYE_LOOK_OUT_R},
+                            {HM_EXPR_EYE_LOOK_UP_L, HM_EXPR_EYE_LOOK_DOWN_L, HM_EXPR_EYE_LOOK_IN_L, HM_EXPR_EYE_LOOK_OUT_L}};
+    for (int e = 0; e < 2; e++) {
+        hm_eye *E = &m->eye[e];
+        double c[3], a[3];
+        eye_frame(pos_cm, rng[e][0], rng[e][1], rng[e][2], rng[e][3], c, a);
+        E->rot_lo = rng[e][0];
+        E->rot_hi = rng[e][3] + 1;
+        double s[3] = {0, 0, 0};
+        for (int i = E->rot_lo; i < E->rot_hi; i++)
+            for (int k = 0; k < 3; k++) s[k] += pos_cm[3 * i + k];
+        for (int k = 0; k < 3; k++) {
+            E->centre_off[k] = (float)(0.01 * (c[k] - s[k] / (E->rot_hi - E->rot_lo)));
+            E->axis[k] = (float)a[k];
+        }
+        /* ICT's eyeLook* shapes move only the lids (the eyeballs are rigged apart), so
+         * the gaze angle that weight 1 stands for is not in the data: we take ARKit's
+         * convention of weight 1 at the end of the eye's range, about 30 degrees. */
+        for (int q = 0; q < 4; q++) E->look_deg[q] = 30.0f;
+    }
+    /* if a future ICT release moves the eyeballs in eyeLook*, gaze must not turn them twice */
+    for (int e = 0; e < 2; e++)
+        for (int q = 0; q < 4; q++) {
+            float *d = m->ex_d + (size_t)look[e][q] * n3;
+            for (int ee = 0; ee < 2; ee++)
+                for (int i = m->eye[ee].rot_lo; i < m->eye[ee].rot_hi; i++) d[3 * i] = d[3 * i + 1] = d[3 * i + 2] = 0.0f;
+        }
+    free(pos_cm);
+    return 0;
+}
+
+/* neck pivot: behind and below the jaw's top (ICT 68-pt 0 and 16, at the ears), where
+ * the head turns on the neck; pose weight ramps from the lower neck to below the chin. */
+static void build_neck(hm_model *m)
+{
+    const float *a = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[0]), *b = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[16]);
+    const float *chin = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[8]);
+    float ymin = 1e9f;
+    for (int i = 0; i < m->nv0; i++) ymin = fminf(ymin, m->tmpl0[3 * i + 1]);
+    m->neck_pivot[0] = 0.0f;
+    m->neck_pivot[1] = 0.5f * (a[1] + b[1]) - 0.025f;
+    m->neck_pivot[2] = 0.5f * (a[2] + b[2]) - 0.02f;
+    m->neck_y0 = ymin + 0.02f;
+    m->neck_y1 = chin[1] - 0.01f;
+}
+
+/* landmarks registered on the neutral (lm_cm: their positions, cm), then the labels */
+static int build_landmarks(hm_model *m, const fm_canon *canon, hm_build_report *rep, sp_err *err)
+{
+    size_t n3 = 3 * (size_t)m->nv0;
+    m->lm_vid = calloc(3 * HM_N_LANDMARKS, sizeof(int32_t));
+    m->lm_w = calloc(3 * HM_N_LANDMARKS, sizeof(float));
+    float *lm_cm = calloc(3 * HM_N_LANDMARKS, sizeof(float));
+    float *pos_cm = malloc(n3 * sizeof(float));
+    int rc = -1;
+    if (!m->lm_vid || !m->lm_w || !lm_cm || !pos_cm) { sp_err_set(err, "out of memory"); goto done; }
+    for (size_t k = 0; k < n3; k++) pos_cm[k] = 100.0f * m->tmpl0[k];
+    hm_reg_input in = {m->nv0, pos_cm, m->nt, m->wtris, m->tri_part, m->ict68,
+                       canon->v, canon->nt, canon->tris, m->eye};
+    if (hm_register_landmarks(&in, m->lm_vid, m->lm_w, lm_cm, rep, err)) goto done;
+    free(pos_cm);
+    pos_cm = NULL;
+    rc = hm_labels_assign(m, lm_cm, err);
+done:
+    free(pos_cm);
+    free(lm_cm);
+    return rc;
+}
+
+/* the model file, with its metadata (sources, licence, names), parent directories created */
+static int build_write(const hm_model *m, const char *dir, const char *out_path, sp_err *err)
+{
+    char *lic_path = malloc(8192), *lic = NULL;
+    if (lic_path) {
+        snprintf(lic_path, 8192, "%s/LICENSE", dir);
+        lic = read_text(lic_path);
+        free(lic_path);
+    }
+    cJSON *names = cJSON_CreateArray(), *parts = cJSON_CreateArray(), *labels = cJSON_CreateArray();
+    for (int i = 0; i < HM_N_EXPRESSION; i++) cJSON_AddItemToArray(names, cJSON_CreateString(hm_expression_name(i)));
+    for (int i = 0; i < HM_PART_COUNT; i++) cJSON_AddItemToArray(parts, cJSON_CreateString(hm_part_name(i)));
+    for (int i = 0; i < SP_LABEL_COUNT; i++) cJSON_AddItemToArray(labels, cJSON_CreateString(sp_label_name(i)));
+    char *ns = cJSON_PrintUnformatted(names), *ps = cJSON_PrintUnformatted(parts), *ls = cJSON_PrintUnformatted(labels);
+    cJSON_Delete(names); cJSON_Delete(parts); cJSON_Delete(labels);
+    const char *meta[] = {
+        "name", "sphear-head",
+        "source", "ICT-FaceKit Light (USC ICT, MIT license), github.com/ICT-VGL/ICT-FaceKit",
+        "source_commit", HM_ICT_COMMIT,
+        "ict_license", lic ? lic : "MIT License, Copyright (c) 2020 USC Institute for Creative Technologies",
+        "landmarks_source", "@mediapipe/face_mesh@0.4.1657299874 canonical face geometry (Apache-2.0)",
+        "units", "metres",
+        "frame", "ICT axes: +y up, +z forward out of the face, +x towards the subject's left",
+        "expression_names", ns,
+        "part_names", ps,
+        "label_names", ls,
+        "landmark_embedding", "landmark_vertices/landmark_weights: barycentric on welded vertices (template row ids); rows with -1 (iris centres 468, 473) are the mean of their 4 rim points",
+        NULL, NULL};
+    int wr = 0;
+    if (!ns || !ps || !ls) wr = sp_err_set(err, "out of memory");
+    char parent[4096];
+    snprintf(parent, sizeof parent, "%s", out_path);
+    char *slash = strrchr(parent, '/');
+    if (!wr && slash && slash != parent) { *slash = 0; wr = sp_mkdirs(parent, err); }
+    if (!wr) wr = hm_model_write(m, out_path, 0, meta, err);
+    free(lic); free(ns); free(ps); free(ls);
+    return wr;
+}
+
 int hm_model_build(const char *ict_dir_in, const char *facemesh_in, const char *out_path,
                    hm_build_report *rep_out, sp_err *err)
 {
@@ -293,245 +554,23 @@ int hm_model_build(const char *ict_dir_in, const char *facemesh_in, const char *
     memset(m, 0, sizeof M);
     hm_obj neu;
     memset(&neu, 0, sizeof neu);
-    float *lm_cm = NULL, *shape_tmp = NULL;
     int rc = -1;
     if (read_json_indices(dir, m->ict68, err)) goto done;
     if (read_obj(dir, "generic_neutral_mesh", 0, &neu, err)) goto done;
     if (neu.nf != HM_ICT_NF) { sp_err_set(err, "%s: %d faces in the neutral mesh, expected %d", dir, neu.nf, HM_ICT_NF); goto done; }
-
-    /* welded vertices and deltas */
-    m->nv0 = HM_ICT_NV - (25350 - 24999 + 1);
-    size_t n3 = 3 * (size_t)m->nv0;
-    m->tmpl0 = malloc(n3 * sizeof(float));
-    m->id_d = calloc((size_t)HM_N_IDENTITY * n3, sizeof(float));
-    m->ex_d = calloc((size_t)HM_N_EXPRESSION * n3, sizeof(float));
-    m->pu_d = calloc((size_t)HM_N_PUPIL * n3, sizeof(float));
-    if (!m->tmpl0 || !m->id_d || !m->ex_d || !m->pu_d) { sp_err_set(err, "out of memory"); goto done; }
-    for (int i = 0; i < HM_ICT_NV; i++) {
-        int w = hm_ict_to_welded(i);
-        if (w >= 0) for (int k = 0; k < 3; k++) m->tmpl0[3 * w + k] = 0.01f * neu.v[3 * i + k];
-    }
-    for (int s = 0; s < HM_N_IDENTITY + HM_N_EXPRESSION + HM_N_PUPIL; s++) {
-        char name[64];
-        float *dst;
-        if (s < HM_N_IDENTITY) { snprintf(name, sizeof name, "identity%03d", s); dst = m->id_d + (size_t)s * n3; }
-        else if (s < HM_N_IDENTITY + HM_N_EXPRESSION) {
-            snprintf(name, sizeof name, "%s", hm_expression_name(s - HM_N_IDENTITY));
-            dst = m->ex_d + (size_t)(s - HM_N_IDENTITY) * n3;
-        } else {
-            snprintf(name, sizeof name, "PupilDilate_%c", s == HM_N_IDENTITY + HM_N_EXPRESSION ? 'L' : 'R');
-            dst = m->pu_d + (size_t)(s - HM_N_IDENTITY - HM_N_EXPRESSION) * n3;
-        }
-        hm_obj o;
-        if (read_obj(dir, name, 1, &o, err)) goto done;
-        for (int i = 0; i < HM_ICT_NV; i++) {
-            int w = hm_ict_to_welded(i);
-            if (w < 0) continue;
-            for (int k = 0; k < 3; k++) {
-                float d = 0.01f * (o.v[3 * i + k] - neu.v[3 * i + k]);
-                dst[3 * w + k] = fabsf(d) < 1e-7f ? 0.0f : d; /* exact zeros let eval skip ranges */
-            }
-        }
-        hm_obj_free(&o);
-    }
+    if (build_shapes(dir, &neu, m, err)) goto done;
     rep.import_seconds = now_s() - t0;
-
-    /* triangles (a-c diagonal), part per triangle, UV-split output vertices */
-    {
-        int maxt = 2 * neu.nf + 16;
-        uint32_t *tv = malloc(sizeof(uint32_t) * 3 * (size_t)maxt);
-        int *tvt = malloc(sizeof(int) * 3 * (size_t)maxt);
-        uint8_t *tp = malloc((size_t)maxt);
-        int nt = 0;
-        if (!tv || !tvt || !tp) { free(tv); free(tvt); free(tp); sp_err_set(err, "out of memory"); goto done; }
-        for (int f = 0; f < neu.nf; f++) {
-            int s = neu.f_start[f], n = neu.f_start[f + 1] - s;
-            int part = ict_face_part(f);
-            if (part < 0) continue;
-            for (int k = 0; k < n; k++)
-                if (hm_ict_to_welded(neu.f_v[s + k]) < 0) {
-                    sp_err_set(err, "neutral mesh face %d (part %s) uses dropped vertex %d", f, hm_part_name(part), neu.f_v[s + k]);
-                    free(tv); free(tvt); free(tp);
-                    goto done;
-                }
-            for (int k = 1; k + 1 < n; k++) {
-                int c3[3] = {s, s + k, s + k + 1};
-                for (int j = 0; j < 3; j++) {
-                    tv[3 * nt + j] = (uint32_t)hm_ict_to_welded(neu.f_v[c3[j]]);
-                    tvt[3 * nt + j] = neu.f_vt[c3[j]];
-                }
-                tp[nt++] = (uint8_t)part;
-            }
-        }
-        /* stable counting sort by part so every part is one range */
-        int cnt[HM_PART_COUNT] = {0}, first[HM_PART_COUNT];
-        for (int i = 0; i < nt; i++) cnt[tp[i]]++;
-        for (int p = 0, acc = 0; p < HM_PART_COUNT; p++) { first[p] = acc; m->part_first[p] = acc; m->part_count[p] = cnt[p]; acc += cnt[p]; }
-        m->nt = nt;
-        m->tris = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
-        m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
-        m->tri_part = malloc((size_t)nt);
-        m->tri_label = calloc((size_t)nt, 1);
-        m->tri_region = calloc((size_t)nt, 1);
-        int *ovt = malloc(sizeof(int) * 3 * (size_t)nt);
-        /* out vertex per (welded, vt): chains per welded vertex */
-        int *head = malloc(sizeof(int) * (size_t)m->nv0), *next = malloc(sizeof(int) * 3 * (size_t)nt);
-        int *key_vt = malloc(sizeof(int) * 3 * (size_t)nt);
-        m->out_src = malloc(sizeof(uint32_t) * 3 * (size_t)nt);
-        m->uv = malloc(sizeof(float) * 6 * (size_t)nt);
-        if (!m->tris || !m->wtris || !m->tri_part || !m->tri_label || !m->tri_region || !ovt || !head || !next || !key_vt || !m->out_src || !m->uv) {
-            free(tv); free(tvt); free(tp); free(ovt); free(head); free(next); free(key_vt);
-            sp_err_set(err, "out of memory");
-            goto done;
-        }
-        for (int i = 0; i < nt; i++) {
-            int d = first[tp[i]]++;
-            m->tri_part[d] = tp[i];
-            for (int j = 0; j < 3; j++) { m->wtris[3 * d + j] = tv[3 * i + j]; ovt[3 * d + j] = tvt[3 * i + j]; }
-        }
-        for (int i = 0; i < m->nv0; i++) head[i] = -1;
-        int nv = 0;
-        for (int c = 0; c < 3 * nt; c++) {
-            int w = (int)m->wtris[c], vt = ovt[c], o = head[w];
-            float u = vt >= 0 ? neu.vt[2 * vt] : 0, v = vt >= 0 ? neu.vt[2 * vt + 1] : 0;
-            while (o >= 0 && !(m->uv[2 * o] == u && m->uv[2 * o + 1] == v)) o = next[o];
-            if (o < 0) {
-                o = nv++;
-                m->out_src[o] = (uint32_t)w;
-                m->uv[2 * o] = u;
-                m->uv[2 * o + 1] = v;
-                key_vt[o] = vt;
-                next[o] = head[w];
-                head[w] = o;
-            }
-            m->tris[c] = (uint32_t)o;
-        }
-        m->nv = nv;
-        free(tv); free(tvt); free(tp); free(ovt); free(head); free(next); free(key_vt);
-        m->tmpl = malloc(sizeof(float) * 3 * (size_t)nv);
-        if (!m->tmpl) { sp_err_set(err, "out of memory"); goto done; }
-        for (int i = 0; i < nv; i++)
-            for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
-        for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
-        for (int i = nv - 1; i >= 0; i--) {
-            int w = (int)m->out_src[i];
-            m->ict_to_out[w < 24999 ? w : w + (25350 - 24999 + 1)] = i;
-        }
-    }
-
-    /* eyes: frame on the neutral (cm), eyeLook angles, and eyeball-free eyeLook deltas */
-    {
-        float *pos_cm = malloc(n3 * sizeof(float));
-        shape_tmp = malloc(n3 * sizeof(float));
-        if (!pos_cm || !shape_tmp) { free(pos_cm); sp_err_set(err, "out of memory"); goto done; }
-        for (size_t k = 0; k < n3; k++) pos_cm[k] = 100.0f * m->tmpl0[k];
-        /* ICT sclera (outer) / iris (inner) ranges per eye; welded == ICT below 24999 */
-        const int rng[2][4] = {{23021, 23790, 23791, 24590}, {21451, 22220, 22221, 23020}};
-        const int look[2][4] = {{HM_EXPR_EYE_LOOK_UP_R, HM_EXPR_EYE_LOOK_DOWN_R, HM_EXPR_EYE_LOOK_IN_R, HM_EXPR_EYE_LOOK_OUT_R},
-                                {HM_EXPR_EYE_LOOK_UP_L, HM_EXPR_EYE_LOOK_DOWN_L, HM_EXPR_EYE_LOOK_IN_L, HM_EXPR_EYE_LOOK_OUT_L}};
-        for (int e = 0; e < 2; e++) {
-            hm_eye *E = &m->eye[e];
-            double c[3], a[3];
-            eye_frame(pos_cm, rng[e][0], rng[e][1], rng[e][2], rng[e][3], c, a);
-            E->rot_lo = rng[e][0];
-            E->rot_hi = rng[e][3] + 1;
-            double s[3] = {0, 0, 0};
-            for (int i = E->rot_lo; i < E->rot_hi; i++)
-                for (int k = 0; k < 3; k++) s[k] += pos_cm[3 * i + k];
-            for (int k = 0; k < 3; k++) {
-                E->centre_off[k] = (float)(0.01 * (c[k] - s[k] / (E->rot_hi - E->rot_lo)));
-                E->axis[k] = (float)a[k];
-            }
-            /* ICT's eyeLook* shapes move only the lids (the eyeballs are rigged apart), so
-             * the gaze angle that weight 1 stands for is not in the data: we take ARKit's
-             * convention of weight 1 at the end of the eye's range, about 30 degrees. */
-            for (int q = 0; q < 4; q++) E->look_deg[q] = 30.0f;
-        }
-        /* if a future ICT release moves the eyeballs in eyeLook*, gaze must not turn them twice */
-        for (int e = 0; e < 2; e++)
-            for (int q = 0; q < 4; q++) {
-                float *d = m->ex_d + (size_t)look[e][q] * n3;
-                for (int ee = 0; ee < 2; ee++)
-                    for (int i = m->eye[ee].rot_lo; i < m->eye[ee].rot_hi; i++) d[3 * i] = d[3 * i + 1] = d[3 * i + 2] = 0.0f;
-            }
-        free(pos_cm);
-    }
-
-    /* neck pivot: behind and below the jaw's top (ICT 68-pt 0 and 16, at the ears), where
-     * the head turns on the neck; pose weight ramps from the lower neck to below the chin. */
-    {
-        const float *a = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[0]), *b = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[16]);
-        const float *chin = m->tmpl0 + 3 * hm_ict_to_welded(m->ict68[8]);
-        float ymin = 1e9f;
-        for (int i = 0; i < m->nv0; i++) ymin = fminf(ymin, m->tmpl0[3 * i + 1]);
-        m->neck_pivot[0] = 0.0f;
-        m->neck_pivot[1] = 0.5f * (a[1] + b[1]) - 0.025f;
-        m->neck_pivot[2] = 0.5f * (a[2] + b[2]) - 0.02f;
-        m->neck_y0 = ymin + 0.02f;
-        m->neck_y1 = chin[1] - 0.01f;
-    }
-
-    /* landmarks */
-    m->lm_vid = calloc(3 * HM_N_LANDMARKS, sizeof(int32_t));
-    m->lm_w = calloc(3 * HM_N_LANDMARKS, sizeof(float));
-    lm_cm = calloc(3 * HM_N_LANDMARKS, sizeof(float));
-    if (!m->lm_vid || !m->lm_w || !lm_cm) { sp_err_set(err, "out of memory"); goto done; }
-    {
-        float *pos_cm = malloc(n3 * sizeof(float));
-        if (!pos_cm) { sp_err_set(err, "out of memory"); goto done; }
-        for (size_t k = 0; k < n3; k++) pos_cm[k] = 100.0f * m->tmpl0[k];
-        hm_reg_input in = {m->nv0, pos_cm, m->nt, m->wtris, m->tri_part, m->ict68,
-                           canon.v, canon.nt, canon.tris, m->eye};
-        int r = hm_register_landmarks(&in, m->lm_vid, m->lm_w, lm_cm, &rep, err);
-        free(pos_cm);
-        if (r) goto done;
-    }
-    if (hm_labels_assign(m, lm_cm, err)) goto done;
-
-    {
-        char *lic_path = malloc(8192), *lic = NULL;
-        snprintf(lic_path, 8192, "%s/LICENSE", dir);
-        lic = read_text(lic_path);
-        free(lic_path);
-        cJSON *names = cJSON_CreateArray(), *parts = cJSON_CreateArray(), *labels = cJSON_CreateArray();
-        for (int i = 0; i < HM_N_EXPRESSION; i++) cJSON_AddItemToArray(names, cJSON_CreateString(hm_expression_name(i)));
-        for (int i = 0; i < HM_PART_COUNT; i++) cJSON_AddItemToArray(parts, cJSON_CreateString(hm_part_name(i)));
-        for (int i = 0; i < SP_LABEL_COUNT; i++) cJSON_AddItemToArray(labels, cJSON_CreateString(sp_label_name(i)));
-        char *ns = cJSON_PrintUnformatted(names), *ps = cJSON_PrintUnformatted(parts), *ls = cJSON_PrintUnformatted(labels);
-        cJSON_Delete(names); cJSON_Delete(parts); cJSON_Delete(labels);
-        const char *meta[] = {
-            "name", "sphear-head",
-            "source", "ICT-FaceKit Light (USC ICT, MIT license), github.com/ICT-VGL/ICT-FaceKit",
-            "source_commit", HM_ICT_COMMIT,
-            "ict_license", lic ? lic : "MIT License, Copyright (c) 2020 USC Institute for Creative Technologies",
-            "landmarks_source", "@mediapipe/face_mesh@0.4.1657299874 canonical face geometry (Apache-2.0)",
-            "units", "metres",
-            "frame", "ICT axes: +y up, +z forward out of the face, +x towards the subject's left",
-            "expression_names", ns,
-            "part_names", ps,
-            "label_names", ls,
-            "landmark_embedding", "landmark_vertices/landmark_weights: barycentric on welded vertices (template row ids); rows with -1 (iris centres 468, 473) are the mean of their 4 rim points",
-            NULL, NULL};
-        int wr = 0;
-        {
-            /* parent directory */
-            char parent[4096];
-            snprintf(parent, sizeof parent, "%s", out_path);
-            char *slash = strrchr(parent, '/');
-            if (slash && slash != parent) { *slash = 0; wr = sp_mkdirs(parent, err); }
-        }
-        if (!wr) wr = hm_model_write(m, out_path, 0, meta, err);
-        free(lic); free(ns); free(ps); free(ls);
-        if (wr) goto done;
-    }
+    if (build_triangles(&neu, m, err)) goto done;
+    if (build_eyes(m, err)) goto done;
+    build_neck(m);
+    if (build_landmarks(m, &canon, &rep, err)) goto done;
+    if (build_write(m, dir, out_path, err)) goto done;
     rep.nverts = m->nv;
     rep.ntris = m->nt;
     rep.total_seconds = now_s() - t0;
     if (rep_out) *rep_out = rep;
     rc = 0;
 done:
-    free(lm_cm);
-    free(shape_tmp);
     hm_obj_free(&neu);
     fm_canon_free(&canon);
     hm_model_clear(m);
