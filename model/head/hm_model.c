@@ -494,29 +494,26 @@ static int eval_fail(const hm_model *m, int w, const float *v, sp_err *err)
                         sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]), pn, o, (double)HM_EVAL_MAX_M);
 }
 
-int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
+/* 1. identity: base = template + identity deltas (cached per identity) */
+static void eval_identity(const hm_model *m, const hm_params *p, struct hm_head_cache *c)
 {
-    struct hm_head_cache *c = h->cache;
     const size_t n3 = 3 * (size_t)m->nv0;
-    for (int i = 0; i < HM_N_IDENTITY; i++)
-        if (!isfinite(p->identity[i])) return sp_err_set(err, "identity[%d] is not finite", i);
-    double t0 = now_s(), t1;
-    /* 1. identity (cached) */
-    if (!c->valid || memcmp(c->identity, p->identity, sizeof c->identity) != 0) {
-        memcpy(c->base, m->tmpl0, n3 * sizeof(float));
-        for (int i = 0; i < HM_N_IDENTITY; i++) {
-            float w = p->identity[i];
-            if (w == 0.0f) continue;
-            const float *d = m->id_d + (size_t)i * n3;
-            float *b = c->base;
-            for (size_t k = 0; k < n3; k++) b[k] += w * d[k];
-        }
-        memcpy(c->identity, p->identity, sizeof c->identity);
-        c->valid = 1;
+    if (c->valid && memcmp(c->identity, p->identity, sizeof c->identity) == 0) return;
+    memcpy(c->base, m->tmpl0, n3 * sizeof(float));
+    for (int i = 0; i < HM_N_IDENTITY; i++) {
+        float w = p->identity[i];
+        if (w == 0.0f) continue;
+        const float *d = m->id_d + (size_t)i * n3;
+        float *b = c->base;
+        for (size_t k = 0; k < n3; k++) b[k] += w * d[k];
     }
-    t1 = now_s(); c->t[0] += t1 - t0; t0 = t1;
-    /* 2. expression weights: user's, plus blink and the gaze-driven lid shapes */
-    float w[HM_N_EXPRESSION];
+    memcpy(c->identity, p->identity, sizeof c->identity);
+    c->valid = 1;
+}
+
+/* 2a. expression weights: user's, plus blink and the gaze-driven lid shapes */
+static int eval_weights(const hm_model *m, const hm_params *p, float w[HM_N_EXPRESSION], sp_err *err)
+{
     for (int e = 0; e < HM_N_EXPRESSION; e++) {
         if (!isfinite(p->expression[e])) return sp_err_set(err, "expression[%d] is not finite", e);
         w[e] = clamp01(p->expression[e]);
@@ -526,36 +523,41 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         return sp_err_set(err, "pose/gaze/blink/pupil parameters must be finite");
     w[HM_EXPR_EYE_BLINK_L] = clamp01(w[HM_EXPR_EYE_BLINK_L] + p->blink);
     w[HM_EXPR_EYE_BLINK_R] = clamp01(w[HM_EXPR_EYE_BLINK_R] + p->blink);
-    {
-        /* look_deg order: up, down, in, out. Yaw > 0 looks towards +x: the left eye (at +x)
-         * looks out, the right eye in. */
-        float yaw = p->gaze_yaw_deg, pitch = p->gaze_pitch_deg;
-        const hm_eye *L = &m->eye[HM_EYE_LEFT], *R = &m->eye[HM_EYE_RIGHT];
+    /* look_deg order: up, down, in, out. Yaw > 0 looks towards +x: the left eye (at +x)
+     * looks out, the right eye in. */
+    float yaw = p->gaze_yaw_deg, pitch = p->gaze_pitch_deg;
+    const hm_eye *L = &m->eye[HM_EYE_LEFT], *R = &m->eye[HM_EYE_RIGHT];
 #define ADDW(e, a, deg) w[e] = clamp01(w[e] + ((deg) > 0 ? (a) / (deg) : 0))
-        if (pitch > 0) { ADDW(HM_EXPR_EYE_LOOK_UP_L, pitch, L->look_deg[0]); ADDW(HM_EXPR_EYE_LOOK_UP_R, pitch, R->look_deg[0]); }
-        if (pitch < 0) { ADDW(HM_EXPR_EYE_LOOK_DOWN_L, -pitch, L->look_deg[1]); ADDW(HM_EXPR_EYE_LOOK_DOWN_R, -pitch, R->look_deg[1]); }
-        if (yaw > 0) { ADDW(HM_EXPR_EYE_LOOK_OUT_L, yaw, L->look_deg[3]); ADDW(HM_EXPR_EYE_LOOK_IN_R, yaw, R->look_deg[2]); }
-        if (yaw < 0) { ADDW(HM_EXPR_EYE_LOOK_IN_L, -yaw, L->look_deg[2]); ADDW(HM_EXPR_EYE_LOOK_OUT_R, -yaw, R->look_deg[3]); }
+    if (pitch > 0) { ADDW(HM_EXPR_EYE_LOOK_UP_L, pitch, L->look_deg[0]); ADDW(HM_EXPR_EYE_LOOK_UP_R, pitch, R->look_deg[0]); }
+    if (pitch < 0) { ADDW(HM_EXPR_EYE_LOOK_DOWN_L, -pitch, L->look_deg[1]); ADDW(HM_EXPR_EYE_LOOK_DOWN_R, -pitch, R->look_deg[1]); }
+    if (yaw > 0) { ADDW(HM_EXPR_EYE_LOOK_OUT_L, yaw, L->look_deg[3]); ADDW(HM_EXPR_EYE_LOOK_IN_R, yaw, R->look_deg[2]); }
+    if (yaw < 0) { ADDW(HM_EXPR_EYE_LOOK_IN_L, -yaw, L->look_deg[2]); ADDW(HM_EXPR_EYE_LOOK_OUT_R, -yaw, R->look_deg[3]); }
 #undef ADDW
-    }
-    float *x = c->x;
-    memcpy(x, c->base, n3 * sizeof(float));
+    return 0;
+}
+
+/* 2b. x = base + expression and pupil deltas */
+static void eval_expression(const hm_model *m, const hm_params *p, const float w[HM_N_EXPRESSION],
+                            const float *base, float *x)
+{
+    const size_t n3 = 3 * (size_t)m->nv0;
+    memcpy(x, base, n3 * sizeof(float));
     for (int e = 0; e < HM_N_EXPRESSION; e++) {
         if (w[e] == 0.0f) continue;
         const float *d = m->ex_d + (size_t)e * n3;
         for (size_t k = 3 * (size_t)m->ex_lo[e]; k < 3 * (size_t)m->ex_hi[e]; k++) x[k] += w[e] * d[k];
     }
-    {
-        float pu = p->pupil < -1 ? -1 : (p->pupil > 1 ? 1 : p->pupil);
-        for (int e = 0; pu != 0.0f && e < HM_N_PUPIL; e++) {
-            const float *d = m->pu_d + (size_t)e * n3;
-            for (size_t k = 3 * (size_t)m->pu_lo[e]; k < 3 * (size_t)m->pu_hi[e]; k++) x[k] += pu * d[k];
-        }
+    float pu = p->pupil < -1 ? -1 : (p->pupil > 1 ? 1 : p->pupil);
+    for (int e = 0; pu != 0.0f && e < HM_N_PUPIL; e++) {
+        const float *d = m->pu_d + (size_t)e * n3;
+        for (size_t k = 3 * (size_t)m->pu_lo[e]; k < 3 * (size_t)m->pu_hi[e]; k++) x[k] += pu * d[k];
     }
-    t1 = now_s(); c->t[1] += t1 - t0; t0 = t1;
-    /* 3. gaze: rotate each eye's shells about its centre */
+}
+
+/* 3. gaze: rotate each eye's shells about its centre; the (unposed) centres and gaze rays */
+static void eval_gaze(const hm_model *m, const hm_params *p, float *x, sp_v3 centre[2], sp_v3 dir[2])
+{
     sp_m3 G = gaze_rot(p->gaze_yaw_deg, p->gaze_pitch_deg);
-    sp_v3 centre[2], dir[2];
     for (int e = 0; e < 2; e++) {
         const hm_eye *E = &m->eye[e];
         double s[3] = {0, 0, 0};
@@ -576,8 +578,12 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
             x[3 * i] = q.x; x[3 * i + 1] = q.y; x[3 * i + 2] = q.z;
         }
     }
-    t1 = now_s(); c->t[2] += t1 - t0; t0 = t1;
-    /* 4. pose about the neck pivot, blended down the neck */
+}
+
+/* 4. pose about the neck pivot, blended down the neck; the head's pose, eye centres and rays */
+static void eval_pose(const hm_model *m, const hm_params *p, const float *wblend, float *x,
+                      const sp_v3 centre[2], const sp_v3 dir[2], hm_head *h)
+{
     sp_m3 R = sp_m3_mul(sp_m3_rot_y(p->head_yaw_deg * SP_DEG2RAD),
                         sp_m3_mul(sp_m3_rot_x(p->head_pitch_deg * SP_DEG2RAD), sp_m3_rot_z(p->head_roll_deg * SP_DEG2RAD)));
     sp_v3 piv = sp_v3_make(m->neck_pivot[0], m->neck_pivot[1], m->neck_pivot[2]);
@@ -587,7 +593,7 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         for (int i = 0; i < m->nv0; i++) {
             sp_v3 q = sp_v3_make(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
             sp_v3 r = sp_v3_add(sp_m3_apply(R, q), t);
-            float b = c->wblend[i];
+            float b = wblend[i];
             x[3 * i] = q.x + b * (r.x - q.x);
             x[3 * i + 1] = q.y + b * (r.y - q.y);
             x[3 * i + 2] = q.z + b * (r.z - q.z);
@@ -601,10 +607,12 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         for (int k = 0; k < 3; k++) h->head_R[3 * r + k] = R.m[r][k];
     h->head_t[0] = t.x; h->head_t[1] = t.y; h->head_t[2] = t.z;
     for (int k = 0; k < 3; k++) h->neck_pivot[k] = m->neck_pivot[k];
-    t1 = now_s(); c->t[3] += t1 - t0; t0 = t1;
-    /* 5. normals (area-weighted), gather to output vertices, landmarks */
-    float *nn = c->n;
-    memset(nn, 0, n3 * sizeof(float));
+}
+
+/* 5a. area-weighted vertex normals of the welded positions */
+static void eval_normals(const hm_model *m, const float *x, float *nn)
+{
+    memset(nn, 0, 3 * (size_t)m->nv0 * sizeof(float));
     for (int i = 0; i < m->nt; i++) {
         const uint32_t *tv = m->wtris + 3 * i;
         const float *a = x + 3 * tv[0], *b = x + 3 * tv[1], *d = x + 3 * tv[2];
@@ -619,15 +627,11 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
         else { v[0] = 0; v[1] = 0; v[2] = 1; }
     }
-    /* Nothing non-finite or absurd leaves the evaluator: it would reach Embree (whose ray
-     * validity assertion aborts the process) and the annotations. Bounded positions imply
-     * finite normals, landmarks (weights checked at load) and eye centres, so one pass over
-     * the welded positions suffices (~0.05 ms); it runs before the head's arrays are written. */
-    for (int i = 0; i < m->nv0; i++) {
-        const float *v = x + 3 * i;
-        if (!(fabsf(v[0]) <= HM_EVAL_MAX_M && fabsf(v[1]) <= HM_EVAL_MAX_M && fabsf(v[2]) <= HM_EVAL_MAX_M))
-            return eval_fail(m, i, v, err);
-    }
+}
+
+/* 5b. gather to output vertices, landmarks */
+static void eval_output(const hm_model *m, const float *x, const float *nn, hm_head *h)
+{
     for (int i = 0; i < m->nv; i++) {
         const uint32_t s = m->out_src[i];
         for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + k]; h->nrm[3 * i + k] = nn[3 * s + k]; }
@@ -651,6 +655,37 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
             h->lm3d[3 * c0 + k] = 0.25f * s;
         }
     }
+}
+
+int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
+{
+    struct hm_head_cache *c = h->cache;
+    for (int i = 0; i < HM_N_IDENTITY; i++)
+        if (!isfinite(p->identity[i])) return sp_err_set(err, "identity[%d] is not finite", i);
+    double t0 = now_s(), t1;
+    eval_identity(m, p, c);
+    t1 = now_s(); c->t[0] += t1 - t0; t0 = t1;
+    float w[HM_N_EXPRESSION];
+    if (eval_weights(m, p, w, err)) return -1;
+    float *x = c->x;
+    eval_expression(m, p, w, c->base, x);
+    t1 = now_s(); c->t[1] += t1 - t0; t0 = t1;
+    sp_v3 centre[2], dir[2];
+    eval_gaze(m, p, x, centre, dir);
+    t1 = now_s(); c->t[2] += t1 - t0; t0 = t1;
+    eval_pose(m, p, c->wblend, x, centre, dir, h);
+    t1 = now_s(); c->t[3] += t1 - t0; t0 = t1;
+    eval_normals(m, x, c->n);
+    /* Nothing non-finite or absurd leaves the evaluator: it would reach Embree (whose ray
+     * validity assertion aborts the process) and the annotations. Bounded positions imply
+     * finite normals, landmarks (weights checked at load) and eye centres, so one pass over
+     * the welded positions suffices (~0.05 ms); it runs before the head's arrays are written. */
+    for (int i = 0; i < m->nv0; i++) {
+        const float *v = x + 3 * i;
+        if (!(fabsf(v[0]) <= HM_EVAL_MAX_M && fabsf(v[1]) <= HM_EVAL_MAX_M && fabsf(v[2]) <= HM_EVAL_MAX_M))
+            return eval_fail(m, i, v, err);
+    }
+    eval_output(m, x, c->n, h);
     c->t[4] += now_s() - t0;
     return 0;
 }
