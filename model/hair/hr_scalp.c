@@ -143,32 +143,9 @@ static int bad_vertex_err(const char *what, const float *x, long nv, long i, sp_
                         what, i, (double)HR_MAX_COORD_M, (double)x[3 * i], (double)x[3 * i + 1], (double)x[3 * i + 2]);
 }
 
-int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
+/* scalp UV, radius from C and polar angle of every template vertex */
+static void scalp_vertices(const hr_mesh *m, hr_scalp *s, float *vth)
 {
-    *out = NULL;
-    if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
-        return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
-    long bad = bad_vertex(m->tmpl, m->nverts, m->unit_m, NULL, NULL);
-    if (bad >= 0) return bad_vertex_err("template head", m->tmpl, m->nverts, bad, err);
-    hr_scalp *s = calloc(1, sizeof *s);
-    if (!s) return sp_err_set(err, "hair scalp: out of memory");
-    s->nverts = m->nverts;
-    s->ntris = m->ntris;
-    s->vuv = malloc(sizeof(float) * 2 * (size_t)m->nverts);
-    s->vrad = malloc(sizeof(float) * (size_t)m->nverts);
-    s->tris_copy = malloc(sizeof(int) * 3 * (size_t)m->ntris);
-    s->outer = calloc((size_t)m->ntris, 1);
-    s->cell_start = calloc(GRID * GRID + 1, sizeof(int));
-    unsigned char *cand = calloc((size_t)m->ntris, 1);
-    float *vth = malloc(sizeof(float) * (size_t)m->nverts);
-    if (!s->vuv || !s->vrad || !s->tris_copy || !s->outer || !s->cell_start || !cand || !vth) {
-        free(cand);
-        free(vth);
-        hr_scalp_free(s);
-        return sp_err_set(err, "hair scalp: out of memory");
-    }
-    memcpy(s->tris_copy, m->tris, sizeof(int) * 3 * (size_t)m->ntris);
-    s->tris = s->tris_copy;
     for (int i = 0; i < m->nverts; i++) {
         float p[3] = {m->tmpl[i * 3] * m->unit_m, m->tmpl[i * 3 + 1] * m->unit_m, m->tmpl[i * 3 + 2] * m->unit_m};
         float rho = hr_scalp_uv_of(p, &s->vuv[i * 2], &s->vuv[i * 2 + 1]);
@@ -177,33 +154,41 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         float sn = rho * sinf(0.5f * THETA_MAX);
         vth[i] = sn >= 1.f ? PI_F : 2.f * asinf(sn);
     }
-    /* winding: majority vote of outward-facing over the cap */
+}
+
+/* outer-skin class of triangle t: 0 not outer skin, 1 outer skin, 2 ear */
+static unsigned char scalp_tri_outer(const hr_mesh *m, int t)
+{
+    const int *v = m->tris + t * 3;
+    unsigned char o = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+    if (m->tri_outer) o = m->tri_outer[t] > 2 ? 1 : m->tri_outer[t];
+    if (o && !m->tri_outer) { /* ears: by label, or by the ICT template's ear box */
+        int ear;
+        if (m->tri_label) {
+            ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
+        } else {
+            float cx = 0, cy = 0, cz = 0;
+            for (int k = 0; k < 3; k++) {
+                cx += m->tmpl[v[k] * 3] * m->unit_m / 3.f;
+                cy += m->tmpl[v[k] * 3 + 1] * m->unit_m / 3.f;
+                cz += m->tmpl[v[k] * 3 + 2] * m->unit_m / 3.f;
+            }
+            ear = fabsf(cx) > 0.066f && cy > -0.025f && cy < 0.075f && cz > -0.035f && cz < 0.03f;
+        }
+        if (ear) o = 2;
+    }
+    return o;
+}
+
+/* outer flags of every triangle, and the winding: majority vote of outward-facing over the cap */
+static int scalp_outer_winding(const hr_mesh *m, hr_scalp *s, const float *vth, sp_err *err)
+{
     long pos = 0, neg = 0;
     for (int t = 0; t < m->ntris; t++) {
         const int *v = m->tris + t * 3;
-        if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= m->nverts || v[1] >= m->nverts || v[2] >= m->nverts) {
-            free(cand);
-            free(vth);
-            hr_scalp_free(s);
+        if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= m->nverts || v[1] >= m->nverts || v[2] >= m->nverts)
             return sp_err_set(err, "hair scalp: triangle %d has a vertex index out of range", t);
-        }
-        s->outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
-        if (m->tri_outer) s->outer[t] = m->tri_outer[t] > 2 ? 1 : m->tri_outer[t];
-        if (s->outer[t] && !m->tri_outer) { /* ears: by label, or by the ICT template's ear box */
-            int ear;
-            if (m->tri_label) {
-                ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
-            } else {
-                float cx = 0, cy = 0, cz = 0;
-                for (int k = 0; k < 3; k++) {
-                    cx += m->tmpl[v[k] * 3] * m->unit_m / 3.f;
-                    cy += m->tmpl[v[k] * 3 + 1] * m->unit_m / 3.f;
-                    cz += m->tmpl[v[k] * 3 + 2] * m->unit_m / 3.f;
-                }
-                ear = fabsf(cx) > 0.066f && cy > -0.025f && cy < 0.075f && cz > -0.035f && cz < 0.03f;
-            }
-            if (ear) s->outer[t] = 2;
-        }
+        s->outer[t] = scalp_tri_outer(m, t);
         if (!s->outer[t]) continue;
         const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
         float n[3], c[3];
@@ -214,15 +199,12 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         if (vth[v[0]] < lim && vth[v[1]] < lim && vth[v[2]] < lim) { if (d > 0) pos++; else neg++; }
     }
     s->flip = neg > pos;
-    /* template vertex normals: the scalp excludes triangles where any of them faces inwards
-     * (ear folds), so the interpolated root normal always points away from C */
-    float *vn = calloc(3 * (size_t)m->nverts, sizeof(float));
-    if (!vn) {
-        free(cand);
-        free(vth);
-        hr_scalp_free(s);
-        return sp_err_set(err, "hair scalp: out of memory");
-    }
+    return 0;
+}
+
+/* template vertex normals (unnormalised sums) over the outer triangles, outwards */
+static void scalp_vertex_normals(const hr_mesh *m, const hr_scalp *s, float *vn)
+{
     for (int t = 0; t < m->ntris; t++) {
         if (!s->outer[t]) continue;
         const int *v = m->tris + t * 3;
@@ -232,29 +214,44 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         for (int c = 0; c < 3; c++)
             for (int k = 0; k < 3; k++) vn[v[c] * 3 + k] += n[k];
     }
+}
+
+/* Is outer triangle v a scalp triangle: facing away from C, and no vertex normal facing
+ * inwards (ear folds), so the interpolated root normal always points away from C? */
+static int scalp_is_candidate(const hr_mesh *m, const hr_scalp *s, const float *vn, const int *v)
+{
+    const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
+    float n[3], c[3];
+    tri_normal(p0, p1, p2, n);
+    if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+    for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
+    float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), lc = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    if (!(ln > 0.f) || (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) < 0.1f * ln * lc) return 0;
+    for (int k = 0; k < 3; k++) {
+        const float *q = m->tmpl + v[k] * 3, *qn = vn + v[k] * 3;
+        float d = (q[0] * m->unit_m - C_M[0]) * qn[0] + (q[1] * m->unit_m - C_M[1]) * qn[1] +
+                  (q[2] * m->unit_m - C_M[2]) * qn[2];
+        if (!(d > 0.f)) return 0;
+    }
+    return 1;
+}
+
+/* The scalp triangles binned into the GRID x GRID cells of scalp UV their bounding boxes
+ * touch: pass 0 picks the candidates and counts, pass 1 fills (cell_start, cell_tris). */
+static int scalp_cells(const hr_mesh *m, hr_scalp *s, const float *vth, const float *vn, unsigned char *cand,
+                       sp_err *err)
+{
     float lim = THETA_MAX + 5.f * PI_F / 180.f;
     long total = 0;
     for (int pass = 0; pass < 2; pass++) {
+        int *fill = NULL;
         if (pass == 1) {
             for (int c = 0; c < GRID * GRID; c++) s->cell_start[c + 1] += s->cell_start[c];
             total = s->cell_start[GRID * GRID];
             s->cell_tris = malloc(sizeof(int) * (size_t)(total > 0 ? total : 1));
-            if (!s->cell_tris) {
-                free(vn);
-                free(cand);
-                free(vth);
-                hr_scalp_free(s);
-                return sp_err_set(err, "hair scalp: out of memory");
-            }
-        }
-        int *fill = NULL;
-        if (pass == 1) {
             fill = malloc(sizeof(int) * GRID * GRID);
-            if (!fill) {
-                free(vn);
-                free(cand);
-                free(vth);
-                hr_scalp_free(s);
+            if (!s->cell_tris || !fill) {
+                free(fill);
                 return sp_err_set(err, "hair scalp: out of memory");
             }
             memcpy(fill, s->cell_start, sizeof(int) * GRID * GRID);
@@ -264,21 +261,7 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
             if (!s->outer[t]) continue;
             if (!(vth[v[0]] <= lim && vth[v[1]] <= lim && vth[v[2]] <= lim)) continue;
             if (pass == 0) {
-                const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
-                float n[3], c[3];
-                tri_normal(p0, p1, p2, n);
-                if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
-                for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
-                float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), lc = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-                if (!(ln > 0.f) || (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) < 0.1f * ln * lc) continue;
-                int inward = 0;
-                for (int k = 0; k < 3; k++) {
-                    const float *q = m->tmpl + v[k] * 3, *qn = vn + v[k] * 3;
-                    float d = (q[0] * m->unit_m - C_M[0]) * qn[0] + (q[1] * m->unit_m - C_M[1]) * qn[1] +
-                              (q[2] * m->unit_m - C_M[2]) * qn[2];
-                    inward |= !(d > 0.f);
-                }
-                if (inward) continue;
+                if (!scalp_is_candidate(m, s, vn, v)) continue;
                 cand[t] = 1;
             } else if (!cand[t]) {
                 continue;
@@ -301,11 +284,47 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         }
         free(fill);
     }
+    return 0;
+}
+
+int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
+{
+    *out = NULL;
+    if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
+        return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
+    long bad = bad_vertex(m->tmpl, m->nverts, m->unit_m, NULL, NULL);
+    if (bad >= 0) return bad_vertex_err("template head", m->tmpl, m->nverts, bad, err);
+    hr_scalp *s = calloc(1, sizeof *s);
+    if (!s) return sp_err_set(err, "hair scalp: out of memory");
+    s->nverts = m->nverts;
+    s->ntris = m->ntris;
+    s->vuv = malloc(sizeof(float) * 2 * (size_t)m->nverts);
+    s->vrad = malloc(sizeof(float) * (size_t)m->nverts);
+    s->tris_copy = malloc(sizeof(int) * 3 * (size_t)m->ntris);
+    s->outer = calloc((size_t)m->ntris, 1);
+    s->cell_start = calloc(GRID * GRID + 1, sizeof(int));
+    unsigned char *cand = calloc((size_t)m->ntris, 1);
+    float *vth = malloc(sizeof(float) * (size_t)m->nverts);
+    float *vn = calloc(3 * (size_t)m->nverts, sizeof(float));
+    int rc = -1;
+    if (!s->vuv || !s->vrad || !s->tris_copy || !s->outer || !s->cell_start || !cand || !vth || !vn) {
+        sp_err_set(err, "hair scalp: out of memory");
+        goto done;
+    }
+    memcpy(s->tris_copy, m->tris, sizeof(int) * 3 * (size_t)m->ntris);
+    s->tris = s->tris_copy;
+    scalp_vertices(m, s, vth);
+    if (scalp_outer_winding(m, s, vth, err)) goto done;
+    scalp_vertex_normals(m, s, vn);
+    if (scalp_cells(m, s, vth, vn, cand, err)) goto done;
+    rc = 0;
+done:
     free(vn);
     free(cand);
     free(vth);
-    *out = s;
-    return 0;
+    if (rc) hr_scalp_free(s);
+    else *out = s;
+    return rc;
 }
 
 void hr_scalp_free(hr_scalp *s)
