@@ -181,10 +181,10 @@ static void ap_lut_build(ap_lut *L, float melanin, float eu, float ox)
     L->lb0 = logf(AP_LUT_BMIN);
     L->lb1 = logf(AP_LUT_BMAX);
     for (int i = 0; i < AP_LUT_N; i++) {
-        float m = melanin * expf(L->lm0 + (L->lm1 - L->lm0) * i / (AP_LUT_N - 1));
+        float m = melanin * expf(L->lm0 + (L->lm1 - L->lm0) * (float)i / (AP_LUT_N - 1));
         if (m > 0.8f) m = 0.8f;
         for (int j = 0; j < AP_LUT_N; j++) {
-            float b = expf(L->lb0 + (L->lb1 - L->lb0) * j / (AP_LUT_N - 1));
+            float b = expf(L->lb0 + (L->lb1 - L->lb0) * (float)j / (AP_LUT_N - 1));
             ap_skin_albedo(m, eu, b, ox, L->rgb[0][i][j]);
             ap_skin_albedo(m, eu, b, AP_FLUSH_OX > ox ? AP_FLUSH_OX : ox, L->rgb[1][i][j]);
         }
@@ -199,7 +199,7 @@ static void ap_lut_get(const ap_lut *L, float mmul, float blood, float flush, fl
     int i = (int)x, j = (int)y;
     if (i > AP_LUT_N - 2) i = AP_LUT_N - 2;
     if (j > AP_LUT_N - 2) j = AP_LUT_N - 2;
-    float fx = x - i, fy = y - j;
+    float fx = x - (float)i, fy = y - (float)j;
     for (int c = 0; c < 3; c++) {
         float v[2];
         for (int t = 0; t < 2; t++) {
@@ -218,7 +218,7 @@ static int ap_image_alloc(ap_image *im, int w, int h, int ch)
     im->w = w;
     im->h = h;
     im->channels = ch;
-    im->data = malloc(sizeof(float) * (size_t)w * h * ch);
+    im->data = malloc(sizeof(float) * (size_t)w * (size_t)h * (size_t)ch);
     return im->data ? 0 : -1;
 }
 
@@ -405,7 +405,7 @@ static void ap_skin_band(const ap_ctx *C, const ap_rtile *rt, ap_image *alb, ap_
     ap_lut_get(&C->lut, 1.0f, C->P->blood, 0.0f, mean);
     for (int j = j0; j < j1; j++)
         for (int i = 0; i < W; i++) {
-            size_t k = (size_t)j * W + i;
+            size_t k = (size_t)j * (size_t)W + (size_t)i;
             const ap_texel *tx = &rt->tex[k];
             float rgb[3] = {mean[0], mean[1], mean[2]}, h = 0, r = C->P->roughness;
             if (tx->cov) ap_skin_texel(C, tx, &rt->geom[k], rgb, &h, &r);
@@ -422,13 +422,13 @@ static void ap_normal_band(const ap_rtile *rt, const float *hf, ap_image *nrm, i
     float inv = 1.0f / (2.0f * rt->texel_m);
     for (int j = j0; j < j1; j++)
         for (int i = 0; i < W; i++) {
-            size_t k = (size_t)j * W + i;
+            size_t k = (size_t)j * (size_t)W + (size_t)i;
             int i0 = i > 0 ? i - 1 : i, i1 = i < W - 1 ? i + 1 : i, ja = j > 0 ? j - 1 : j, jb = j < H - 1 ? j + 1 : j;
-            float dx = (hf[(size_t)j * W + i1] - hf[(size_t)j * W + i0]) * inv;
-            float dy = (hf[(size_t)jb * W + i] - hf[(size_t)ja * W + i]) * inv;
+            float dx = (hf[(size_t)j * (size_t)W + (size_t)i1] - hf[(size_t)j * (size_t)W + (size_t)i0]) * inv;
+            float dy = (hf[(size_t)jb * (size_t)W + (size_t)i] - hf[(size_t)ja * (size_t)W + (size_t)i]) * inv;
             if (!rt->tex[k].cov) dx = dy = 0;
             float n[3] = {-dx, -dy, 1.0f}, l = sqrtf(n[0] * n[0] + n[1] * n[1] + 1.0f);
-            for (int c = 0; c < 3; c++) nrm->data[3 * k + c] = 0.5f + 0.5f * n[c] / l;
+            for (int c = 0; c < 3; c++) nrm->data[3 * k + (size_t)c] = 0.5f + 0.5f * n[c] / l;
         }
 }
 
@@ -529,13 +529,13 @@ int ap_iris_image(const ap_params *p, uint64_t seed, int w, ap_image *out, sp_er
     float br = ap_iris_brightness(s);
     for (int j = 0; j < w; j++)
         for (int i = 0; i < w; i++) {
-            float x = (2.0f * (i + 0.5f) / w - 1.0f), y = (2.0f * (j + 0.5f) / w - 1.0f);
+            float x = (2.0f * ((float)i + 0.5f) / (float)w - 1.0f), y = (2.0f * ((float)j + 0.5f) / (float)w - 1.0f);
             float r = sqrtf(x * x + y * y) * 1.25f, s2 = sqrtf(x * x + y * y) + 1e-9f;
             /* a point on the unit sphere at angle r * 0.55 rad from +z, for the vessel noise */
             float th = r * 0.55f, v[3] = {sinf(th) * x / s2, sinf(th) * y / s2, cosf(th)};
             float rgb[3];
             ap_eye_color(p, s, r, x / s2, y / s2, v, br, rgb);
-            memcpy(&out->data[3 * ((size_t)j * w + i)], rgb, sizeof rgb);
+            memcpy(&out->data[3 * ((size_t)j * (size_t)w + (size_t)i)], rgb, sizeof rgb);
         }
     return 0;
 }
@@ -705,7 +705,7 @@ static int ap_image_ensure(ap_image *im, int w, int h, int ch)
 static void ap_image_fill(ap_image *im, const float *v)
 {
     for (int k = 0; k < im->w * im->h; k++)
-        for (int c = 0; c < im->channels; c++) im->data[(size_t)k * im->channels + c] = v[c];
+        for (int c = 0; c < im->channels; c++) im->data[(size_t)k * (size_t)im->channels + (size_t)c] = v[c];
 }
 
 #define AP_BAND 16 /* rows per job */
@@ -815,7 +815,7 @@ int ap_generate(const ap_params *p, uint64_t seed, const ap_raster *R, int threa
         rc |= ap_image_ensure(&M->roughness[t], rt->w, rt->h, 1);
     }
     for (int t = 0; t < 2; t++) {
-        X->hf[t] = malloc(sizeof(float) * (size_t)R->tile[t].w * R->tile[t].h);
+        X->hf[t] = malloc(sizeof(float) * (size_t)R->tile[t].w * (size_t)R->tile[t].h);
         if (!X->hf[t]) rc = -1;
     }
     int maxjobs = 0;

@@ -65,7 +65,7 @@ static void ap_raster_tri(ap_rtile *t, const float *uv[3], const float *p[3], in
             float w1 = ((x[2] - px) * (y[0] - py) - (x[0] - px) * (y[2] - py)) * inv;
             float w2 = 1.0f - w0 - w1;
             if (w0 < eps || w1 < eps || w2 < eps) continue;
-            ap_texel *tx = &t->tex[(size_t)j * W + i];
+            ap_texel *tx = &t->tex[(size_t)j * (size_t)W + (size_t)i];
             for (int c = 0; c < 3; c++) tx->p[c] = w0 * p[0][c] + w1 * p[1][c] + w2 * p[2][c];
             tx->kind = (uint8_t)kind;
             tx->label = (uint8_t)label;
@@ -81,13 +81,13 @@ static void ap_dilate(ap_rtile *t)
         uint8_t mark = (uint8_t)(3 + ring);
         for (int j = 0; j < H; j++)
             for (int i = 0; i < W; i++) {
-                ap_texel *tx = &t->tex[(size_t)j * W + i];
+                ap_texel *tx = &t->tex[(size_t)j * (size_t)W + (size_t)i];
                 if (tx->cov) continue;
                 static const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
                 for (int k = 0; k < 4; k++) {
                     int ii = i + di[k], jj = j + dj[k];
                     if (ii < 0 || jj < 0 || ii >= W || jj >= H) continue;
-                    const ap_texel *n = &t->tex[(size_t)jj * W + ii];
+                    const ap_texel *n = &t->tex[(size_t)jj * (size_t)W + (size_t)ii];
                     if (n->cov && n->cov < mark) {
                         *tx = *n;
                         tx->cov = mark;
@@ -126,7 +126,7 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
             int tooth = s->tri_kind[f] - AP_KIND_TOOTH0;
             if (tile == AP_TILE_TEETH)
                 for (int c = 0; c < 3; c++) {
-                    float q = s->tmpl[3 * v + c];
+                    float q = s->tmpl[3 * v + (uint32_t)c];
                     if (q < tmin[tooth][c]) tmin[tooth][c] = q;
                     if (q > tmax[tooth][c]) tmax[tooth][c] = q;
                 }
@@ -142,7 +142,7 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
         rt->tile_u = ucount[t] ? (int)floor(usum[t] / ucount[t]) : (t == AP_TILE_EYE ? 0 : t);
         rt->present = ucount[t] > 0;
         rt->w = rt->h = ap_tile_res(t, resolution);
-        rt->tex = calloc((size_t)rt->w * rt->h, sizeof *rt->tex);
+        rt->tex = calloc((size_t)rt->w * (size_t)rt->h, sizeof *rt->tex);
         if (!rt->tex) { ap_raster_free(r); return sp_err_set(err, "appearance: out of memory"); }
     }
     for (int f = 0; f < s->ntris; f++) {
@@ -173,17 +173,17 @@ int ap_surface_raster(const ap_surface *s, int resolution, ap_raster **out, sp_e
         long n = 0;
         for (int j = 0; j + 1 < rt->h; j += 4)
             for (int i = 0; i + 1 < rt->w; i += 4) {
-                const ap_texel *a = &rt->tex[(size_t)j * rt->w + i], *b = &rt->tex[(size_t)j * rt->w + i + 1];
+                const ap_texel *a = &rt->tex[(size_t)j * (size_t)rt->w + (size_t)i], *b = &rt->tex[(size_t)j * (size_t)rt->w + (size_t)i + 1];
                 if (a->cov != 2 || b->cov != 2 || a->kind != b->kind) continue;
                 double dx = a->p[0] - b->p[0], dy = a->p[1] - b->p[1], dz = a->p[2] - b->p[2];
                 double d = sqrt(dx * dx + dy * dy + dz * dz);
                 if (d < 0.01) { sum += d; n++; }
             }
-        rt->texel_m = n ? (float)(sum / n) : 0.0005f;
+        rt->texel_m = n ? (float)(sum / (double)n) : 0.0005f;
         if (t == AP_TILE_FACE || t == AP_TILE_HEAD) {
-            rt->geom = malloc(sizeof *rt->geom * (size_t)rt->w * rt->h);
+            rt->geom = malloc(sizeof *rt->geom * (size_t)rt->w * (size_t)rt->h);
             if (!rt->geom) { ap_raster_free(r); return sp_err_set(err, "appearance: out of memory"); }
-            for (size_t k = 0; k < (size_t)rt->w * rt->h; k++)
+            for (size_t k = 0; k < (size_t)rt->w * (size_t)rt->h; k++)
                 ap_geom_texel(&r->anchors, &rt->tex[k], r->has_lip_labels, r->has_beard_region, &rt->geom[k]);
         }
     }
@@ -348,7 +348,7 @@ static int ap_synth_patch(ap_synth *S, int n, float u0, float v0, float u1, floa
     int base = S->nv;
     for (int j = 0; j <= n; j++)
         for (int i = 0; i <= n; i++) {
-            float u = u0 + (u1 - u0) * (float)i / n, v = v0 + (v1 - v0) * (float)j / n;
+            float u = u0 + (u1 - u0) * (float)i / (float)n, v = v0 + (v1 - v0) * (float)j / (float)n;
             float *uv = &S->uv[2 * S->nv], *p = &S->tmpl[3 * S->nv];
             uv[0] = u;
             uv[1] = v;
@@ -378,9 +378,9 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
     if (!S) return sp_err_set(err, "appearance: out of memory");
     S->cap_v = 40000;
     S->cap_t = 80000;
-    S->uv = malloc(sizeof(float) * 2 * S->cap_v);
-    S->tmpl = malloc(sizeof(float) * 3 * S->cap_v);
-    S->tris = malloc(sizeof(uint32_t) * 3 * S->cap_t);
+    S->uv = malloc(sizeof(float) * 2 * (size_t)S->cap_v);
+    S->tmpl = malloc(sizeof(float) * 3 * (size_t)S->cap_v);
+    S->tris = malloc(sizeof(uint32_t) * 3 * (size_t)S->cap_t);
     S->kind = malloc((size_t)S->cap_t);
     S->label = malloc((size_t)S->cap_t);
     S->region = malloc((size_t)S->cap_t);
@@ -401,7 +401,7 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
         int col = k % 8, row = k / 8;
         int upper = k < 16, j = k % 16; /* position along the arch, 0 = subject's left molar */
         ap_box_ctx t = {{(7.5f - (float)j) * 0.004f, upper ? -0.028f : -0.036f, 0.06f}, {0.0035f, 0.008f, 0}};
-        float u0 = 3.0f + col / 8.0f, v0 = row / 4.0f;
+        float u0 = 3.0f + (float)col / 8.0f, v0 = (float)row / 4.0f;
         bad |= ap_synth_patch(S, 4, u0 + 0.005f, v0 + 0.01f, u0 + 0.12f, v0 + 0.24f, ap_box_pos, &t,
                               AP_KIND_TOOTH0 + k, SP_LABEL_TEETH);
     }
@@ -432,7 +432,7 @@ int ap_surface_synthetic(ap_surface *out, void **storage, sp_err *err)
         if (S->kind[f] != AP_KIND_FACE) continue;
         float c[3] = {0, 0, 0};
         for (int k = 0; k < 3; k++)
-            for (int i = 0; i < 3; i++) c[i] += S->tmpl[3 * S->tris[3 * f + k] + i] / 3.0f;
+            for (int i = 0; i < 3; i++) c[i] += S->tmpl[3 * S->tris[3 * f + k] + (uint32_t)i] / 3.0f;
         float lx = (c[0] - lip[0]) / 0.026f, ly = (c[1] - lip[1]) / 0.011f;
         if (lx * lx + ly * ly < 1.0f) S->label[f] = c[1] > lip[1] ? SP_LABEL_LIP_UPPER : SP_LABEL_LIP_LOWER;
         float nx = (c[0] - nose[0]) / 0.018f, ny = (c[1] - nose[1] - 0.02f) / 0.04f;

@@ -381,9 +381,9 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     float pts[HR_NPTS * 3], tbn[HR_NPTS * 3];
     for (int j = 0; j < GUIDE_RES; j++)
         for (int i = 0; i < GUIDE_RES; i++) {
-            float u = (i + 0.5f) / GUIDE_RES, v = (j + 0.5f) / GUIDE_RES, bary[3], x0[3], t[3], b[3], n[3];
+            float u = ((float)i + 0.5f) / GUIDE_RES, v = ((float)j + 0.5f) / GUIDE_RES, bary[3], x0[3], t[3], b[3], n[3];
             int tri;
-            size_t tx = (size_t)j * GUIDE_RES + i;
+            size_t tx = (size_t)j * GUIDE_RES + (size_t)i;
             float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
             if (fx * fx + fy * fy > 1.1f) continue;
             float uc = u, vc = v, rr = sqrtf(fx * fx + fy * fy);
@@ -408,20 +408,20 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     for (int round = 0; round < 3; round++)
         for (int j = 0; j < GUIDE_RES; j++)
             for (int i = 0; i < GUIDE_RES; i++) {
-                size_t tx = (size_t)j * GUIDE_RES + i;
+                size_t tx = (size_t)j * GUIDE_RES + (size_t)i;
                 if (g.density[tx] > 0.f) continue;
                 float acc[HR_NCOEF] = {0};
                 int cnt = 0;
                 for (int q = 0; q < 4; q++) {
                     int a = i + (q == 0) - (q == 1), bb = j + (q == 2) - (q == 3);
                     if (a < 0 || bb < 0 || a >= GUIDE_RES || bb >= GUIDE_RES) continue;
-                    size_t nx = (size_t)bb * GUIDE_RES + a;
+                    size_t nx = (size_t)bb * GUIDE_RES + (size_t)a;
                     if (g.density[nx] != 1.f) continue;
-                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += g.coef[nx * HR_NCOEF + k];
+                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += g.coef[nx * HR_NCOEF + (size_t)k];
                     cnt++;
                 }
                 if (!cnt) continue;
-                for (int k = 0; k < HR_NCOEF; k++) g.coef[tx * HR_NCOEF + k] = acc[k] / cnt;
+                for (int k = 0; k < HR_NCOEF; k++) g.coef[tx * HR_NCOEF + (size_t)k] = acc[k] / (float)cnt;
                 g.density[tx] = 0.5f; /* marks filled (not a source for the next texels this round) */
             }
     hr_posed_free(tp);
@@ -433,8 +433,8 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     float dens = p->style == HR_STYLE_BALD ? 0.f : 1.f;
     for (int j = 0; j < res; j++)
         for (int i = 0; i < res; i++)
-            out->density[(size_t)j * res + i] =
-                dens * density_at((i + 0.5f) / res, (j + 0.5f) / res, r.recession, r.s.crown_thin);
+            out->density[(size_t)j * (size_t)res + (size_t)i] =
+                dens * density_at(((float)i + 0.5f) / (float)res, ((float)j + 0.5f) / (float)res, r.recession, r.s.crown_thin);
     return 0;
 }
 
@@ -457,13 +457,13 @@ static int reserve(hr_strands *s, long nstr, long npts, sp_err *err)
     if (s->nstrands + nstr > s->cap_strands) {
         long cap = s->cap_strands ? s->cap_strands : 1024;
         while (cap < s->nstrands + nstr) cap *= 2;
-        int *c = realloc(s->count, sizeof(int) * cap);
+        int *c = realloc(s->count, sizeof(int) * (size_t)cap);
         if (c) s->count = c;
-        long *f = realloc(s->first, sizeof(long) * cap);
+        long *f = realloc(s->first, sizeof(long) * (size_t)cap);
         if (f) s->first = f;
-        unsigned char *l = realloc(s->label, cap);
+        unsigned char *l = realloc(s->label, (size_t)cap);
         if (l) s->label = l;
-        float *m = realloc(s->melanin, sizeof(float) * 2 * cap);
+        float *m = realloc(s->melanin, sizeof(float) * 2 * (size_t)cap);
         if (m) s->melanin = m;
         if (!c || !f || !l || !m) return sp_err_set(err, "hair: out of memory for %ld strands", cap);
         s->cap_strands = cap;
@@ -471,9 +471,9 @@ static int reserve(hr_strands *s, long nstr, long npts, sp_err *err)
     if (s->npoints + npts > s->cap_points) {
         long cap = s->cap_points ? s->cap_points : 16384;
         while (cap < s->npoints + npts) cap *= 2;
-        float *x = realloc(s->xyz, sizeof(float) * 3 * cap);
+        float *x = realloc(s->xyz, sizeof(float) * 3 * (size_t)cap);
         if (x) s->xyz = x;
-        float *r = realloc(s->radius, sizeof(float) * cap);
+        float *r = realloc(s->radius, sizeof(float) * (size_t)cap);
         if (r) s->radius = r;
         if (!x || !r) return sp_err_set(err, "hair: out of memory for %ld points", cap);
         s->cap_points = cap;
@@ -491,7 +491,7 @@ static void push_strand(hr_strands *s, const float *pts, int k, float r0, int la
     s->melanin[i * 2] = eu;
     s->melanin[i * 2 + 1] = ph;
     for (int j = 0; j < k; j++) {
-        float f = k > 1 ? (float)j / (k - 1) : 0.f;
+        float f = k > 1 ? (float)j / (float)(k - 1) : 0.f;
         memcpy(s->xyz + (s->npoints + j) * 3, pts + j * 3, sizeof(float) * 3);
         s->radius[s->npoints + j] = r0 * (1.f - 0.7f * f * f);
     }
@@ -574,16 +574,16 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
     for (int j = 0; j < gres && !rc; j++)
         for (int i = 0; i < gres; i++) {
             uint64_t cell = (uint64_t)j * 65536u + (uint64_t)i;
-            float u = (i + hash01(seed, 1, cell)) / gres, v = (j + hash01(seed, 2, cell)) / gres;
+            float u = ((float)i + hash01(seed, 1, cell)) / (float)gres, v = ((float)j + hash01(seed, 2, cell)) / (float)gres;
             float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
             if (fx * fx + fy * fy >= 1.f) continue;
             float dens;
             hr_style_sample(st, u, v, NULL, &dens);
             /* density from the texel containing the root (the hairline stays as sharp as the texture) */
-            int ti = (int)(u * st->res), tj = (int)(v * st->res);
+            int ti = (int)(u * (float)st->res), tj = (int)(v * (float)st->res);
             ti = ti >= st->res ? st->res - 1 : ti;
             tj = tj >= st->res ? st->res - 1 : tj;
-            dens = st->density[(size_t)tj * st->res + ti];
+            dens = st->density[(size_t)tj * (size_t)st->res + (size_t)ti];
             if (hash01(seed, 3, cell) >= dens) continue;
             float n[3];
             if (eval_at(&e, u, v, pts, n)) continue;
@@ -592,15 +592,15 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
                 int ci = (int)(u * CLUMP_RES), cj = (int)(v * CLUMP_RES);
                 ci = ci >= CLUMP_RES ? CLUMP_RES - 1 : ci;
                 cj = cj >= CLUMP_RES ? CLUMP_RES - 1 : cj;
-                size_t cc = (size_t)cj * CLUMP_RES + ci;
+                size_t cc = (size_t)cj * CLUMP_RES + (size_t)ci;
                 float *g = clump + cc * 3 * (size_t)k;
                 if (!cstate[cc]) {
-                    float cu = (ci + 0.2f + 0.6f * hash01(seed, 4, cc)) / CLUMP_RES, cv = (cj + 0.2f + 0.6f * hash01(seed, 5, cc)) / CLUMP_RES;
+                    float cu = ((float)ci + 0.2f + 0.6f * hash01(seed, 4, cc)) / CLUMP_RES, cv = ((float)cj + 0.2f + 0.6f * hash01(seed, 5, cc)) / CLUMP_RES;
                     cstate[cc] = eval_at(&e, cu, cv, g, NULL) ? 2 : 1;
                 }
                 if (cstate[cc] == 1)
                     for (int q = 1; q < k; q++) {
-                        float f = (float)q / (k - 1), a = clumping * f * sqrtf(f);
+                        float f = (float)q / (float)(k - 1), a = clumping * f * sqrtf(f);
                         for (int c = 0; c < 3; c++) pts[q * 3 + c] += a * (g[q * 3 + c] - pts[q * 3 + c]);
                     }
             }
@@ -628,7 +628,7 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
             }
             if (frizz > 0.f)
                 for (int q = 1; q < k; q++) {
-                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
+                    float f = (float)q / (float)(k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
                     uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
                     for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
                         pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
@@ -930,7 +930,7 @@ static int sample_lash(const hr_mesh *m, const unsigned char *outer, const float
         total += sqrtf(dot3(d, d));
     }
     for (int q = 0; q < want && nc > 0; q++) {
-        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want; /* few lashes at the inner corner */
+        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / (float)want; /* few lashes at the inner corner */
         /* point at arc fraction frac */
         double target = frac * total, acc = 0;
         float p[3] = {pl_m[0], pl_m[1], pl_m[2]}, tan[3] = {1, 0, 0};
@@ -1017,9 +1017,9 @@ int hr_face_build(const hr_mesh *m, const hr_face_marks *marks, hr_face **out, s
             if (!pl[q]) { rc = -1; break; }
             for (int i = 0; i < 3 * np[q]; i++) pl[q][i] = src[q][i] * m->unit_m;
         }
-        if (!rc) rc = sample_brow(m, outer, pl[0], np[0], 260, sp_hash2(seed, 10 + side), &f->g[G_BROW_R + side]);
-        if (!rc) rc = sample_lash(m, outer, pl[1], np[1], 90, 1, sp_hash2(seed, 20 + side), &f->g[G_LASH_UR + side]);
-        if (!rc) rc = sample_lash(m, outer, pl[2], np[2], 45, 0, sp_hash2(seed, 30 + side), &f->g[G_LASH_LR + side]);
+        if (!rc) rc = sample_brow(m, outer, pl[0], np[0], 260, sp_hash2(seed, 10 + (uint64_t)side), &f->g[G_BROW_R + side]);
+        if (!rc) rc = sample_lash(m, outer, pl[1], np[1], 90, 1, sp_hash2(seed, 20 + (uint64_t)side), &f->g[G_LASH_UR + side]);
+        if (!rc) rc = sample_lash(m, outer, pl[2], np[2], 45, 0, sp_hash2(seed, 30 + (uint64_t)side), &f->g[G_LASH_LR + side]);
         for (int q = 0; q < 3; q++) free(pl[q]);
     }
     if (!rc) rc = sample_region(m, outer, in_beard, 16000, sp_hash2(seed, 40), 0, &f->g[G_BEARD]);
@@ -1042,7 +1042,7 @@ static void grow_short(const hr_posed *posed, const float *root, const float *n,
     float dir[3];
     for (int c = 0; c < 3; c++) dir[c] = d[c] * cosf(lift0) + n[c] * sinf(lift0);
     memcpy(pts, root, sizeof(float) * 3);
-    float step = len / (k - 1);
+    float step = len / (float)(k - 1);
     for (int j = 1; j < k; j++) {
         for (int c = 0; c < 3; c++) pts[j * 3 + c] = pts[(j - 1) * 3 + c] + step * dir[c];
         /* rotate dir in the (d, n) plane by -bend per step (towards the skin when bend > 0) */
@@ -1110,7 +1110,7 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             } else if (gi == G_BROW_R || gi == G_BROW_L) {
                 l *= 0.7f + 0.5f * (1.f - g->s[i]);
             }
-            grow_short(posed, root, n, t, l, lift, bend / (k - 1) * 5.f, k, pts, push);
+            grow_short(posed, root, n, t, l, lift, bend / (float)(k - 1) * 5.f, k, pts, push);
             float e = eu, q = ph;
             if (gi != G_BROW_R && gi != G_BROW_L && !(gi >= G_LASH_UR && gi <= G_LASH_LL)) strand_colour(p, (uint64_t)i * 31u + (uint64_t)gi, &e, &q);
             push_strand(out, pts, k, r0, label, e, q);

@@ -17,7 +17,7 @@ static int brow_polyline(const hm_head *h, unsigned bit, float *out)
             if (!h->tri_region || !(h->tri_region[t] & bit)) continue;
             float c[3] = {0, 0, 0};
             for (int k = 0; k < 3; k++)
-                for (int q = 0; q < 3; q++) c[q] += h->tmpl[h->tris[t * 3 + k] * 3 + q] / 3.f;
+                for (int q = 0; q < 3; q++) c[q] += h->tmpl[h->tris[t * 3 + k] * 3 + (uint32_t)q] / 3.f;
             float ax = fabsf(c[0]);
             if (pass == 0) {
                 xmin = fminf(xmin, ax);
@@ -75,7 +75,7 @@ int hr_head_view_make(const hm_model *model, const hm_head *h, hr_head_view *v, 
             } else {
                 float c[3] = {0, 0, 0};
                 for (int k = 0; k < 3; k++)
-                    for (int q = 0; q < 3; q++) c[q] += h->tmpl[h->tris[t * 3 + k] * 3 + q] / 3.f;
+                    for (int q = 0; q < 3; q++) c[q] += h->tmpl[h->tris[t * 3 + k] * 3 + (uint32_t)q] / 3.f;
                 if (fabsf(c[0]) > 0.066f && c[1] > -0.025f && c[1] < 0.075f && c[2] > -0.035f && c[2] < 0.03f) o = 2;
             }
         }

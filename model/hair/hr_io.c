@@ -23,7 +23,7 @@ static float get_f32(const unsigned char *b) { uint32_t u = get_u32(b); float f;
 
 int hr_style_save(const char *path, const hr_style *s, const char *name, sp_err *err)
 {
-    size_t nt = (size_t)s->res * s->res, bc = nt * HR_NCOEF * 4, bd = nt * 4;
+    size_t nt = (size_t)s->res * (size_t)s->res, bc = nt * HR_NCOEF * 4, bd = nt * 4;
     cJSON *root = cJSON_CreateObject(), *t;
     t = cJSON_AddObjectToObject(root, "coef");
     cJSON_AddStringToObject(t, "dtype", "F32");
@@ -130,7 +130,7 @@ int hr_style_load(const char *path, hr_style *out, sp_err *err)
                    path, sc[0], sc[1], sc[2], sd[0], sd[1]);
         goto done;
     }
-    size_t nt = (size_t)sc[0] * sc[1], data = len - 8 - (size_t)hl;
+    size_t nt = (size_t)sc[0] * (size_t)sc[1], data = len - 8 - (size_t)hl;
     if (c1 - c0 != nt * HR_NCOEF * 4 || d1 - d0 != nt * 4 || c1 > data || d1 > data || c0 > c1 || d0 > d1) {
         sp_err_set(err, "%s: tensor byte ranges do not match their shapes or exceed the %zu data bytes", path, data);
         goto done;
@@ -261,7 +261,7 @@ int hr_hair_write(const char *path, const hr_polys *p, const char *info, sp_err 
         if (p->count[i] < 1 || p->count[i] > 65536)
             return sp_err_set(err, "%s: strand %d has %d points (.hair allows 1..65536)", path, i, p->count[i]);
     uint32_t flags = 1u | 2u | (p->thickness ? 4u : 0u);
-    size_t total = 128 + 2ull * p->nstrands + 12ull * p->npoints + (p->thickness ? 4ull * p->npoints : 0);
+    size_t total = 128 + 2ull * (unsigned long long)p->nstrands + 12ull * (unsigned long long)p->npoints + (p->thickness ? 4ull * (unsigned long long)p->npoints : 0);
     unsigned char *b = calloc(total, 1);
     if (!b) return sp_err_set(err, "%s: out of memory", path);
     memcpy(b, "HAIR", 4);
@@ -278,10 +278,10 @@ int hr_hair_write(const char *path, const hr_polys *p, const char *info, sp_err 
         q[2 * i] = (unsigned char)((p->count[i] - 1) & 0xff);
         q[2 * i + 1] = (unsigned char)((p->count[i] - 1) >> 8);
     }
-    q += 2ull * p->nstrands;
+    q += 2ull * (unsigned long long)p->nstrands;
     for (int i = 0; i < p->nstrands; i++)
         for (int j = 0; j < p->count[i] * 3; j++) put_f32(q + 4 * (p->first[i] * 3 + j), p->xyz[p->first[i] * 3 + j]);
-    q += 12ull * p->npoints;
+    q += 12ull * (unsigned long long)p->npoints;
     if (p->thickness)
         for (long i = 0; i < p->npoints; i++) put_f32(q + 4 * i, p->thickness[i]);
     int rc = sp_file_write_atomic(path, b, total, err);
@@ -346,7 +346,7 @@ int hr_style_from_polys(const hr_polys *p, const hr_scalp *s, const hr_mesh *m, 
         hr_posed_free(posed);
         return -1;
     }
-    size_t nt = (size_t)res * res;
+    size_t nt = (size_t)res * (size_t)res;
     float *wsum = calloc(nt, sizeof(float));
     if (!wsum) {
         hr_posed_free(posed);
@@ -374,17 +374,17 @@ int hr_style_from_polys(const hr_polys *p, const hr_scalp *s, const hr_mesh *m, 
             tbn[j * 3 + 2] = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
         }
         hr_strand_fit_points(tbn, coef);
-        int ti = (int)(u * res), tj = (int)(v * res);
+        int ti = (int)(u * (float)res), tj = (int)(v * (float)res);
         ti = ti < 0 ? 0 : (ti >= res ? res - 1 : ti);
         tj = tj < 0 ? 0 : (tj >= res ? res - 1 : tj);
-        size_t tx = (size_t)tj * res + ti;
-        for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + k] += coef[k];
+        size_t tx = (size_t)tj * (size_t)res + (size_t)ti;
+        for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + (size_t)k] += coef[k];
         wsum[tx] += 1.f;
         used++;
     }
     for (size_t tx = 0; tx < nt; tx++)
         if (wsum[tx] > 0.f) {
-            for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + k] /= wsum[tx];
+            for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + (size_t)k] /= wsum[tx];
             out->density[tx] = 1.f;
         }
     /* grow into empty neighbours: each round fills texels with filled 4-neighbours by their mean */
@@ -399,7 +399,7 @@ int hr_style_from_polys(const hr_polys *p, const hr_scalp *s, const hr_mesh *m, 
         for (size_t tx = 0; tx < nt; tx++) filled[tx] = out->density[tx] > 0.f;
         for (int j = 0; j < res; j++)
             for (int i = 0; i < res; i++) {
-                size_t tx = (size_t)j * res + i;
+                size_t tx = (size_t)j * (size_t)res + (size_t)i;
                 if (filled[tx]) continue;
                 float acc[HR_NCOEF] = {0};
                 int c = 0;
@@ -407,13 +407,13 @@ int hr_style_from_polys(const hr_polys *p, const hr_scalp *s, const hr_mesh *m, 
                 for (int q = 0; q < 4; q++) {
                     int a = i + di[q], bb = j + dj[q];
                     if (a < 0 || bb < 0 || a >= res || bb >= res) continue;
-                    size_t nx = (size_t)bb * res + a;
+                    size_t nx = (size_t)bb * (size_t)res + (size_t)a;
                     if (!filled[nx]) continue;
-                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += out->coef[nx * HR_NCOEF + k];
+                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += out->coef[nx * HR_NCOEF + (size_t)k];
                     c++;
                 }
                 if (!c) continue;
-                for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + k] = acc[k] / c;
+                for (int k = 0; k < HR_NCOEF; k++) out->coef[tx * HR_NCOEF + (size_t)k] = acc[k] / (float)c;
                 out->density[tx] = 1.f;
             }
     }

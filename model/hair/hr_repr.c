@@ -140,13 +140,13 @@ void hr_style_free(hr_style *s)
 void hr_style_sample(const hr_style *s, float u, float v, float coef[HR_NCOEF], float *density)
 {
     int r = s->res;
-    float x = u * r - 0.5f, y = v * r - 0.5f;
+    float x = u * (float)r - 0.5f, y = v * (float)r - 0.5f;
     int x0 = (int)floorf(x), y0 = (int)floorf(y);
-    float fx = x - x0, fy = y - y0;
+    float fx = x - (float)x0, fy = y - (float)y0;
     int xa = x0 < 0 ? 0 : (x0 >= r ? r - 1 : x0), xb = x0 + 1 < 0 ? 0 : (x0 + 1 >= r ? r - 1 : x0 + 1);
     int ya = y0 < 0 ? 0 : (y0 >= r ? r - 1 : y0), yb = y0 + 1 < 0 ? 0 : (y0 + 1 >= r ? r - 1 : y0 + 1);
     float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-    size_t i00 = (size_t)ya * r + xa, i10 = (size_t)ya * r + xb, i01 = (size_t)yb * r + xa, i11 = (size_t)yb * r + xb;
+    size_t i00 = (size_t)ya * (size_t)r + (size_t)xa, i10 = (size_t)ya * (size_t)r + (size_t)xb, i01 = (size_t)yb * (size_t)r + (size_t)xa, i11 = (size_t)yb * (size_t)r + (size_t)xb;
     if (density)
         *density = w00 * s->density[i00] + w10 * s->density[i10] + w01 * s->density[i01] + w11 * s->density[i11];
     if (coef) {
@@ -161,8 +161,8 @@ int hr_style_resize(const hr_style *src, int res, hr_style *dst, sp_err *err)
     if (hr_style_alloc(dst, res, err)) return -1;
     for (int j = 0; j < res; j++)
         for (int i = 0; i < res; i++) {
-            size_t t = (size_t)j * res + i;
-            hr_style_sample(src, (i + 0.5f) / res, (j + 0.5f) / res, dst->coef + t * HR_NCOEF, dst->density + t);
+            size_t t = (size_t)j * (size_t)res + (size_t)i;
+            hr_style_sample(src, ((float)i + 0.5f) / (float)res, ((float)j + 0.5f) / (float)res, dst->coef + t * HR_NCOEF, dst->density + t);
         }
     return 0;
 }

@@ -417,7 +417,7 @@ static void build_dirs(void)
     for (int it = 0; it < OBS_NT; it++)
         for (int ip = 0; ip < OBS_NP; ip++) cell_dir(it, ip, g_sph_dir[it * OBS_NP + ip]);
     for (int c = 0; c < CYL_NP; c++) {
-        float a = -PI_F + (c + 0.5f) * 2.f * PI_F / CYL_NP;
+        float a = -PI_F + ((float)c + 0.5f) * 2.f * PI_F / CYL_NP;
         g_cyl_sc[c][0] = sinf(a);
         g_cyl_sc[c][1] = cosf(a);
     }
@@ -425,7 +425,7 @@ static void build_dirs(void)
 
 static void cell_dir(int it, int ip, float d[3])
 {
-    float al = (it + 0.5f) * PI_F / OBS_NT, be = -PI_F + (ip + 0.5f) * 2.f * PI_F / OBS_NP;
+    float al = ((float)it + 0.5f) * PI_F / OBS_NT, be = -PI_F + ((float)ip + 0.5f) * 2.f * PI_F / OBS_NP;
     d[0] = sinf(al) * sinf(be);
     d[1] = cosf(al);
     d[2] = sinf(al) * cosf(be);
@@ -484,7 +484,7 @@ static void rasterise_cyl(hr_posed *p, const float *p0, const float *p1, const f
     for (int row = r0; row <= r1; row++)
         for (int cw = c0; cw <= c1; cw++) {
             int cc = cw & (CYL_NP - 1); /* CYL_NP is a power of two */
-            float o[3] = {p->c[0], p->c[1] + CYL_Y0 + (row + 0.5f) * CYL_DY, p->c[2]};
+            float o[3] = {p->c[0], p->c[1] + CYL_Y0 + ((float)row + 0.5f) * CYL_DY, p->c[2]};
             float d[3] = {g_cyl_sc[cc][0], 0.f, g_cyl_sc[cc][1]};
             float t = ray_tri(o, d, p0, p1, p2);
             if (t <= 0.f) continue;
@@ -507,7 +507,7 @@ static void fill_holes(float *map, int rows, int cols)
     float *row = malloc(sizeof(float) * (size_t)cols);
     if (!row) return;
     for (int r = 0; r < rows; r++) {
-        float *m = map + (size_t)r * cols;
+        float *m = map + (size_t)r * (size_t)cols;
         memcpy(row, m, sizeof(float) * (size_t)cols);
         for (int c = 0; c < cols; c++) {
             if (row[c] > 0.f) continue;
@@ -558,7 +558,7 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
     for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
         float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
-        for (int k = 0; k < 3; k++) p->loc[i * 3 + k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
+        for (int k = 0; k < 3; k++) p->loc[i * 3 + (size_t)k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
     }
     /* centre follows the mean displacement of the cap vertices */
     double disp[3] = {0, 0, 0};
@@ -567,10 +567,10 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
         float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
         if (x * x + y * y > 0.6f) continue;
         if (s->vrad[i] > 0.15f) continue;
-        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + k] - m->tmpl[i * 3 + k] * m->unit_m;
+        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + (size_t)k] - m->tmpl[i * 3 + (size_t)k] * m->unit_m;
         ncap++;
     }
-    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / ncap) : 0.f);
+    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / (double)ncap) : 0.f);
     for (int t = 0; t < m->ntris; t++) {
         if (!s->outer[t]) continue;
         const int *v = s->tris + t * 3;

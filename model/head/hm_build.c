@@ -379,7 +379,7 @@ static int build_out_vertices(hm_model *m, const hm_obj *neu, const int *ovt, sp
     m->tmpl = malloc(sizeof(float) * 3 * (size_t)nv);
     if (!m->tmpl) return sp_err_set(err, "out of memory");
     for (int i = 0; i < nv; i++)
-        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
+        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + (uint32_t)k];
     for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
     for (int i = nv - 1; i >= 0; i--) {
         int w = (int)m->out_src[i];

@@ -144,7 +144,7 @@ int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
         float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
         float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
         for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) vn[3 * tv[k] + j] += n[j];
+            for (int j = 0; j < 3; j++) vn[3 * tv[k] + (uint32_t)j] += n[j];
         if (m->tri_part[t] == HM_PART_FACE)
             for (int k = 0; k < 3; k++) is_face_out[m->tris[3 * t + k]] = 1;
     }
@@ -186,9 +186,9 @@ int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
         const uint32_t *tv = m->wtris + 3 * t;
         double c[3] = {0, 0, 0}, n[3] = {0, 0, 0}, uvc[2] = {0, 0};
         for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) { c[j] += 100.0 / 3 * m->tmpl0[3 * tv[k] + j]; n[j] += vn[3 * tv[k] + j] / 3; }
+            for (int j = 0; j < 3; j++) { c[j] += 100.0 / 3 * m->tmpl0[3 * tv[k] + (uint32_t)j]; n[j] += vn[3 * tv[k] + (uint32_t)j] / 3; }
         for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 2; j++) uvc[j] += m->uv[2 * m->tris[3 * t + k] + j] / 3;
+            for (int j = 0; j < 2; j++) uvc[j] += m->uv[2 * m->tris[3 * t + k] + (uint32_t)j] / 3;
         uint8_t lab = SP_LABEL_SKIN, reg = 0;
         if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) lab = SP_LABEL_TEETH;
         else if (part == HM_PART_MOUTH_SOCKET) lab = SP_LABEL_MOUTH_INTERIOR;

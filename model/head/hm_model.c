@@ -75,8 +75,8 @@ int hm_model_write(const hm_model *m, const char *path, int deltas_f16, const ch
     hm_st_init(&w);
     int rc = -1;
     uint16_t *h16 = NULL;
-    size_t n_id = (size_t)HM_N_IDENTITY * 3 * m->nv0, n_ex = (size_t)HM_N_EXPRESSION * 3 * m->nv0,
-           n_pu = (size_t)HM_N_PUPIL * 3 * m->nv0;
+    size_t n_id = (size_t)HM_N_IDENTITY * 3 * (size_t)m->nv0, n_ex = (size_t)HM_N_EXPRESSION * 3 * (size_t)m->nv0,
+           n_pu = (size_t)HM_N_PUPIL * 3 * (size_t)m->nv0;
     int32_t eye_range[4], part_ranges[2 * HM_PART_COUNT];
     float eye_off[6], eye_axis[6], eye_look[8], neck[5];
     for (int e = 0; e < 2; e++) {
@@ -208,7 +208,7 @@ static int get_deltas(const hm_st_file *f, const char *name, int f16, int n, int
     hm_st_tensor t;
     int64_t s[3] = {n, nv0, 3};
     if (hm_st_get(f, name, f16 ? "F16" : "F32", 3, s, &t, err)) return -1;
-    size_t cnt = (size_t)n * nv0 * 3;
+    size_t cnt = (size_t)n * (size_t)nv0 * 3;
     *dst = malloc(cnt * sizeof(float) + 1);
     if (!*dst) return sp_err_set(err, "%s: out of memory", f->path);
     if (f16) {
@@ -359,7 +359,7 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
     m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)m->nt);
     if (!m->tmpl || !m->wtris) { sp_err_set(err, "out of memory"); goto fail; }
     for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
+        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + (uint32_t)k];
     for (int i = 0; i < 3 * m->nt; i++) m->wtris[i] = m->out_src[m->tris[i]];
     for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
     for (int i = m->nv - 1; i >= 0; i--) {
@@ -367,8 +367,8 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
         int ict = w < 24999 ? w : w + (25350 - 24999 + 1);
         if (ict < HM_ICT_NV) m->ict_to_out[ict] = i;
     }
-    for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
-    for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
+    for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
+    for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
     *out = m;
     return 0;
 fail:
@@ -619,7 +619,7 @@ static void eval_normals(const hm_model *m, const float *x, float *nn)
         float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
         float cr[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
         for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) nn[3 * tv[k] + j] += cr[j];
+            for (int j = 0; j < 3; j++) nn[3 * tv[k] + (uint32_t)j] += cr[j];
     }
     for (int i = 0; i < m->nv0; i++) {
         float *v = nn + 3 * i;
@@ -634,7 +634,7 @@ static void eval_output(const hm_model *m, const float *x, const float *nn, hm_h
 {
     for (int i = 0; i < m->nv; i++) {
         const uint32_t s = m->out_src[i];
-        for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + k]; h->nrm[3 * i + k] = nn[3 * s + k]; }
+        for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + (uint32_t)k]; h->nrm[3 * i + k] = nn[3 * s + (uint32_t)k]; }
     }
     for (int l = 0; l < HM_N_LANDMARKS; l++) {
         const int32_t *vid = m->lm_vid + 3 * l;

@@ -98,7 +98,7 @@ static int grid_build(grid *g, const float *pos, const uint32_t *tris, int *sel,
         }
     g->lo = lo;
     g->n[0] = (int)((hi.x - lo.x) / h) + 1; g->n[1] = (int)((hi.y - lo.y) / h) + 1; g->n[2] = (int)((hi.z - lo.z) / h) + 1;
-    size_t nc = (size_t)g->n[0] * g->n[1] * g->n[2];
+    size_t nc = (size_t)g->n[0] * (size_t)g->n[1] * (size_t)g->n[2];
     g->cell_start = calloc(nc + 1, sizeof(int));
     if (!g->cell_start) return -1;
     for (int pass = 0; pass < 2; pass++) {
@@ -110,7 +110,7 @@ static int grid_build(grid *g, const float *pos, const uint32_t *tris, int *sel,
             for (int i = i0; i <= i1; i++)
                 for (int j = j0; j <= j1; j++)
                     for (int k = k0; k <= k1; k++) {
-                        size_t ci = ((size_t)k * g->n[1] + j) * g->n[0] + i;
+                        size_t ci = ((size_t)k * (size_t)g->n[1] + (size_t)j) * (size_t)g->n[0] + (size_t)i;
                         if (pass == 0) g->cell_start[ci + 1]++;
                         else g->cell_items[g->cell_start[ci]++] = sel[s];
                     }
@@ -143,7 +143,7 @@ static double grid_closest(const grid *g, v3d p, int *tri, double bary[3], v3d *
                 for (int i = ci[0] - r; i <= ci[0] + r; i++) {
                     if (i < 0 || i >= g->n[0]) continue;
                     if (abs(i - ci[0]) != r && abs(j - ci[1]) != r && abs(k - ci[2]) != r) continue;
-                    size_t c = ((size_t)k * g->n[1] + j) * g->n[0] + i;
+                    size_t c = ((size_t)k * (size_t)g->n[1] + (size_t)j) * (size_t)g->n[0] + (size_t)i;
                     for (int t = g->cell_start[c]; t < g->cell_start[c + 1]; t++) {
                         int tt = g->cell_items[t];
                         const uint32_t *tv = g->tris + 3 * tt;

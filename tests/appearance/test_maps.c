@@ -21,7 +21,7 @@ static int maps_equal(const ap_maps *a, const ap_maps *b)
         const ap_image *x[3] = {&a->albedo[t], &a->normal[t], &a->roughness[t]}, *y[3] = {&b->albedo[t], &b->normal[t], &b->roughness[t]};
         for (int k = 0; k < 3; k++) {
             if (x[k]->w != y[k]->w || x[k]->h != y[k]->h || x[k]->channels != y[k]->channels) return 0;
-            if (memcmp(x[k]->data, y[k]->data, sizeof(float) * (size_t)x[k]->w * x[k]->h * x[k]->channels)) return 0;
+            if (memcmp(x[k]->data, y[k]->data, sizeof(float) * (size_t)x[k]->w * (size_t)x[k]->h * (size_t)x[k]->channels)) return 0;
         }
     }
     for (int k = 0; k < AP_N_TEETH; k++)
@@ -34,9 +34,9 @@ static void box_mean(const ap_image *im, float u0, float v0, float u1, float v1,
 {
     double s[3] = {0, 0, 0};
     int n = 0;
-    for (int j = (int)(v0 * im->h); j < (int)(v1 * im->h); j++)
-        for (int i = (int)(u0 * im->w); i < (int)(u1 * im->w); i++, n++)
-            for (int c = 0; c < 3; c++) s[c] += im->data[3 * ((size_t)j * im->w + i) + c];
+    for (int j = (int)(v0 * (float)im->h); j < (int)(v1 * (float)im->h); j++)
+        for (int i = (int)(u0 * (float)im->w); i < (int)(u1 * (float)im->w); i++, n++)
+            for (int c = 0; c < 3; c++) s[c] += im->data[3 * ((size_t)j * (size_t)im->w + (size_t)i) + (size_t)c];
     for (int c = 0; c < 3; c++) out[c] = (float)(s[c] / (n ? n : 1));
 }
 
@@ -93,9 +93,9 @@ int main(void)
     for (int t = 0; t < AP_N_TILES; t++) {
         CHECK(a.albedo[t].data && a.albedo[t].channels == 3 && a.normal[t].channels == 3 && a.roughness[t].channels == 1,
               "tile %d layout", t);
-        size_t bad_a = 0, bad_n = 0, bad_r = 0, n = (size_t)a.albedo[t].w * a.albedo[t].h;
+        size_t bad_a = 0, bad_n = 0, bad_r = 0, n = (size_t)a.albedo[t].w * (size_t)a.albedo[t].h;
         for (size_t k = 0; k < n; k++) {
-            for (int ch = 0; ch < 3; ch++) bad_a += !(a.albedo[t].data[3 * k + ch] >= 0 && a.albedo[t].data[3 * k + ch] <= 1);
+            for (int ch = 0; ch < 3; ch++) bad_a += !(a.albedo[t].data[3 * k + (size_t)ch] >= 0 && a.albedo[t].data[3 * k + (size_t)ch] <= 1);
             float nx = 2 * a.normal[t].data[3 * k] - 1, ny = 2 * a.normal[t].data[3 * k + 1] - 1, nz = 2 * a.normal[t].data[3 * k + 2] - 1;
             bad_n += fabsf(nx * nx + ny * ny + nz * nz - 1) > 1e-3f || nz <= 0;
             bad_r += !(a.roughness[t].data[k] > 0 && a.roughness[t].data[k] <= 1);
@@ -107,10 +107,10 @@ int main(void)
           "UDIM tiles %d %d %d %d %d", a.tile_u[0], a.tile_u[1], a.tile_u[2], a.tile_u[3], a.tile_u[4]);
     /* the normal map has detail (pores, wrinkles at age 70) */
     double tilt = 0;
-    size_t nf = (size_t)a.normal[AP_TILE_FACE].w * a.normal[AP_TILE_FACE].h;
+    size_t nf = (size_t)a.normal[AP_TILE_FACE].w * (size_t)a.normal[AP_TILE_FACE].h;
     for (size_t k = 0; k < nf; k++) tilt += 1.0 - (2 * a.normal[AP_TILE_FACE].data[3 * k + 2] - 1);
-    printf("mean normal tilt (1 - n.z) on the face: %.2e\n", tilt / nf);
-    CHECK(tilt / nf > 1e-5, "normal map is flat");
+    printf("mean normal tilt (1 - n.z) on the face: %.2e\n", tilt / (double)nf);
+    CHECK(tilt / (double)nf > 1e-5, "normal map is flat");
     int nmiss = 0;
     for (int k = 0; k < AP_N_TEETH; k++) nmiss += a.teeth[k].missing;
     uint8_t miss[AP_N_TEETH];
@@ -180,7 +180,7 @@ int main(void)
         int n = 0;
         for (int j = 0; j < 128; j++)
             for (int i = 0; i < 128; i++) {
-                float x = (i + 0.5f) / 64 - 1, y = (j + 0.5f) / 64 - 1, rr = sqrtf(x * x + y * y) * 1.25f;
+                float x = ((float)i + 0.5f) / 64 - 1, y = ((float)j + 0.5f) / 64 - 1, rr = sqrtf(x * x + y * y) * 1.25f;
                 if (rr > 0.6f && rr < 0.75f) { for (int c2 = 0; c2 < 3; c2++) s[c2] += im.data[3 * (j * 128 + i) + c2]; n++; }
             }
         for (int c2 = 0; c2 < 3; c2++) col[k][c2] = (float)(s[c2] / n);

@@ -19,9 +19,9 @@ static void test_bands(void)
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++)
                 for (int c = 0; c < 3; c++) {
-                    float m = s->melanin_min + (s->melanin_max - s->melanin_min) * 0.5f * a;
-                    float e = s->eu_min + (s->eu_max - s->eu_min) * 0.5f * b;
-                    float bl = 0.01f + 0.02f * c, rgb[3];
+                    float m = s->melanin_min + (s->melanin_max - s->melanin_min) * 0.5f * (float)a;
+                    float e = s->eu_min + (s->eu_max - s->eu_min) * 0.5f * (float)b;
+                    float bl = 0.01f + 0.02f * (float)c, rgb[3];
                     ap_skin_albedo(m, e, bl, 0.75f, rgb);
                     float ita = ap_ita_deg(rgb);
                     if (ita < lo) lo = ita;
@@ -74,7 +74,7 @@ static void test_spectra(void)
     float prev = 2.0f;
     for (int k = 0; k <= 20; k++) {
         float rgb[3], lab[3];
-        ap_skin_albedo(0.01f + 0.49f * k / 20.0f, 0.7f, 0.02f, 0.75f, rgb);
+        ap_skin_albedo(0.01f + 0.49f * (float)k / 20.0f, 0.7f, 0.02f, 0.75f, rgb);
         ap_rgb_to_lab(rgb, lab);
         CHECK(lab[0] < prev * 100.0f + 1e-3f, "L* not decreasing with melanin at step %d", k);
         prev = lab[0] / 100.0f;

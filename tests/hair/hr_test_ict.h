@@ -29,14 +29,14 @@ static inline int hr_test_read_obj(const char *path, float **pos, int *nv, int *
     size_t len;
     if (sp_file_read_all(path, &buf, &len, err)) return -1;
     int cap = 32768, n = 0, tcap = 32768, ntri = 0, npoly = 0;
-    float *p = malloc(sizeof(float) * 3 * cap);
-    int *t = tris ? malloc(sizeof(int) * 3 * tcap) : NULL;
+    float *p = malloc(sizeof(float) * 3 * (size_t)cap);
+    int *t = tris ? malloc(sizeof(int) * 3 * (size_t)tcap) : NULL;
     char *line = buf;
     while (line && *line) {
         char *next = strchr(line, '\n');
         if (next) *next++ = 0;
         if (line[0] == 'v' && line[1] == ' ') {
-            if (n == cap) { cap *= 2; p = realloc(p, sizeof(float) * 3 * cap); }
+            if (n == cap) { cap *= 2; p = realloc(p, sizeof(float) * 3 * (size_t)cap); }
             char *e = line + 2;
             for (int k = 0; k < 3; k++) p[n * 3 + k] = strtof(e, &e);
             n++;
@@ -51,7 +51,7 @@ static inline int hr_test_read_obj(const char *path, float **pos, int *nv, int *
             }
             if (npoly < npoly_max)
                 for (int k = 1; k + 1 < c; k++) {
-                    if (ntri == tcap) { tcap *= 2; t = realloc(t, sizeof(int) * 3 * tcap); }
+                    if (ntri == tcap) { tcap *= 2; t = realloc(t, sizeof(int) * 3 * (size_t)tcap); }
                     t[ntri * 3] = idx[0]; t[ntri * 3 + 1] = idx[k]; t[ntri * 3 + 2] = idx[k + 1];
                     ntri++;
                 }
@@ -78,8 +78,8 @@ static inline int hr_test_head_load(hr_test_head *h, int nid, const int *ids, co
     int nd;
     if (hr_test_read_obj(path, &dummy, &nd, &h->tris_closed, &h->ntris_closed, HR_TEST_ICT_NPOLY_CLOSED, err)) return -1;
     free(dummy);
-    h->pos = malloc(sizeof(float) * 3 * h->nverts);
-    memcpy(h->pos, h->tmpl, sizeof(float) * 3 * h->nverts);
+    h->pos = malloc(sizeof(float) * 3 * (size_t)h->nverts);
+    memcpy(h->pos, h->tmpl, sizeof(float) * 3 * (size_t)h->nverts);
     for (int k = 0; k < nid; k++) {
         float *q;
         int nq;

@@ -53,7 +53,7 @@ int main(void)
                         (pa[j * 3 + 2] - pb[j * 3 + 2]) * (pa[j * 3 + 2] - pb[j * 3 + 2]));
         n += 100;
     }
-    double mean_mm = n ? sum / n * 1000 : 1e9;
+    double mean_mm = n ? sum / (double)n * 1000 : 1e9;
     printf("export -> .hair (6000 strands, 32 points) -> import: %ld texels compared, mean strand distance %.2f mm\n",
            n / 100, mean_mm);
     CHECK(n > 100 * 1000, "too few texels compared (%ld)", n / 100);

@@ -33,7 +33,7 @@ static void world_make(world *w, int nid, const int *ids, const float *wts)
     hr_face_marks mk;
     hr_test_face_marks(&w->h, &mk, w->marks);
     REQUIRE(hr_face_build(&w->m, &mk, &w->face, &err) == 0, "%s", err.msg);
-    w->pos_m = malloc(sizeof(float) * 3 * w->h.nverts);
+    w->pos_m = malloc(sizeof(float) * 3 * (size_t)w->h.nverts);
     for (int i = 0; i < 3 * w->h.nverts; i++) w->pos_m[i] = w->h.pos[i] * 0.01f;
 }
 
@@ -148,10 +148,10 @@ static void test_styles(world *w)
                     len += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
                 }
         printf("style %-14s: %5ld scalp strands, mean length %5.1f cm; brows %ld+%ld, lashes %ld\n", hr_style_name(st), nh,
-               nh ? len / nh * 100 : 0.0, count_label(&s, SP_LABEL_EYEBROW_HAIR_RIGHT), count_label(&s, SP_LABEL_EYEBROW_HAIR_LEFT),
+               nh ? len / (double)nh * 100 : 0.0, count_label(&s, SP_LABEL_EYEBROW_HAIR_RIGHT), count_label(&s, SP_LABEL_EYEBROW_HAIR_LEFT),
                count_label(&s, SP_LABEL_EYELASHES));
         if (st == HR_STYLE_BALD) CHECK(nh == 0, "bald has %ld scalp strands", nh);
-        else CHECK(fabs(nh - 4000.0) < 0.06 * 4000, "%s: %ld strands for 4000 requested", hr_style_name(st), nh);
+        else CHECK(fabs((double)nh - 4000.0) < 0.06 * 4000, "%s: %ld strands for 4000 requested", hr_style_name(st), nh);
         CHECK(count_label(&s, SP_LABEL_EYEBROW_HAIR_LEFT) > 100 && count_label(&s, SP_LABEL_EYEBROW_HAIR_RIGHT) > 100, "eyebrows missing");
         CHECK(count_label(&s, SP_LABEL_EYELASHES) > 150, "eyelashes missing");
         for (int i = 0; i < s.nstrands; i++) {
@@ -159,8 +159,8 @@ static void test_styles(world *w)
             if (s.label[i] == SP_LABEL_EYEBROW_HAIR_LEFT && r[0] <= 0) { CHECK(0, "left brow strand on the right"); break; }
             if (s.label[i] == SP_LABEL_EYEBROW_HAIR_RIGHT && r[0] >= 0) { CHECK(0, "right brow strand on the left"); break; }
         }
-        if (st == HR_STYLE_BUZZ) CHECK(len / nh < 0.01, "buzz strands too long");
-        if (st == HR_STYLE_LONG_STRAIGHT) CHECK(len / nh > 0.25, "long hair too short: %g", len / nh);
+        if (st == HR_STYLE_BUZZ) CHECK(len / (double)nh < 0.01, "buzz strands too long");
+        if (st == HR_STYLE_LONG_STRAIGHT) CHECK(len / (double)nh > 0.25, "long hair too short: %g", len / (double)nh);
         hr_strands_free(&s);
     }
 }
@@ -176,7 +176,7 @@ static void test_count_determinism_lod(world *w)
     hr_strands a, b;
     REQUIRE(hr_generate(&p, w->sc, NULL, &w->m, &a, &err) == 0, "%s", err.msg);
     REQUIRE(hr_generate(&p, w->sc, NULL, &w->m, &b, &err) == 0, "%s", err.msg);
-    CHECK(a.nstrands == b.nstrands && a.npoints == b.npoints && !memcmp(a.xyz, b.xyz, sizeof(float) * 3 * a.npoints),
+    CHECK(a.nstrands == b.nstrands && a.npoints == b.npoints && !memcmp(a.xyz, b.xyz, sizeof(float) * 3 * (size_t)a.npoints),
           "generation is not deterministic");
     CHECK(fabs(a.nstrands - 20000.0) < 0.04 * 20000, "%d strands for 20000", a.nstrands);
     /* same style at a quarter of the strands by texture size: the evaluation grid follows */

@@ -95,7 +95,7 @@ int main(void)
         printf("hm head (identity 1.5 sd, yaw 25, pitch -12, roll 6, blink 0.5) %-9s + %-7s: %ld scalp strands, %ld lashes, %ld points tested, %ld inside\n",
                hr_style_name(p.style), hr_facial_name(p.facial), nhair, nlash, tested, inside);
         CHECK(inside == 0, "%ld control points inside the head", inside);
-        CHECK(fabs(nhair - 4000.0) < 0.06 * 4000, "%ld scalp strands for 4000", nhair);
+        CHECK(fabs((double)nhair - 4000.0) < 0.06 * 4000, "%ld scalp strands for 4000", nhair);
         CHECK(nlash > 100, "only %ld lashes", nlash);
         long nbrow = 0;
         for (int i = 0; i < s.nstrands; i++) nbrow += s.label[i] == SP_LABEL_EYEBROW_HAIR_LEFT || s.label[i] == SP_LABEL_EYEBROW_HAIR_RIGHT;

@@ -129,7 +129,7 @@ static void test_scalp_and_resize(const hr_test_head *h)
     double uvmax = 0, dmax = 0;
     for (int j = 0; j < res; j++)
         for (int i = 0; i < res; i++) {
-            float u = (i + 0.5f) / res, v = (j + 0.5f) / res;
+            float u = ((float)i + 0.5f) / (float)res, v = ((float)j + 0.5f) / (float)res;
             float x = 2 * (u - 0.5f), y = 2 * (v - 0.5f);
             if (x * x + y * y > 1) continue;
             inside++;
@@ -163,9 +163,9 @@ static void test_scalp_and_resize(const hr_test_head *h)
         for (int i = 0; i < 256; i++) {
             int tri;
             float bary[3];
-            size_t tx = (size_t)j * 256 + i;
-            s.density[tx] = hr_scalp_locate(sc, (i + 0.5f) / 256, (j + 0.5f) / 256, &tri, bary) == 0;
-            for (int k = 0; k < HR_NCOEF; k++) s.coef[tx * HR_NCOEF + k] = 0.001f * k + 0.0001f * i - 0.0002f * j;
+            size_t tx = (size_t)j * 256 + (size_t)i;
+            s.density[tx] = hr_scalp_locate(sc, ((float)i + 0.5f) / 256, ((float)j + 0.5f) / 256, &tri, bary) == 0;
+            for (int k = 0; k < HR_NCOEF; k++) s.coef[tx * HR_NCOEF + (size_t)k] = 0.001f * (float)k + 0.0001f * (float)i - 0.0002f * (float)j;
         }
     long c256 = hr_style_count(&s, 0.5f);
     const int sizes[] = {64, 128, 512};
@@ -173,14 +173,14 @@ static void test_scalp_and_resize(const hr_test_head *h)
         hr_style d;
         REQUIRE(hr_style_resize(&s, sizes[q], &d, &err) == 0, "%s", err.msg);
         long c = hr_style_count(&d, 0.5f);
-        double expect = c256 * (double)sizes[q] * sizes[q] / (256.0 * 256.0);
+        double expect = (double)c256 * (double)sizes[q] * sizes[q] / (256.0 * 256.0);
         printf("resize 256 -> %d: strands %ld -> %ld (expected %.0f by area)\n", sizes[q], c256, c, expect);
-        CHECK(fabs(c - expect) < 0.03 * expect, "strand count after resize %ld, expected ~%.0f", c, expect);
+        CHECK(fabs((double)c - expect) < 0.03 * expect, "strand count after resize %ld, expected ~%.0f", c, expect);
         /* a linear ramp in the coefficients survives bilinear resampling exactly (away from the border) */
         int i = sizes[q] / 2, j = sizes[q] / 3;
-        float u = (i + 0.5f) / sizes[q], v = (j + 0.5f) / sizes[q];
+        float u = ((float)i + 0.5f) / (float)sizes[q], v = ((float)j + 0.5f) / (float)sizes[q];
         float e0 = 0.001f * 3 + 0.0001f * (u * 256 - 0.5f) - 0.0002f * (v * 256 - 0.5f);
-        CHECK(fabsf(d.coef[((size_t)j * sizes[q] + i) * HR_NCOEF + 3] - e0) < 1e-6f, "bilinear ramp not preserved");
+        CHECK(fabsf(d.coef[((size_t)j * (size_t)sizes[q] + (size_t)i) * HR_NCOEF + 3] - e0) < 1e-6f, "bilinear ramp not preserved");
         hr_style_free(&d);
     }
 
@@ -250,7 +250,7 @@ static void test_hair_roundtrip(const hr_test_head *h)
         p.count[ns] = NP;
         p.first[ns] = (long)ns * NP;
         for (int j = 0; j < NP; j++) { /* metres, y-up -> centimetres, z-up */
-            float *x = src + j * 3, *o = p.xyz + ((size_t)ns * NP + j) * 3;
+            float *x = src + j * 3, *o = p.xyz + ((size_t)ns * NP + (size_t)j) * 3;
             o[0] = x[0] * 100.f; o[1] = -x[2] * 100.f; o[2] = x[1] * 100.f;
         }
         ns++;
@@ -261,7 +261,7 @@ static void test_hair_roundtrip(const hr_test_head *h)
     REQUIRE(hr_hair_write(path, &p, "sphear-gen test", &err) == 0, "%s", err.msg);
     hr_polys q;
     REQUIRE(hr_hair_read(path, &q, &err) == 0, "%s", err.msg);
-    CHECK(q.nstrands == NS && q.npoints == p.npoints && !memcmp(q.xyz, p.xyz, sizeof(float) * 3 * p.npoints),
+    CHECK(q.nstrands == NS && q.npoints == p.npoints && !memcmp(q.xyz, p.xyz, sizeof(float) * 3 * (size_t)p.npoints),
           ".hair read back differs");
     hr_polys_free(&q);
     hr_import_opts o;
@@ -284,7 +284,7 @@ static void test_hair_roundtrip(const hr_test_head *h)
         hr_posed_frame(ps, tri, bary, root, t, b, n);
         hr_strand_eval_tbn(coef, HR_NPTS, w, tbn);
         for (int j = 0; j < HR_NPTS; j++) {
-            const float *x = tbn + j * 3, *tr = truth + ((size_t)i * HR_NPTS + j) * 3;
+            const float *x = tbn + j * 3, *tr = truth + ((size_t)i * HR_NPTS + (size_t)j) * 3;
             double e = 0;
             for (int k = 0; k < 3; k++) {
                 double c = root[k] + x[0] * t[k] + x[1] * b[k] + x[2] * n[k] - tr[k];
@@ -297,8 +297,8 @@ static void test_hair_roundtrip(const hr_test_head *h)
         }
     }
     printf(".hair round trip: %d strands -> %dx%d texture (%ld texels filled) -> strands: mean %.3f mm, max %.3f mm\n",
-           NS, st.res, st.res, hr_style_count(&st, 0.5f), sum / cnt * 1000, mx * 1000);
-    CHECK(sum / cnt < 1.0e-3, "round trip error %g mm", sum / cnt * 1000);
+           NS, st.res, st.res, hr_style_count(&st, 0.5f), sum / (double)cnt * 1000, mx * 1000);
+    CHECK(sum / (double)cnt < 1.0e-3, "round trip error %g mm", sum / (double)cnt * 1000);
     /* not a .hair file */
     REQUIRE(sp_file_write_atomic(path, "HAIX", 4, &err) == 0, "%s", err.msg);
     CHECK(hr_hair_read(path, &q, &err) != 0, "bad magic accepted");

@@ -63,7 +63,7 @@ static void tensor_range(const char *name, size_t *b, size_t *e)
 static void test_midpoint(char *w, const char *name)
 {
     memcpy(w, g_buf, g_len);
-    for (int k = 0; k < 4; k++) w[g_len / 2 + k] ^= (char)0xff;
+    for (int k = 0; k < 4; k++) w[g_len / 2 + (size_t)k] ^= (char)0xff;
     CHECK(refused(name, w, g_len, "corrupt (checksum mismatch in tensor 'identity_deltas')", "midpoint XOR") == 0, "midpoint");
     /* and the same on disk through hm_model_load */
     const char *p = "test-out/model/corrupt-mid.safetensors";
@@ -257,7 +257,7 @@ static void test_cli(char *w)
     snprintf(out, sizeof out, "%s/test-out/model/corrupt-cli-out", cwd);
     snprintf(log, sizeof log, "%s/test-out/model/corrupt-cli.log", cwd);
     memcpy(w, g_buf, g_len);
-    for (int k = 0; k < 4; k++) w[g_len / 2 + k] ^= (char)0xff;
+    for (int k = 0; k < 4; k++) w[g_len / 2 + (size_t)k] ^= (char)0xff;
     sp_err err;
     REQUIRE(sp_file_write_atomic(path, w, g_len, &err) == 0, "%s", err.msg);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'; '%s' '%s/recipes/quickstart.toml' --model '%s' -n 1 -o '%s' --set image.width=32 "

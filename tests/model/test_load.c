@@ -74,7 +74,7 @@ int main(void)
     REQUIRE(h2, "second head");
     for (int s = 0; s < 3; s++) {
         hm_params p;
-        random_params(&p, 100 + s);
+        random_params(&p, 100 + (uint64_t)s);
         REQUIRE(hm_eval(m, &p, h, &err) == 0, "%s", err.msg);
         hm_params q;
         random_params(&q, 999);
