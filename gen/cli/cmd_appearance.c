@@ -37,7 +37,6 @@ typedef struct ap_src {
     hm_model *model;
     hm_head *head;
     void *synth;
-    sc_surface *head_surf;
     ap_surface surf;
     int real;
 } ap_src;
@@ -53,9 +52,8 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
             s->head = hm_head_new(s->model);
             hm_params hp;
             hm_params_neutral(&hp);
-            if (s->head && hm_eval(s->model, &hp, s->head, &e2) == 0 &&
-                (s->head_surf = sc_surface_new(s->head, &e2)) != NULL) {
-                s->surf = *sc_surface_ap(s->head_surf);
+            if (s->head && hm_eval(s->model, &hp, s->head, &e2) == 0) {
+                sc_ap_surface(s->head, &s->surf);
                 s->real = 1;
                 fprintf(stderr, "appearance: surface from model %s\n", path);
                 return 0;
@@ -76,7 +74,6 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
 
 static void ap_src_close(ap_src *s)
 {
-    sc_surface_free(s->head_surf);
     if (s->head) hm_head_free(s->head);
     if (s->model) hm_model_free(s->model);
     ap_surface_synthetic_free(s->synth);

@@ -155,14 +155,12 @@ pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err 
     {
         hm_params n0;
         hm_params_neutral(&n0);
+        ap_surface surf;
         p->head0 = hm_head_new(m);
         if (!p->head0) { sp_err_set(err, "out of memory (head)"); goto fail; }
         if (hm_eval(m, &n0, p->head0, err)) goto fail;
-        sc_surface *surf = sc_surface_new(p->head0, err);
-        if (!surf) goto fail;
-        int rc = ap_surface_raster(sc_surface_ap(surf), PL_SKIN_RES, &p->raster, err);
-        sc_surface_free(surf);
-        if (rc) goto fail;
+        sc_ap_surface(p->head0, &surf);
+        if (ap_surface_raster(&surf, PL_SKIN_RES, &p->raster, err)) goto fail;
     }
     return p;
 fail:

@@ -168,28 +168,39 @@ typedef struct ap_anchors {
 void ap_anchors_from_landmarks(const float lm[3 * 478], const float eye_centre[2][3], ap_anchors *a);
 
 /* What a triangle is, as far as appearance is concerned (ap_surface.tri_kind). Teeth are kinds
- * AP_KIND_TOOTH0 + k, k in ap_teeth_missing's tooth order. Each kind but OTHER is textured by
- * one tile: FACE by AP_TILE_FACE, HEAD_NECK by HEAD, GUMS_TONGUE by MOUTH, the teeth by TEETH,
- * EYEBALL_RIGHT by EYE (the left eyeball shares its UV layout, and so its texture, but is not
- * rasterised). */
+ * AP_KIND_TOOTH0 + k, k in ap_teeth_missing's tooth order. The kinds appearance textures, each
+ * from one tile: FACE (AP_TILE_FACE), HEAD_NECK (HEAD), GUMS_TONGUE (MOUTH), the teeth (TEETH) and
+ * EYEBALL_RIGHT (EYE; the left eyeball shares its UV layout, and so its texture, but is not
+ * rasterised). Every other kind (and any value past AP_KIND_COUNT) is ignored. The numbering is
+ * the head model's part numbering (gen/scene/sc_surface.c checks it at compile time), so a head's
+ * per-triangle part array serves as the kind array as it is. */
 enum ap_kind {
     AP_KIND_FACE = 0,
     AP_KIND_HEAD_NECK,
+    AP_KIND_MOUTH_SOCKET,
+    AP_KIND_EYE_SOCKET_LEFT,
+    AP_KIND_EYE_SOCKET_RIGHT,
     AP_KIND_GUMS_TONGUE,
-    AP_KIND_TOOTH0,                                     /* 32 kinds, one per tooth */
-    AP_KIND_EYEBALL_RIGHT = AP_KIND_TOOTH0 + AP_N_TEETH, /* inner opaque shell (iris + sclera) */
-    AP_KIND_EYEBALL_LEFT,
-    AP_KIND_OTHER,                                      /* not textured here: sockets, corneas, ... */
+    AP_KIND_TOOTH0,                                    /* 32 kinds, one per tooth */
+    AP_KIND_CORNEA_LEFT = AP_KIND_TOOTH0 + AP_N_TEETH, /* outer clear shell */
+    AP_KIND_EYEBALL_LEFT,                              /* inner opaque shell (iris + sclera) */
+    AP_KIND_CORNEA_RIGHT,
+    AP_KIND_EYEBALL_RIGHT,
+    AP_KIND_LACRIMAL_LEFT,
+    AP_KIND_LACRIMAL_RIGHT,
+    AP_KIND_EYELASHES_LEFT,
+    AP_KIND_EYELASHES_RIGHT,
     AP_KIND_COUNT
 };
 
-/* Per-triangle region bits (ap_surface.tri_region). */
+/* Per-triangle region bits (ap_surface.tri_region) appearance reads; other bits are ignored. Bit
+ * values are the head model's region bits (checked like the kinds). */
 enum ap_region {
-    AP_REGION_BEARD = 1u << 0 /* cheeks, jaw, chin, upper lip, upper neck: where stubble grows */
+    AP_REGION_BEARD = 1u << 3 /* cheeks, jaw, chin, upper lip, upper neck: where stubble grows */
 };
 
 /* A triangle surface with per-vertex UVs and template positions and per-triangle kind, label
- * and region bits (arrays are borrowed, not copied). gen/scene's sc_surface makes one from an
+ * and region bits (arrays are borrowed, not copied). gen/scene's sc_ap_surface makes one from an
  * evaluated head. */
 typedef struct ap_surface {
     int nverts;

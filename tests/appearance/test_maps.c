@@ -47,13 +47,12 @@ int main(void)
     void *synth = NULL;
     hm_model *model = NULL;
     hm_head *head = NULL;
-    sc_surface *head_surf = NULL;
     const char *mp = getenv("SPHEAR_MODEL");
     if (!mp) mp = "";
     if (*mp && sp_path_exists(mp) && hm_model_load(mp, &model, &err) == 0 && (head = hm_head_new(model))) {
         hm_params hp;
         hm_params_neutral(&hp);
-        if (hm_eval(model, &hp, head, &err) == 0 && (head_surf = sc_surface_new(head, &err))) surf = *sc_surface_ap(head_surf);
+        if (hm_eval(model, &hp, head, &err) == 0) sc_ap_surface(head, &surf);
         else { hm_head_free(head); head = NULL; }
     }
     if (!head) {
@@ -194,7 +193,6 @@ int main(void)
     ap_maps_free(&b);
     ap_maps_free(&c);
     ap_raster_free(r);
-    sc_surface_free(head_surf);
     if (head) hm_head_free(head);
     if (model) hm_model_free(model);
     ap_surface_synthetic_free(synth);

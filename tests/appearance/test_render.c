@@ -103,11 +103,10 @@ int main(void)
     hm_params hp;
     hm_params_neutral(&hp);
     REQUIRE(hm_eval(model, &hp, h0, &err) == 0, "%s", err.msg);
-    sc_surface *surf = sc_surface_new(h0, &err);
-    REQUIRE(surf, "%s", err.msg);
+    ap_surface surf;
+    sc_ap_surface(h0, &surf);
     ap_raster *r = NULL;
-    REQUIRE(ap_surface_raster(sc_surface_ap(surf), 128, &r, &err) == 0, "%s", err.msg);
-    sc_surface_free(surf);
+    REQUIRE(ap_surface_raster(&surf, 128, &r, &err) == 0, "%s", err.msg);
 
     /* a seed whose selection drops at least one incisor (positions 6..9 of either arch) */
     ap_params p;
