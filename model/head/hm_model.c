@@ -229,51 +229,47 @@ static void nonzero_range(const float *d, int nv0, int *lo, int *hi)
     *hi = b;
 }
 
-/* Everything after the container: format version, checksums, tensors, value checks. */
-static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
+/* format version, checksums, delta type, expression names */
+static int load_header(hm_st_file *f, hm_model *m, sp_err *err)
 {
     const char *path = f->path;
-    hm_model *m = calloc(1, sizeof *m);
-    if (!m) return sp_err_set(err, "out of memory");
-    hm_st_tensor t;
     const char *fv = hm_st_meta_get(f, "format_version");
-    if (!fv || atoi(fv) != HM_FORMAT_VERSION) {
-        sp_err_input(err, "%s: model format version %s, this build reads version %d%s (rebuild it with "
-                     "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION,
-                     fv && atoi(fv) < HM_FORMAT_VERSION ? "; older files carry no checksums" : "", path);
-        goto fail;
-    }
-    if (!f->header_crc) {
-        sp_err_input(err, "%s: model file is corrupt (its header checksum is missing); rebuild it with 'sphear-gen model build'", path);
-        goto fail;
-    }
-    if (hm_st_verify(f, err)) goto fail;
+    if (!fv || atoi(fv) != HM_FORMAT_VERSION)
+        return sp_err_input(err, "%s: model format version %s, this build reads version %d%s (rebuild it with "
+                            "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION,
+                            fv && atoi(fv) < HM_FORMAT_VERSION ? "; older files carry no checksums" : "", path);
+    if (!f->header_crc)
+        return sp_err_input(err, "%s: model file is corrupt (its header checksum is missing); rebuild it with 'sphear-gen model build'", path);
+    if (hm_st_verify(f, err)) return -1;
     const char *dd = hm_st_meta_get(f, "deltas_dtype");
     m->deltas_f16 = dd && strcmp(dd, "F16") == 0;
     const char *names = hm_st_meta_get(f, "expression_names");
-    {
-        cJSON *a = names ? cJSON_Parse(names) : NULL;
-        int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
-        for (int i = 0; ok && i < HM_N_EXPRESSION; i++) {
-            cJSON *s = cJSON_GetArrayItem(a, i);
-            ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
-        }
-        cJSON_Delete(a);
-        if (!ok) { sp_err_input(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path); goto fail; }
+    cJSON *a = names ? cJSON_Parse(names) : NULL;
+    int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
+    for (int i = 0; ok && i < HM_N_EXPRESSION; i++) {
+        cJSON *s = cJSON_GetArrayItem(a, i);
+        ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
     }
-    if (hm_st_get(f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    cJSON_Delete(a);
+    if (!ok) return sp_err_input(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path);
+    return 0;
+}
+
+/* the sizes and the large tensors (copied, value-checked) */
+static int load_arrays(hm_st_file *f, hm_model *m, sp_err *err)
+{
+    hm_st_tensor t;
+    if (hm_st_get(f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) return -1;
     m->nv0 = (int)t.shape[0];
-    if (hm_st_get(f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) goto fail;
+    if (hm_st_get(f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) return -1;
     m->nv = (int)t.shape[0];
-    if (hm_st_get(f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    if (hm_st_get(f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) return -1;
     m->nt = (int)t.shape[0];
-    if (m->nv0 < 3 || m->nv < 3 || m->nt < 1) {
-        sp_err_input(err, "%s: model file is corrupt: %d welded vertices, %d vertices, %d triangles (expected at least "
-                     "3, 3 and 1)", path, m->nv0, m->nv, m->nt);
-        goto fail;
-    }
+    if (m->nv0 < 3 || m->nv < 3 || m->nt < 1)
+        return sp_err_input(err, "%s: model file is corrupt: %d welded vertices, %d vertices, %d triangles (expected at least "
+                            "3, 3 and 1)", f->path, m->nv0, m->nv, m->nt);
     int64_t s_v0[2] = {m->nv0, 3}, s_v[1] = {m->nv}, s_uv[2] = {m->nv, 2}, s_t[2] = {m->nt, 3},
-            s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3}, s_pr[2] = {HM_PART_COUNT, 2};
+            s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3};
     if (get_floats(f, "template", 2, s_v0, -HM_MAX_COORD_M, HM_MAX_COORD_M, &m->tmpl0, &t, err) ||
         get_copy(f, "vertex_source", "I32", 1, s_v, (void **)&m->out_src, &t, err) ||
         get_floats(f, "uv", 2, s_uv, -1000.f, 1000.f, &m->uv, &t, err) ||
@@ -286,78 +282,88 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
         get_deltas(f, "identity_deltas", m->deltas_f16, HM_N_IDENTITY, m->nv0, &m->id_d, err) ||
         get_deltas(f, "expression_deltas", m->deltas_f16, HM_N_EXPRESSION, m->nv0, &m->ex_d, err) ||
         get_deltas(f, "pupil_deltas", m->deltas_f16, HM_N_PUPIL, m->nv0, &m->pu_d, err))
-        goto fail;
-    {
-        int32_t pr[2 * HM_PART_COUNT], er[4];
-        float eo[6], ea[6], el[8], nk[5];
-        if (hm_st_get(f, "part_ranges", "I32", 2, s_pr, &t, err)) goto fail;
-        memcpy(pr, t.data, sizeof pr);
-        if (hm_st_get(f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) goto fail;
-        memcpy(er, t.data, sizeof er);
-        if (get_small(f, "eye_centre_offset", 2, (int64_t[]){2, 3}, -1.f, 1.f, eo, 6, err) ||
-            get_small(f, "eye_axis", 2, (int64_t[]){2, 3}, -1.01f, 1.01f, ea, 6, err) ||
-            get_small(f, "eye_look_deg", 2, (int64_t[]){2, 4}, -360.f, 360.f, el, 8, err) ||
-            get_small(f, "neck_pivot_blend", 1, (int64_t[]){5}, -HM_MAX_COORD_M, HM_MAX_COORD_M, nk, 5, err))
-            goto fail;
-        if (!(nk[4] > nk[3])) {
-            sp_err_input(err, "%s: model file is corrupt: neck blend starts at y = %g m and ends at y = %g m (expected "
-                         "start < end)", path, (double)nk[3], (double)nk[4]);
-            goto fail;
-        }
-        if (hm_st_get(f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) goto fail;
-        memcpy(m->ict68, t.data, sizeof m->ict68);
-        for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
-        for (int e = 0; e < 2; e++) {
-            m->eye[e].rot_lo = er[2 * e];
-            m->eye[e].rot_hi = er[2 * e + 1];
-            for (int k = 0; k < 3; k++) { m->eye[e].centre_off[k] = eo[3 * e + k]; m->eye[e].axis[k] = ea[3 * e + k]; }
-            for (int k = 0; k < 4; k++) m->eye[e].look_deg[k] = el[4 * e + k];
-        }
-        for (int k = 0; k < 3; k++) m->neck_pivot[k] = nk[k];
-        m->neck_y0 = nk[3];
-        m->neck_y1 = nk[4];
-        for (int e = 0; e < 2; e++)
-            for (int k = 0; k < 2; k++) {
-                if (get_copy(f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) goto fail;
-                m->lid_n[e][k] = (int)t.shape[0];
-            }
+        return -1;
+    return 0;
+}
+
+/* part ranges, eyes, neck, ICT's 68 points, lid margins */
+static int load_small_tensors(hm_st_file *f, hm_model *m, sp_err *err)
+{
+    hm_st_tensor t;
+    int64_t s_pr[2] = {HM_PART_COUNT, 2};
+    int32_t pr[2 * HM_PART_COUNT], er[4];
+    float eo[6], ea[6], el[8], nk[5];
+    if (hm_st_get(f, "part_ranges", "I32", 2, s_pr, &t, err)) return -1;
+    memcpy(pr, t.data, sizeof pr);
+    if (hm_st_get(f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) return -1;
+    memcpy(er, t.data, sizeof er);
+    if (get_small(f, "eye_centre_offset", 2, (int64_t[]){2, 3}, -1.f, 1.f, eo, 6, err) ||
+        get_small(f, "eye_axis", 2, (int64_t[]){2, 3}, -1.01f, 1.01f, ea, 6, err) ||
+        get_small(f, "eye_look_deg", 2, (int64_t[]){2, 4}, -360.f, 360.f, el, 8, err) ||
+        get_small(f, "neck_pivot_blend", 1, (int64_t[]){5}, -HM_MAX_COORD_M, HM_MAX_COORD_M, nk, 5, err))
+        return -1;
+    if (!(nk[4] > nk[3]))
+        return sp_err_input(err, "%s: model file is corrupt: neck blend starts at y = %g m and ends at y = %g m (expected "
+                            "start < end)", f->path, (double)nk[3], (double)nk[4]);
+    if (hm_st_get(f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) return -1;
+    memcpy(m->ict68, t.data, sizeof m->ict68);
+    for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
+    for (int e = 0; e < 2; e++) {
+        m->eye[e].rot_lo = er[2 * e];
+        m->eye[e].rot_hi = er[2 * e + 1];
+        for (int k = 0; k < 3; k++) { m->eye[e].centre_off[k] = eo[3 * e + k]; m->eye[e].axis[k] = ea[3 * e + k]; }
+        for (int k = 0; k < 4; k++) m->eye[e].look_deg[k] = el[4 * e + k];
     }
-    /* validate indices: a corrupt file must give an error, not a crash */
+    for (int k = 0; k < 3; k++) m->neck_pivot[k] = nk[k];
+    m->neck_y0 = nk[3];
+    m->neck_y1 = nk[4];
+    for (int e = 0; e < 2; e++)
+        for (int k = 0; k < 2; k++) {
+            if (get_copy(f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) return -1;
+            m->lid_n[e][k] = (int)t.shape[0];
+        }
+    return 0;
+}
+
+/* validate indices: a corrupt file must give an error, not a crash */
+static int load_validate(const hm_model *m, const char *path, sp_err *err)
+{
     for (int i = 0; i < m->nv; i++)
-        if (m->out_src[i] >= (uint32_t)m->nv0) { sp_err_input(err, "%s: model file is corrupt: vertex_source[%d] = %u, expected < %d", path, i, m->out_src[i], m->nv0); goto fail; }
+        if (m->out_src[i] >= (uint32_t)m->nv0) return sp_err_input(err, "%s: model file is corrupt: vertex_source[%d] = %u, expected < %d", path, i, m->out_src[i], m->nv0);
     for (int i = 0; i < 3 * m->nt; i++)
-        if (m->tris[i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: triangles[%d] has vertex %u, expected < %d", path, i / 3, m->tris[i], m->nv); goto fail; }
+        if (m->tris[i] >= (uint32_t)m->nv) return sp_err_input(err, "%s: model file is corrupt: triangles[%d] has vertex %u, expected < %d", path, i / 3, m->tris[i], m->nv);
     for (int i = 0; i < m->nt; i++)
-        if (m->tri_part[i] >= HM_PART_COUNT) { sp_err_input(err, "%s: model file is corrupt: triangle_part[%d] = %d, expected < %d", path, i, m->tri_part[i], HM_PART_COUNT); goto fail; }
+        if (m->tri_part[i] >= HM_PART_COUNT) return sp_err_input(err, "%s: model file is corrupt: triangle_part[%d] = %d, expected < %d", path, i, m->tri_part[i], HM_PART_COUNT);
     for (int l = 0; l < HM_N_LANDMARKS; l++) {
         /* a landmark is three vertices, or (iris centres) none */
         const int32_t *v = m->lm_vid + 3 * l;
         int none = v[0] == -1 && v[1] == -1 && v[2] == -1, centre = l == 468 || l == 473;
         int ok = (none && centre) || (v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < m->nv0 && v[1] < m->nv0 && v[2] < m->nv0);
-        if (!ok) { sp_err_input(err, "%s: model file is corrupt: landmark_vertices[%d] = (%d, %d, %d) out of range", path, l, v[0], v[1], v[2]); goto fail; }
+        if (!ok) return sp_err_input(err, "%s: model file is corrupt: landmark_vertices[%d] = (%d, %d, %d) out of range", path, l, v[0], v[1], v[2]);
     }
     for (int p = 0; p < HM_PART_COUNT; p++)
-        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] > m->nt - m->part_count[p]) {
-            sp_err_input(err, "%s: model file is corrupt: part_ranges[%d] = (%d, %d) outside the %d triangles", path, p,
-                         m->part_first[p], m->part_count[p], m->nt);
-            goto fail;
-        }
+        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] > m->nt - m->part_count[p])
+            return sp_err_input(err, "%s: model file is corrupt: part_ranges[%d] = (%d, %d) outside the %d triangles", path, p,
+                                m->part_first[p], m->part_count[p], m->nt);
     for (int e = 0; e < 2; e++) {
-        if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi) {
-            sp_err_input(err, "%s: model file is corrupt: eye_rotated_range[%d] = [%d, %d) outside the %d welded vertices", path, e,
-                         m->eye[e].rot_lo, m->eye[e].rot_hi, m->nv0);
-            goto fail;
-        }
+        if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi)
+            return sp_err_input(err, "%s: model file is corrupt: eye_rotated_range[%d] = [%d, %d) outside the %d welded vertices", path, e,
+                                m->eye[e].rot_lo, m->eye[e].rot_hi, m->nv0);
         for (int k = 0; k < 2; k++)
             for (int i = 0; i < m->lid_n[e][k]; i++)
-                if (m->lid[e][k][i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: %s[%d] out of range", path, lid_tensor[e][k], i); goto fail; }
+                if (m->lid[e][k][i] >= (uint32_t)m->nv) return sp_err_input(err, "%s: model file is corrupt: %s[%d] out of range", path, lid_tensor[e][k], i);
     }
     for (int i = 0; i < 68; i++)
-        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) { sp_err_input(err, "%s: model file is corrupt: ict68_vertices[%d] out of range", path, i); goto fail; }
-    /* derived arrays */
+        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) return sp_err_input(err, "%s: model file is corrupt: ict68_vertices[%d] out of range", path, i);
+    return 0;
+}
+
+/* derived arrays: template per output vertex, welded triangles, ICT -> output ids, delta ranges */
+static int load_derive(hm_model *m, sp_err *err)
+{
     m->tmpl = malloc(sizeof(float) * 3 * (size_t)m->nv);
     m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)m->nt);
-    if (!m->tmpl || !m->wtris) { sp_err_set(err, "out of memory"); goto fail; }
+    if (!m->tmpl || !m->wtris) return sp_err_set(err, "out of memory");
     for (int i = 0; i < m->nv; i++)
         for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + (uint32_t)k];
     for (int i = 0; i < 3 * m->nt; i++) m->wtris[i] = m->out_src[m->tris[i]];
@@ -369,11 +375,21 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
     }
     for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
     for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
+    return 0;
+}
+
+/* Everything after the container: format version, checksums, tensors, value checks. */
+static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
+{
+    hm_model *m = calloc(1, sizeof *m);
+    if (!m) return sp_err_set(err, "out of memory");
+    if (load_header(f, m, err) || load_arrays(f, m, err) || load_small_tensors(f, m, err) ||
+        load_validate(m, f->path, err) || load_derive(m, err)) {
+        hm_model_free(m);
+        return -1;
+    }
     *out = m;
     return 0;
-fail:
-    hm_model_free(m);
-    return -1;
 }
 
 int hm_model_load(const char *path, hm_model **out, sp_err *err)
