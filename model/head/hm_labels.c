@@ -132,12 +132,10 @@ static int lid_polyline(const hm_model *m, const float *lm, const int *ids, int 
     return 0;
 }
 
-int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
+/* template normals per welded vertex (cm-free: direction only), and which output vertices the
+ * face part uses */
+static void lab_normals(const hm_model *m, float *vn, char *is_face_out)
 {
-    /* template normals per welded vertex (cm-free: direction only) */
-    float *vn = calloc(3 * (size_t)m->nv0, sizeof(float));
-    char *is_face_out = calloc((size_t)m->nv, 1);
-    if (!vn || !is_face_out) { free(vn); free(is_face_out); return sp_err_set(err, "out of memory"); }
     for (int t = 0; t < m->nt; t++) {
         const uint32_t *tv = m->wtris + 3 * t;
         const float *a = m->tmpl0 + 3 * tv[0], *b = m->tmpl0 + 3 * tv[1], *c = m->tmpl0 + 3 * tv[2];
@@ -152,121 +150,164 @@ int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
         float *n = vn + 3 * i, l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         if (l > 0) { n[0] /= l; n[1] /= l; n[2] /= l; }
     }
-    /* polygons (cm) */
+}
+
+/* The landmark polygons (cm) and planes the skin labels are cut by. */
+typedef struct lab_ctx {
     p2 lipo[NELEM(lip_outer)], liu[NELEM(lip_inner_upper)], lil[NELEM(lip_inner_lower)];
     p2 nose_in[NELEM(nose_pts)], nose_h[2 * NELEM(nose_pts)];
     p2 brow[2][NELEM(brow_r)], lid[2][NELEM(lid_ring_r)], oval[NELEM(face_oval)];
-    poly_of(lm, lip_outer, NELEM(lip_outer), 0, lipo);
-    poly_of(lm, lip_inner_upper, NELEM(lip_inner_upper), 0, liu);
-    poly_of(lm, lip_inner_lower, NELEM(lip_inner_lower), 0, lil);
-    poly_of(lm, nose_pts, NELEM(nose_pts), 0, nose_in);
-    int nh = hull(nose_in, NELEM(nose_pts), nose_h);
-    poly_of(lm, face_oval, NELEM(face_oval), 0, oval);
+    int nh;
+    double y_ear_bottom, z_ear;
+    double P[3][3], pn[3]; /* neck plane: a point (P[0]) and the upward normal */
+    double y_nose_base, y_alar;
+} lab_ctx;
+
+static void lab_ctx_init(lab_ctx *L, const hm_model *m, const float *lm)
+{
+    poly_of(lm, lip_outer, NELEM(lip_outer), 0, L->lipo);
+    poly_of(lm, lip_inner_upper, NELEM(lip_inner_upper), 0, L->liu);
+    poly_of(lm, lip_inner_lower, NELEM(lip_inner_lower), 0, L->lil);
+    poly_of(lm, nose_pts, NELEM(nose_pts), 0, L->nose_in);
+    L->nh = hull(L->nose_in, NELEM(nose_pts), L->nose_h);
+    poly_of(lm, face_oval, NELEM(face_oval), 0, L->oval);
     for (int e = 0; e < 2; e++) {
-        poly_of(lm, brow_r, NELEM(brow_r), e == HM_EYE_LEFT, brow[e]);
-        poly_of(lm, lid_ring_r, NELEM(lid_ring_r), e == HM_EYE_LEFT, lid[e]);
+        poly_of(lm, brow_r, NELEM(brow_r), e == HM_EYE_LEFT, L->brow[e]);
+        poly_of(lm, lid_ring_r, NELEM(lid_ring_r), e == HM_EYE_LEFT, L->lid[e]);
     }
     /* ear bottom: 1.5 cm below the face oval's points at the ears (234/454) */
-    double y_ear_bottom = 0.5 * (lm[3 * 234 + 1] + lm[3 * 454 + 1]) - 1.5;
-    double z_ear = 0.5 * (lm[3 * 234 + 2] + lm[3 * 454 + 2]);
+    L->y_ear_bottom = 0.5 * (lm[3 * 234 + 1] + lm[3 * 454 + 1]) - 1.5;
+    L->z_ear = 0.5 * (lm[3 * 234 + 2] + lm[3 * 454 + 2]);
     /* neck plane: through the chin (ICT 68-pt 8) and both ear lobes */
-    double P[3][3];
+    double (*P)[3] = L->P, *pn = L->pn;
     for (int j = 0; j < 3; j++) P[0][j] = 100.0 * m->tmpl0[3 * hm_ict_to_welded(m->ict68[8]) + j];
-    P[1][0] = -6; P[1][1] = y_ear_bottom; P[1][2] = z_ear - 0.5;
-    P[2][0] = 6; P[2][1] = y_ear_bottom; P[2][2] = z_ear - 0.5;
+    P[1][0] = -6; P[1][1] = L->y_ear_bottom; P[1][2] = L->z_ear - 0.5;
+    P[2][0] = 6; P[2][1] = L->y_ear_bottom; P[2][2] = L->z_ear - 0.5;
     double u[3] = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]}, v[3] = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
-    double pn[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    pn[0] = u[1] * v[2] - u[2] * v[1];
+    pn[1] = u[2] * v[0] - u[0] * v[2];
+    pn[2] = u[0] * v[1] - u[1] * v[0];
     if (pn[1] < 0) for (int j = 0; j < 3; j++) pn[j] = -pn[j]; /* normal points up */
     double pl = sqrt(pn[0] * pn[0] + pn[1] * pn[1] + pn[2] * pn[2]);
     for (int j = 0; j < 3; j++) pn[j] /= pl;
-    double y_nose_base = lm[3 * 2 + 1], y_alar = 0.5 * (lm[3 * 64 + 1] + lm[3 * 294 + 1]);
+    L->y_nose_base = lm[3 * 2 + 1];
+    L->y_alar = 0.5 * (lm[3 * 64 + 1] + lm[3 * 294 + 1]);
+}
 
-    for (int t = 0; t < m->nt; t++) {
-        int part = m->tri_part[t];
-        const uint32_t *tv = m->wtris + 3 * t;
-        double c[3] = {0, 0, 0}, n[3] = {0, 0, 0}, uvc[2] = {0, 0};
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) { c[j] += 100.0 / 3 * m->tmpl0[3 * tv[k] + (uint32_t)j]; n[j] += vn[3 * tv[k] + (uint32_t)j] / 3; }
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 2; j++) uvc[j] += m->uv[2 * m->tris[3 * t + k] + (uint32_t)j] / 3;
-        uint8_t lab = SP_LABEL_SKIN, reg = 0;
-        if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) lab = SP_LABEL_TEETH;
-        else if (part == HM_PART_MOUTH_SOCKET) lab = SP_LABEL_MOUTH_INTERIOR;
-        else if (part == HM_PART_GUMS_TONGUE) {
-            /* gums hold the teeth: within 3.5 mm of a tooth vertex; the rest is tongue */
-            double bd = 1e30;
-            for (int i = m->part_first[HM_PART_TOOTH0]; i < m->part_first[HM_PART_TOOTH0 + HM_N_TEETH - 1] + m->part_count[HM_PART_TOOTH0 + HM_N_TEETH - 1]; i += 3) {
-                const float *q = m->tmpl0 + 3 * m->wtris[3 * i];
-                double d = pow(100 * q[0] - c[0], 2) + pow(100 * q[1] - c[1], 2) + pow(100 * q[2] - c[2], 2);
-                if (d < bd) bd = d;
-            }
-            lab = sqrt(bd) < 0.35 ? SP_LABEL_GUMS : SP_LABEL_TONGUE;
-        } else if (part == HM_PART_EYE_SOCKET_LEFT) lab = SP_LABEL_EYELID_LEFT;
-        else if (part == HM_PART_EYE_SOCKET_RIGHT) lab = SP_LABEL_EYELID_RIGHT;
-        else if (part == HM_PART_LACRIMAL_LEFT || part == HM_PART_LACRIMAL_RIGHT) lab = SP_LABEL_TEAR_LINE;
-        else if (part == HM_PART_EYELASHES_LEFT || part == HM_PART_EYELASHES_RIGHT) lab = SP_LABEL_EYELASHES;
-        else if (part >= HM_PART_CORNEA_LEFT && part <= HM_PART_EYEBALL_RIGHT) {
-            int left = part == HM_PART_CORNEA_LEFT || part == HM_PART_EYEBALL_LEFT;
-            const hm_eye *E = &m->eye[left ? HM_EYE_LEFT : HM_EYE_RIGHT];
-            double s[3] = {0, 0, 0};
-            for (int i = E->rot_lo; i < E->rot_hi; i++)
-                for (int j = 0; j < 3; j++) s[j] += m->tmpl0[3 * i + j];
-            double d[3], h = 0, r2 = 0;
-            for (int j = 0; j < 3; j++) {
-                d[j] = c[j] - 100.0 * (s[j] / (E->rot_hi - E->rot_lo) + E->centre_off[j]);
-                h += d[j] * E->axis[j];
-            }
-            for (int j = 0; j < 3; j++) r2 += pow(d[j] - h * E->axis[j], 2);
-            double rho = sqrt(r2);
-            /* ICT's pupil is a funnel into the open inner shell: the camera sees through it onto
-             * the shell's far half, which nothing else ever shows, so that half is pupil too. */
-            int inner = part == HM_PART_EYEBALL_LEFT || part == HM_PART_EYEBALL_RIGHT;
-            if ((h > 0 && rho < 0.2) || (inner && h <= 0))
-                lab = left ? SP_LABEL_PUPIL_LEFT : SP_LABEL_PUPIL_RIGHT;
-            else if (h > 0 && rho < 0.6) lab = left ? SP_LABEL_IRIS_LEFT : SP_LABEL_IRIS_RIGHT;
-            else lab = left ? SP_LABEL_SCLERA_LEFT : SP_LABEL_SCLERA_RIGHT;
-        } else {
-            /* skin of the face / head and neck */
-            double x = c[0], y = c[1];
-            int front = n[2] > 0.2;
-            double below = (c[0] - P[0][0]) * pn[0] + (c[1] - P[0][1]) * pn[1] + (c[2] - P[0][2]) * pn[2];
-            int in_oval = in_poly(oval, NELEM(face_oval), x, y) && c[2] > z_ear;
-            double ufr = uvc[0] - floor(uvc[0]);
-            int ear_uv = part == HM_PART_FACE && uvc[0] < 1.0 &&
-                         (pow(ufr - 0.055, 2) + pow(uvc[1] - 0.6, 2) < 0.1 * 0.1 ||
-                          pow(ufr - 0.945, 2) + pow(uvc[1] - 0.6, 2) < 0.1 * 0.1);
-            if (ear_uv && fabs(x) > 6.0) lab = x > 0 ? SP_LABEL_EAR_LEFT : SP_LABEL_EAR_RIGHT;
-            else if (front && in_oval && in_poly(lipo, NELEM(lip_outer), x, y)) {
-                double yu = poly_y_at(liu, NELEM(lip_inner_upper), x), yl = poly_y_at(lil, NELEM(lip_inner_lower), x);
-                lab = y > 0.5 * (yu + yl) ? SP_LABEL_LIP_UPPER : SP_LABEL_LIP_LOWER;
-                reg |= HM_REGION_LIPS;
-            } else if (front && in_oval && in_poly(nose_h, nh, x, y)) lab = SP_LABEL_NOSE;
-            else if (front && in_oval && in_poly(brow[HM_EYE_RIGHT], NELEM(brow_r), x, y)) { lab = SP_LABEL_EYEBROW_RIGHT; reg |= HM_REGION_BROW_RIGHT; }
-            else if (front && in_oval && in_poly(brow[HM_EYE_LEFT], NELEM(brow_r), x, y)) { lab = SP_LABEL_EYEBROW_LEFT; reg |= HM_REGION_BROW_LEFT; }
-            else if (in_oval && in_poly(lid[HM_EYE_RIGHT], NELEM(lid_ring_r), x, y)) { lab = SP_LABEL_EYELID_RIGHT; reg |= HM_REGION_EYELID_RIGHT; }
-            else if (in_oval && in_poly(lid[HM_EYE_LEFT], NELEM(lid_ring_r), x, y)) { lab = SP_LABEL_EYELID_LEFT; reg |= HM_REGION_EYELID_LEFT; }
-            else if (below < 0 && c[2] > z_ear - 4.5) lab = SP_LABEL_NECK;
-            else if (!in_oval && y > y_ear_bottom) { lab = SP_LABEL_SCALP; reg |= HM_REGION_SCALP; }
-            else if (c[2] < z_ear - 4.5) lab = SP_LABEL_NECK; /* nape, behind the ears */
-            /* beard: lower face below the cheek line from the ear side to the alae, and the
-             * upper neck under the jaw */
-            if (lab == SP_LABEL_SKIN && y < y_alar + (fabs(x) / 6.5) * (y_ear_bottom + 1.5 - y_alar) && y < y_nose_base + 0.3 + fabs(x))
-                reg |= HM_REGION_BEARD;
-            if (lab == SP_LABEL_NECK && below > -4.0 && c[2] > z_ear - 1.0) reg |= HM_REGION_BEARD;
-        }
-        /* brows for hair growth: the brow polygons also where the label is another */
-        if ((part == HM_PART_FACE) && n[2] > 0.2) {
-            if (in_poly(brow[HM_EYE_RIGHT], NELEM(brow_r), c[0], c[1])) reg |= HM_REGION_BROW_RIGHT;
-            if (in_poly(brow[HM_EYE_LEFT], NELEM(brow_r), c[0], c[1])) reg |= HM_REGION_BROW_LEFT;
-        }
-        m->tri_label[t] = lab;
-        m->tri_region[t] = reg;
+/* gums hold the teeth: within 3.5 mm of a tooth vertex; the rest is tongue */
+static uint8_t label_gums(const hm_model *m, const double c[3])
+{
+    double bd = 1e30;
+    for (int i = m->part_first[HM_PART_TOOTH0]; i < m->part_first[HM_PART_TOOTH0 + HM_N_TEETH - 1] + m->part_count[HM_PART_TOOTH0 + HM_N_TEETH - 1]; i += 3) {
+        const float *q = m->tmpl0 + 3 * m->wtris[3 * i];
+        double d = pow(100 * q[0] - c[0], 2) + pow(100 * q[1] - c[1], 2) + pow(100 * q[2] - c[2], 2);
+        if (d < bd) bd = d;
     }
+    return sqrt(bd) < 0.35 ? SP_LABEL_GUMS : SP_LABEL_TONGUE;
+}
+
+/* pupil, iris or sclera of a cornea or eyeball triangle with centroid c (cm) */
+static uint8_t label_eye(const hm_model *m, int part, const double c[3])
+{
+    int left = part == HM_PART_CORNEA_LEFT || part == HM_PART_EYEBALL_LEFT;
+    const hm_eye *E = &m->eye[left ? HM_EYE_LEFT : HM_EYE_RIGHT];
+    double s[3] = {0, 0, 0};
+    for (int i = E->rot_lo; i < E->rot_hi; i++)
+        for (int j = 0; j < 3; j++) s[j] += m->tmpl0[3 * i + j];
+    double d[3], h = 0, r2 = 0;
+    for (int j = 0; j < 3; j++) {
+        d[j] = c[j] - 100.0 * (s[j] / (E->rot_hi - E->rot_lo) + E->centre_off[j]);
+        h += d[j] * E->axis[j];
+    }
+    for (int j = 0; j < 3; j++) r2 += pow(d[j] - h * E->axis[j], 2);
+    double rho = sqrt(r2);
+    /* ICT's pupil is a funnel into the open inner shell: the camera sees through it onto
+     * the shell's far half, which nothing else ever shows, so that half is pupil too. */
+    int inner = part == HM_PART_EYEBALL_LEFT || part == HM_PART_EYEBALL_RIGHT;
+    if ((h > 0 && rho < 0.2) || (inner && h <= 0)) return left ? SP_LABEL_PUPIL_LEFT : SP_LABEL_PUPIL_RIGHT;
+    if (h > 0 && rho < 0.6) return left ? SP_LABEL_IRIS_LEFT : SP_LABEL_IRIS_RIGHT;
+    return left ? SP_LABEL_SCLERA_LEFT : SP_LABEL_SCLERA_RIGHT;
+}
+
+/* skin of the face / head and neck: label, and region bits into *reg */
+static uint8_t label_skin(const lab_ctx *L, int part, const double c[3], const double n[3], const double uvc[2], uint8_t *reg)
+{
+    const double (*P)[3] = (const double(*)[3])L->P;
+    const double *pn = L->pn;
+    uint8_t lab = SP_LABEL_SKIN;
+    double x = c[0], y = c[1];
+    int front = n[2] > 0.2;
+    double below = (c[0] - P[0][0]) * pn[0] + (c[1] - P[0][1]) * pn[1] + (c[2] - P[0][2]) * pn[2];
+    int in_oval = in_poly(L->oval, NELEM(face_oval), x, y) && c[2] > L->z_ear;
+    double ufr = uvc[0] - floor(uvc[0]);
+    int ear_uv = part == HM_PART_FACE && uvc[0] < 1.0 &&
+                 (pow(ufr - 0.055, 2) + pow(uvc[1] - 0.6, 2) < 0.1 * 0.1 ||
+                  pow(ufr - 0.945, 2) + pow(uvc[1] - 0.6, 2) < 0.1 * 0.1);
+    if (ear_uv && fabs(x) > 6.0) lab = x > 0 ? SP_LABEL_EAR_LEFT : SP_LABEL_EAR_RIGHT;
+    else if (front && in_oval && in_poly(L->lipo, NELEM(lip_outer), x, y)) {
+        double yu = poly_y_at(L->liu, NELEM(lip_inner_upper), x), yl = poly_y_at(L->lil, NELEM(lip_inner_lower), x);
+        lab = y > 0.5 * (yu + yl) ? SP_LABEL_LIP_UPPER : SP_LABEL_LIP_LOWER;
+        *reg |= HM_REGION_LIPS;
+    } else if (front && in_oval && in_poly(L->nose_h, L->nh, x, y)) lab = SP_LABEL_NOSE;
+    else if (front && in_oval && in_poly(L->brow[HM_EYE_RIGHT], NELEM(brow_r), x, y)) { lab = SP_LABEL_EYEBROW_RIGHT; *reg |= HM_REGION_BROW_RIGHT; }
+    else if (front && in_oval && in_poly(L->brow[HM_EYE_LEFT], NELEM(brow_r), x, y)) { lab = SP_LABEL_EYEBROW_LEFT; *reg |= HM_REGION_BROW_LEFT; }
+    else if (in_oval && in_poly(L->lid[HM_EYE_RIGHT], NELEM(lid_ring_r), x, y)) { lab = SP_LABEL_EYELID_RIGHT; *reg |= HM_REGION_EYELID_RIGHT; }
+    else if (in_oval && in_poly(L->lid[HM_EYE_LEFT], NELEM(lid_ring_r), x, y)) { lab = SP_LABEL_EYELID_LEFT; *reg |= HM_REGION_EYELID_LEFT; }
+    else if (below < 0 && c[2] > L->z_ear - 4.5) lab = SP_LABEL_NECK;
+    else if (!in_oval && y > L->y_ear_bottom) { lab = SP_LABEL_SCALP; *reg |= HM_REGION_SCALP; }
+    else if (c[2] < L->z_ear - 4.5) lab = SP_LABEL_NECK; /* nape, behind the ears */
+    /* beard: lower face below the cheek line from the ear side to the alae, and the
+     * upper neck under the jaw */
+    if (lab == SP_LABEL_SKIN && y < L->y_alar + (fabs(x) / 6.5) * (L->y_ear_bottom + 1.5 - L->y_alar) && y < L->y_nose_base + 0.3 + fabs(x))
+        *reg |= HM_REGION_BEARD;
+    if (lab == SP_LABEL_NECK && below > -4.0 && c[2] > L->z_ear - 1.0) *reg |= HM_REGION_BEARD;
+    return lab;
+}
+
+/* label and region bits of triangle t */
+static void label_triangle(const hm_model *m, const lab_ctx *L, const float *vn, int t, uint8_t *lab_out, uint8_t *reg_out)
+{
+    int part = m->tri_part[t];
+    const uint32_t *tv = m->wtris + 3 * t;
+    double c[3] = {0, 0, 0}, n[3] = {0, 0, 0}, uvc[2] = {0, 0};
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 3; j++) { c[j] += 100.0 / 3 * m->tmpl0[3 * tv[k] + (uint32_t)j]; n[j] += vn[3 * tv[k] + (uint32_t)j] / 3; }
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 2; j++) uvc[j] += m->uv[2 * m->tris[3 * t + k] + (uint32_t)j] / 3;
+    uint8_t lab = SP_LABEL_SKIN, reg = 0;
+    if (part >= HM_PART_TOOTH0 && part < HM_PART_TOOTH0 + HM_N_TEETH) lab = SP_LABEL_TEETH;
+    else if (part == HM_PART_MOUTH_SOCKET) lab = SP_LABEL_MOUTH_INTERIOR;
+    else if (part == HM_PART_GUMS_TONGUE) lab = label_gums(m, c);
+    else if (part == HM_PART_EYE_SOCKET_LEFT) lab = SP_LABEL_EYELID_LEFT;
+    else if (part == HM_PART_EYE_SOCKET_RIGHT) lab = SP_LABEL_EYELID_RIGHT;
+    else if (part == HM_PART_LACRIMAL_LEFT || part == HM_PART_LACRIMAL_RIGHT) lab = SP_LABEL_TEAR_LINE;
+    else if (part == HM_PART_EYELASHES_LEFT || part == HM_PART_EYELASHES_RIGHT) lab = SP_LABEL_EYELASHES;
+    else if (part >= HM_PART_CORNEA_LEFT && part <= HM_PART_EYEBALL_RIGHT) lab = label_eye(m, part, c);
+    else lab = label_skin(L, part, c, n, uvc, &reg);
+    /* brows for hair growth: the brow polygons also where the label is another */
+    if ((part == HM_PART_FACE) && n[2] > 0.2) {
+        if (in_poly(L->brow[HM_EYE_RIGHT], NELEM(brow_r), c[0], c[1])) reg |= HM_REGION_BROW_RIGHT;
+        if (in_poly(L->brow[HM_EYE_LEFT], NELEM(brow_r), c[0], c[1])) reg |= HM_REGION_BROW_LEFT;
+    }
+    *lab_out = lab;
+    *reg_out = reg;
+}
+
+int hm_labels_assign(hm_model *m, const float *lm, sp_err *err)
+{
+    float *vn = calloc(3 * (size_t)m->nv0, sizeof(float));
+    char *is_face_out = calloc((size_t)m->nv, 1);
+    lab_ctx *L = malloc(sizeof *L);
+    if (!vn || !is_face_out || !L) { free(vn); free(is_face_out); free(L); return sp_err_set(err, "out of memory"); }
+    lab_normals(m, vn, is_face_out);
+    lab_ctx_init(L, m, lm);
+    for (int t = 0; t < m->nt; t++) label_triangle(m, L, vn, t, &m->tri_label[t], &m->tri_region[t]);
     int rc = 0;
     for (int e = 0; e < 2 && !rc; e++) {
         rc |= lid_polyline(m, lm, margin_r_up, NELEM(margin_r_up), e == HM_EYE_LEFT, is_face_out, &m->lid[e][0], &m->lid_n[e][0]);
         rc |= lid_polyline(m, lm, margin_r_lo, NELEM(margin_r_lo), e == HM_EYE_LEFT, is_face_out, &m->lid[e][1], &m->lid_n[e][1]);
     }
+    free(L);
     free(vn);
     free(is_face_out);
     return rc ? sp_err_set(err, "out of memory") : 0;
