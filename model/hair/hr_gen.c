@@ -212,13 +212,10 @@ static void tangential(const float *v, const float *n, float *o)
 }
 
 /* Grows one guide (100 points, metres, head frame) from root x0 with frame t, b, n. */
-static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, const float *x0, const float *t,
-                       const float *b, const float *n, uint64_t seed, float *pts)
+/* Guide length at scalp (u, v): region lengths - front (v small), back (v large), sides
+ * (|u - 0.5| large) - and the fringe; *fw_out gets the fringe weight. */
+static float guide_length(const resolved *r, float u, float v, uint64_t seed, float *fw_out)
 {
-    float C[3];
-    hr_posed_centre(tp, C);
-    (void)b;
-    /* region lengths: front (v small), back (v large), sides (|u - 0.5| large) */
     float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
     float wf = smooth01((-fy - 0.25f) / 0.5f), wb = smooth01((fy - 0.1f) / 0.6f), ws = smooth01((fabsf(fx) - 0.35f) / 0.4f);
     float len = r->s.len_top;
@@ -231,10 +228,17 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
     len += smooth01(fw / 0.35f) * (r->s.len_front - len);
     len *= r->len_scale * (0.92f + 0.16f * hash01(seed, 11, (uint64_t)(u * 1e6f) * 7919u + (uint64_t)(v * 1e6f)));
     if (len < 0.0005f) len = 0.0005f;
-    /* comb direction */
-    float c[3] = {t[0], t[1], t[2]}, tmp[3];
+    *fw_out = fw;
+    return len;
+}
+
+/* Comb direction c at the root (not yet tangential), swirled about n; 1 for a fringe guide. */
+static int guide_comb(const resolved *r, float v, const float *x0, const float *t, const float *n, float fw, float c[3])
+{
+    float fy = 2.f * (v - 0.5f), tmp[3];
     int fringe = 0;
     float xpart = 0.035f * r->part;
+    for (int k = 0; k < 3; k++) c[k] = t[k];
     switch (r->s.comb) {
     case COMB_PART:
     case COMB_FRINGE: {
@@ -270,97 +274,143 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
         cross3(n, c, bn);
         for (int k = 0; k < 3; k++) c[k] = c[k] * cosf(r->swirl) + bn[k] * sinf(r->swirl);
     }
+    return fringe;
+}
+
+/* State of one guide while it grows. */
+typedef struct guide_walk {
+    float C[3];          /* head centre */
+    float G[3];          /* ponytail / bun gather point */
+    float e1[3], e2[3];  /* the bun's coil plane */
+    float step, curv, shell, len;
+    int phase2, fringe;  /* past the gather point; a fringe guide */
+    float bun_ang, bun_r;
+} guide_walk;
+
+/* The growth direction d at step i from x: towards the gather point, then down the tail or
+ * round the bun; outwards (afro); else bent by gravity. */
+static void guide_steer(const resolved *r, guide_walk *W, const float x[3], int i, uint64_t seed, float d[3])
+{
+    const float *G = W->G, *C = W->C;
+    float step = W->step;
+    if (r->s.comb == COMB_PONY || r->s.comb == COMB_BUN) {
+        float g[3] = {G[0] - x[0], G[1] - x[1], G[2] - x[2]};
+        float dg = norm3(g);
+        if (!W->phase2 && dg < 0.012f) {
+            W->phase2 = 1;
+            W->bun_ang = atan2f(x[1] - G[1], x[0] - G[0]);
+            W->bun_r = 0.008f + 0.01f * hash01(seed, 12, (uint64_t)i);
+        }
+        if (!W->phase2) {
+            for (int k = 0; k < 3; k++) d[k] += 0.25f * (g[k] - d[k]);
+        } else if (r->s.comb == COMB_PONY) {
+            float tail[3] = {0.f, -1.f, -0.12f};
+            norm3(tail);
+            for (int k = 0; k < 3; k++) d[k] += 0.3f * (tail[k] - d[k]);
+        } else { /* bun: coil about G in the plane (e1, e2), growing outwards */
+            W->bun_ang += step / fmaxf(W->bun_r, 0.005f);
+            W->bun_r += step * 0.06f;
+            float target[3];
+            for (int k = 0; k < 3; k++)
+                target[k] = G[k] + W->bun_r * (cosf(W->bun_ang) * W->e1[k] + sinf(W->bun_ang) * W->e2[k]) + 0.01f * (0.f) ;
+            target[2] -= 0.012f * smooth01(W->bun_r / 0.03f);
+            for (int k = 0; k < 3; k++) d[k] = target[k] - x[k];
+            if (norm3(d) < 1e-9f) d[1] = -1.f;
+        }
+    } else if (r->s.comb == COMB_OUT) {
+        float rad[3] = {x[0] - C[0], x[1] - C[1], x[2] - C[2]};
+        norm3(rad);
+        for (int k = 0; k < 3; k++) d[k] += 0.15f * (rad[k] - d[k]);
+        d[1] -= W->curv * step;
+    } else {
+        d[1] -= W->curv * step;
+    }
+    norm3(d);
+}
+
+/* The next point xn slides over the shell around the head, and (not a fringe) stays out of a box
+ * in front of the face (template metres); d follows. */
+static void guide_collide(const hr_posed *tp, const guide_walk *W, float s, float xn[3], float d[3])
+{
+    const float *C = W->C;
+    float rs = hr_posed_surface_radius(tp, xn);
+    float rad[3] = {xn[0] - C[0], xn[1] - C[1], xn[2] - C[2]};
+    float lr = norm3(rad);
+    float want = rs + W->shell * smooth01(s * W->len / 0.03f) + 0.0005f;
+    if (rs > 0.f && lr < want) {
+        for (int k = 0; k < 3; k++) xn[k] = C[k] + rad[k] * want;
+        float dr = dot3(d, rad);
+        if (dr < 0.f) for (int k = 0; k < 3; k++) d[k] -= dr * rad[k];
+        norm3(d);
+    }
+    if (!W->fringe && xn[2] > 0.01f && xn[1] < 0.085f && xn[1] > -0.13f && fabsf(xn[0]) < 0.072f) {
+        float sx = xn[0] >= 0.f ? 1.f : -1.f;
+        xn[0] = sx * 0.072f;
+        if (d[0] * sx < 0.f) d[0] = 0.f;
+        norm3(d);
+    }
+}
+
+/* waves: a sine sideways to the strand, growing from the root */
+static void guide_wave(const resolved *r, float u, float v, const float *n, uint64_t seed, float *pts)
+{
+    if (!(r->wave_amp > 0.f && r->wave_freq > 0.f)) return;
+    float ph = 6.2832f * hash01(seed, 13, (uint64_t)(u * 4096) * 4099u + (uint64_t)(v * 4096));
+    float side[3];
+    float dd[3] = {pts[(HR_NPTS - 1) * 3] - pts[0], pts[(HR_NPTS - 1) * 3 + 1] - pts[1], pts[(HR_NPTS - 1) * 3 + 2] - pts[2]};
+    cross3(dd, n, side);
+    norm3(side);
+    for (int j = 0; j < HR_NPTS; j++) {
+        float s = (float)j / (HR_NPTS - 1);
+        float a = r->wave_amp * smooth01(s * 4.f) * (sinf(ph + 6.2832f * r->wave_freq * s) - sinf(ph));
+        for (int k = 0; k < 3; k++) pts[j * 3 + k] += a * side[k];
+    }
+}
+
+static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, const float *x0, const float *t,
+                       const float *b, const float *n, uint64_t seed, float *pts)
+{
+    guide_walk W;
+    memset(&W, 0, sizeof W);
+    hr_posed_centre(tp, W.C);
+    (void)b;
+    float fw;
+    float len = guide_length(r, u, v, seed, &fw);
+    float c[3], tmp[3];
+    W.fringe = guide_comb(r, v, x0, t, n, fw, c);
     tangential(c, n, tmp);
     if (norm3(tmp) < 1e-6f) memcpy(tmp, t, sizeof tmp);
     float fa = smooth01((fw - 0.4f) / 0.3f);
     float d[3], lift = fa * -0.1f + (1.f - fa) * r->lift;
     for (int k = 0; k < 3; k++) d[k] = tmp[k] * cosf(lift) + n[k] * sinf(lift);
     norm3(d);
-    float step = len / (HR_NPTS - 1);
+    W.len = len;
+    W.step = len / (HR_NPTS - 1);
     float stiff = fa + (1.f - fa) * fminf(1.f, len / 0.15f);
-    float curv = r->gravity * (14.f + 16.f * fa) * stiff * stiff; /* 1/m */
-    float shell = 0.001f + 0.012f * r->volume;
+    W.curv = r->gravity * (14.f + 16.f * fa) * stiff * stiff; /* 1/m */
+    W.shell = 0.001f + 0.012f * r->volume;
     float x[3] = {x0[0], x0[1], x0[2]};
     float grown[HR_NPTS * 3];
     int np = 1;
     memcpy(grown, x, sizeof x);
-    int phase2 = 0;
-    float G[3] = {0.f, r->s.comb == COMB_PONY ? 0.062f : 0.112f, r->s.comb == COMB_PONY ? -0.097f : -0.078f};
-    float bun_ang = 0.f, bun_r = 0.f;
-    float e1[3] = {1.f, 0.f, 0.f}, e2[3] = {0.f, 0.6f, 0.8f};
-    norm3(e2);
+    W.G[1] = r->s.comb == COMB_PONY ? 0.062f : 0.112f;
+    W.G[2] = r->s.comb == COMB_PONY ? -0.097f : -0.078f;
+    W.e1[0] = 1.f;
+    W.e2[1] = 0.6f;
+    W.e2[2] = 0.8f;
+    norm3(W.e2);
     for (int i = 1; i < HR_NPTS; i++) {
         float s = (float)i / (HR_NPTS - 1);
-        if (r->s.comb == COMB_PONY || r->s.comb == COMB_BUN) {
-            float g[3] = {G[0] - x[0], G[1] - x[1], G[2] - x[2]};
-            float dg = norm3(g);
-            if (!phase2 && dg < 0.012f) {
-                phase2 = 1;
-                bun_ang = atan2f(x[1] - G[1], x[0] - G[0]);
-                bun_r = 0.008f + 0.01f * hash01(seed, 12, (uint64_t)i);
-            }
-            if (!phase2) {
-                for (int k = 0; k < 3; k++) d[k] += 0.25f * (g[k] - d[k]);
-            } else if (r->s.comb == COMB_PONY) {
-                float tail[3] = {0.f, -1.f, -0.12f};
-                norm3(tail);
-                for (int k = 0; k < 3; k++) d[k] += 0.3f * (tail[k] - d[k]);
-            } else { /* bun: coil about G in the plane (e1, e2), growing outwards */
-                bun_ang += step / fmaxf(bun_r, 0.005f);
-                bun_r += step * 0.06f;
-                float target[3];
-                for (int k = 0; k < 3; k++)
-                    target[k] = G[k] + bun_r * (cosf(bun_ang) * e1[k] + sinf(bun_ang) * e2[k]) + 0.01f * (0.f) ;
-                target[2] -= 0.012f * smooth01(bun_r / 0.03f);
-                for (int k = 0; k < 3; k++) d[k] = target[k] - x[k];
-                if (norm3(d) < 1e-9f) d[1] = -1.f;
-            }
-        } else if (r->s.comb == COMB_OUT) {
-            float rad[3] = {x[0] - C[0], x[1] - C[1], x[2] - C[2]};
-            norm3(rad);
-            for (int k = 0; k < 3; k++) d[k] += 0.15f * (rad[k] - d[k]);
-            d[1] -= curv * step;
-        } else {
-            d[1] -= curv * step;
-        }
-        norm3(d);
-        float xn[3] = {x[0] + step * d[0], x[1] + step * d[1], x[2] + step * d[2]};
-        /* slide over the shell around the head */
-        float rs = hr_posed_surface_radius(tp, xn);
-        float rad[3] = {xn[0] - C[0], xn[1] - C[1], xn[2] - C[2]};
-        float lr = norm3(rad);
-        float want = rs + shell * smooth01(s * len / 0.03f) + 0.0005f;
-        if (rs > 0.f && lr < want) {
-            for (int k = 0; k < 3; k++) xn[k] = C[k] + rad[k] * want;
-            float dr = dot3(d, rad);
-            if (dr < 0.f) for (int k = 0; k < 3; k++) d[k] -= dr * rad[k];
-            norm3(d);
-        }
-        /* keep hair that is not a fringe out of the face: a box in front of it (template metres) */
-        if (!fringe && xn[2] > 0.01f && xn[1] < 0.085f && xn[1] > -0.13f && fabsf(xn[0]) < 0.072f) {
-            float sx = xn[0] >= 0.f ? 1.f : -1.f;
-            xn[0] = sx * 0.072f;
-            if (d[0] * sx < 0.f) d[0] = 0.f;
-            norm3(d);
-        }
+        guide_steer(r, &W, x, i, seed, d);
+        float xn[3] = {x[0] + W.step * d[0], x[1] + W.step * d[1], x[2] + W.step * d[2]};
+        guide_collide(tp, &W, s, xn, d);
         if (r->s.cut_y > -0.99f && xn[1] < r->s.cut_y && i > 3) break;
         memcpy(x, xn, sizeof x);
         memcpy(grown + np * 3, x, sizeof x);
         np++;
     }
     hr_resample_polyline(grown, np, pts);
-    if (r->wave_amp > 0.f && r->wave_freq > 0.f) {
-        float ph = 6.2832f * hash01(seed, 13, (uint64_t)(u * 4096) * 4099u + (uint64_t)(v * 4096));
-        float side[3];
-        float dd[3] = {pts[(HR_NPTS - 1) * 3] - pts[0], pts[(HR_NPTS - 1) * 3 + 1] - pts[1], pts[(HR_NPTS - 1) * 3 + 2] - pts[2]};
-        cross3(dd, n, side);
-        norm3(side);
-        for (int j = 0; j < HR_NPTS; j++) {
-            float s = (float)j / (HR_NPTS - 1);
-            float a = r->wave_amp * smooth01(s * 4.f) * (sinf(ph + 6.2832f * r->wave_freq * s) - sinf(ph));
-            for (int k = 0; k < 3; k++) pts[j * 3 + k] += a * side[k];
-        }
-    }
+    guide_wave(r, u, v, n, seed, pts);
 }
 
 int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, int res, hr_style *out, sp_err *err)
