@@ -524,6 +524,113 @@ static void fill_holes(float *map, int rows, int cols)
     free(row);
 }
 
+/* pose R, t (metres), head-frame positions loc = R^T (pos - t), and the centre, which follows
+ * the mean displacement of the cap vertices */
+static void posed_frame(const hr_scalp *s, const hr_mesh *m, hr_posed *p)
+{
+    size_t nv = (size_t)m->nverts;
+    for (int k = 0; k < 9; k++) p->R[k] = m->pose_R ? m->pose_R[k] : (k % 4 == 0 ? 1.f : 0.f);
+    for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
+    for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
+        float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
+        for (int k = 0; k < 3; k++) p->loc[i * 3 + (size_t)k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
+    }
+    double disp[3] = {0, 0, 0};
+    long ncap = 0;
+    for (size_t i = 0; i < nv; i++) {
+        float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
+        if (x * x + y * y > 0.6f) continue;
+        if (s->vrad[i] > 0.15f) continue;
+        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + (size_t)k] - m->tmpl[i * 3 + (size_t)k] * m->unit_m;
+        ncap++;
+    }
+    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / (double)ncap) : 0.f);
+}
+
+/* the triangle's normal and scalp-v gradient added to its vertices' sums */
+static void posed_tri_frame(const hr_scalp *s, hr_posed *p, const int *v)
+{
+    const float *p0 = p->pos + v[0] * 3, *p1 = p->pos + v[1] * 3, *p2 = p->pos + v[2] * 3;
+    float n[3];
+    tri_normal(p0, p1, p2, n);
+    if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+    /* gradient of v on the triangle: T_v = (e2 du1 - e1 du2) / (du1 dv2 - du2 dv1) */
+    float du1 = s->vuv[v[1] * 2] - s->vuv[v[0] * 2], dv1 = s->vuv[v[1] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+    float du2 = s->vuv[v[2] * 2] - s->vuv[v[0] * 2], dv2 = s->vuv[v[2] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+    float det = du1 * dv2 - du2 * dv1;
+    float tv[3] = {0, 0, 0};
+    if (fabsf(det) > 1e-12f) {
+        for (int k = 0; k < 3; k++) tv[k] = ((p2[k] - p0[k]) * du1 - (p1[k] - p0[k]) * du2) / det;
+        float l = sqrtf(tv[0] * tv[0] + tv[1] * tv[1] + tv[2] * tv[2]);
+        if (l > 0.f) for (int k = 0; k < 3; k++) tv[k] /= l;
+    }
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < 3; k++) {
+            p->nrm[v[c] * 3 + k] += n[k];
+            p->tan[v[c] * 3 + k] += tv[k];
+        }
+}
+
+/* rasterise a triangle (head frame) into the spherical obstacle map: the nearest hit along each
+ * direction from the centre whose cell its angular bounds touch */
+static void posed_tri_sphere(hr_posed *p, const float *l0, const float *l1, const float *l2)
+{
+    const float *q3[3] = {l0, l1, l2};
+    float al[3], be[3];
+    for (int c = 0; c < 3; c++) {
+        const float *q = q3[c];
+        float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
+        float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (l <= 0.f) l = 1.f;
+        for (int k = 0; k < 3; k++) d[k] /= l;
+        dir_angles(d, &al[c], &be[c]);
+    }
+    float amin = fminf(al[0], fminf(al[1], al[2])), amax = fmaxf(al[0], fmaxf(al[1], al[2]));
+    float bmin = fminf(be[0], fminf(be[1], be[2])), bmax = fmaxf(be[0], fmaxf(be[1], be[2]));
+    int wrap = bmax - bmin > PI_F;
+    if (wrap) {
+        bmin = FLT_MAX; bmax = -FLT_MAX;
+        for (int c = 0; c < 3; c++) {
+            float b = be[c] < 0.f ? be[c] + 2.f * PI_F : be[c];
+            bmin = fminf(bmin, b); bmax = fmaxf(bmax, b);
+        }
+    }
+    int it0 = (int)floorf(amin / PI_F * OBS_NT) - 1, it1 = (int)floorf(amax / PI_F * OBS_NT) + 1;
+    int ip0 = (int)floorf((bmin + PI_F) / (2.f * PI_F) * OBS_NP) - 1, ip1 = (int)floorf((bmax + PI_F) / (2.f * PI_F) * OBS_NP) + 1;
+    if (it0 < 0) it0 = 0;
+    if (it1 >= OBS_NT) it1 = OBS_NT - 1;
+    if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
+    for (int it = it0; it <= it1; it++)
+        for (int ipw = ip0; ipw <= ip1; ipw++) {
+            int ip = ipw & (OBS_NP - 1);
+            const float *d = g_sph_dir[it * OBS_NP + ip];
+            float tt = ray_tri(p->c, d, l0, l1, l2);
+            if (tt > 0.f) {
+                float *r = &p->rad[it * OBS_NP + ip];
+                if (*r == 0.f || tt < *r) *r = tt;
+            }
+        }
+}
+
+/* after rasterising: ears into the cylinder map, holes filled, maxima, unit normals */
+static void posed_finish(hr_posed *p, size_t nv)
+{
+    for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
+    fill_holes(p->rad, OBS_NT, OBS_NP);
+    fill_holes(p->cyl, CYL_NY, CYL_NP);
+    p->sph_max = 0.f;
+    for (int c = 0; c < OBS_NT * OBS_NP; c++) p->sph_max = fmaxf(p->sph_max, p->rad[c]);
+    for (int r = 0; r < CYL_NY; r++) {
+        p->cyl_rowmax[r] = 0.f;
+        for (int c = 0; c < CYL_NP; c++) p->cyl_rowmax[r] = fmaxf(p->cyl_rowmax[r], p->cyl[r * CYL_NP + c]);
+    }
+    for (size_t i = 0; i < nv; i++) {
+        float *n = p->nrm + i * 3;
+        float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
+    }
+}
+
 int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *err)
 {
     *out = NULL;
@@ -544,107 +651,23 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     p->rad = calloc(OBS_NT * OBS_NP, sizeof(float));
     p->cyl = calloc(CYL_NY * CYL_NP, sizeof(float));
     p->cyl_ear = calloc(CYL_NY * CYL_NP, sizeof(float));
-    if (!p->pos || !p->nrm || !p->tan || !p->rad || !p->cyl || !p->cyl_ear) {
+    p->loc = malloc(sizeof(float) * 3 * nv);
+    if (!p->pos || !p->nrm || !p->tan || !p->rad || !p->cyl || !p->cyl_ear || !p->loc) {
         hr_posed_free(p);
         return sp_err_set(err, "hair: out of memory");
     }
     for (size_t i = 0; i < 3 * nv; i++) p->pos[i] = m->pos[i] * m->unit_m;
-    p->loc = malloc(sizeof(float) * 3 * nv);
-    if (!p->loc) {
-        hr_posed_free(p);
-        return sp_err_set(err, "hair: out of memory");
-    }
-    for (int k = 0; k < 9; k++) p->R[k] = m->pose_R ? m->pose_R[k] : (k % 4 == 0 ? 1.f : 0.f);
-    for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
-    for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
-        float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
-        for (int k = 0; k < 3; k++) p->loc[i * 3 + (size_t)k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
-    }
-    /* centre follows the mean displacement of the cap vertices */
-    double disp[3] = {0, 0, 0};
-    long ncap = 0;
-    for (size_t i = 0; i < nv; i++) {
-        float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
-        if (x * x + y * y > 0.6f) continue;
-        if (s->vrad[i] > 0.15f) continue;
-        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + (size_t)k] - m->tmpl[i * 3 + (size_t)k] * m->unit_m;
-        ncap++;
-    }
-    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / (double)ncap) : 0.f);
+    posed_frame(s, m, p);
     for (int t = 0; t < m->ntris; t++) {
         if (!s->outer[t]) continue;
         const int *v = s->tris + t * 3;
-        const float *p0 = p->pos + v[0] * 3, *p1 = p->pos + v[1] * 3, *p2 = p->pos + v[2] * 3;
-        float n[3];
-        tri_normal(p0, p1, p2, n);
-        if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
-        /* gradient of v on the triangle: T_v = (e2 du1 - e1 du2) / (du1 dv2 - du2 dv1) */
-        float du1 = s->vuv[v[1] * 2] - s->vuv[v[0] * 2], dv1 = s->vuv[v[1] * 2 + 1] - s->vuv[v[0] * 2 + 1];
-        float du2 = s->vuv[v[2] * 2] - s->vuv[v[0] * 2], dv2 = s->vuv[v[2] * 2 + 1] - s->vuv[v[0] * 2 + 1];
-        float det = du1 * dv2 - du2 * dv1;
-        float tv[3] = {0, 0, 0};
-        if (fabsf(det) > 1e-12f) {
-            for (int k = 0; k < 3; k++) tv[k] = ((p2[k] - p0[k]) * du1 - (p1[k] - p0[k]) * du2) / det;
-            float l = sqrtf(tv[0] * tv[0] + tv[1] * tv[1] + tv[2] * tv[2]);
-            if (l > 0.f) for (int k = 0; k < 3; k++) tv[k] /= l;
-        }
-        for (int c = 0; c < 3; c++)
-            for (int k = 0; k < 3; k++) {
-                p->nrm[v[c] * 3 + k] += n[k];
-                p->tan[v[c] * 3 + k] += tv[k];
-            }
+        posed_tri_frame(s, p, v);
         /* rasterise into the obstacle maps (unposed frame) */
         const float *l0 = p->loc + v[0] * 3, *l1 = p->loc + v[1] * 3, *l2 = p->loc + v[2] * 3;
-        float al[3], be[3];
-        for (int c = 0; c < 3; c++) {
-            const float *q = p->loc + v[c] * 3;
-            float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
-            float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            if (l <= 0.f) l = 1.f;
-            for (int k = 0; k < 3; k++) d[k] /= l;
-            dir_angles(d, &al[c], &be[c]);
-        }
-        float amin = fminf(al[0], fminf(al[1], al[2])), amax = fmaxf(al[0], fmaxf(al[1], al[2]));
-        float bmin = fminf(be[0], fminf(be[1], be[2])), bmax = fmaxf(be[0], fmaxf(be[1], be[2]));
-        int wrap = bmax - bmin > PI_F;
-        if (wrap) {
-            bmin = FLT_MAX; bmax = -FLT_MAX;
-            for (int c = 0; c < 3; c++) {
-                float b = be[c] < 0.f ? be[c] + 2.f * PI_F : be[c];
-                bmin = fminf(bmin, b); bmax = fmaxf(bmax, b);
-            }
-        }
-        int it0 = (int)floorf(amin / PI_F * OBS_NT) - 1, it1 = (int)floorf(amax / PI_F * OBS_NT) + 1;
-        int ip0 = (int)floorf((bmin + PI_F) / (2.f * PI_F) * OBS_NP) - 1, ip1 = (int)floorf((bmax + PI_F) / (2.f * PI_F) * OBS_NP) + 1;
-        if (it0 < 0) it0 = 0;
-        if (it1 >= OBS_NT) it1 = OBS_NT - 1;
-        if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
-        for (int it = it0; it <= it1; it++)
-            for (int ipw = ip0; ipw <= ip1; ipw++) {
-                int ip = ipw & (OBS_NP - 1);
-                const float *d = g_sph_dir[it * OBS_NP + ip];
-                float tt = ray_tri(p->c, d, l0, l1, l2);
-                if (tt > 0.f) {
-                    float *r = &p->rad[it * OBS_NP + ip];
-                    if (*r == 0.f || tt < *r) *r = tt;
-                }
-            }
+        posed_tri_sphere(p, l0, l1, l2);
         rasterise_cyl(p, l0, l1, l2, s->outer[t] == 2);
     }
-    for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
-    fill_holes(p->rad, OBS_NT, OBS_NP);
-    fill_holes(p->cyl, CYL_NY, CYL_NP);
-    p->sph_max = 0.f;
-    for (int c = 0; c < OBS_NT * OBS_NP; c++) p->sph_max = fmaxf(p->sph_max, p->rad[c]);
-    for (int r = 0; r < CYL_NY; r++) {
-        p->cyl_rowmax[r] = 0.f;
-        for (int c = 0; c < CYL_NP; c++) p->cyl_rowmax[r] = fmaxf(p->cyl_rowmax[r], p->cyl[r * CYL_NP + c]);
-    }
-    for (size_t i = 0; i < nv; i++) {
-        float *n = p->nrm + i * 3;
-        float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
-    }
+    posed_finish(p, nv);
     *out = p;
     return 0;
 }
