@@ -590,6 +590,56 @@ static int eval_at(const evalctx *e, float u, float v, float *pts, float *n_out)
 
 #define CLUMP_RES 40
 
+/* curl: a helix of amplitude curl and `turns` per metre of arc about the evaluated strand */
+static void strand_curl(float *pts, int k, const float n[3], float curl, float turns, uint64_t seed, uint64_t cell)
+{
+    float ph = 6.2832f * hash01(seed, 6, cell), arc = 0.f;
+    float tang[3], prev[3];
+    memcpy(prev, pts, sizeof prev);
+    float base[HR_NPTS * 3];
+    memcpy(base, pts, sizeof(float) * 3 * (size_t)k);
+    for (int q = 1; q < k; q++) {
+        int qa = q - 1, qb = q + 1 < k ? q + 1 : q;
+        for (int c = 0; c < 3; c++) tang[c] = base[qb * 3 + c] - base[qa * 3 + c];
+        norm3(tang);
+        float seg[3] = {base[q * 3] - prev[0], base[q * 3 + 1] - prev[1], base[q * 3 + 2] - prev[2]};
+        arc += sqrtf(dot3(seg, seg));
+        memcpy(prev, base + q * 3, sizeof prev);
+        float e1[3], e2[3];
+        cross3(tang, n, e1);
+        if (norm3(e1) < 1e-6f) { e1[0] = 1.f; e1[1] = e1[2] = 0.f; }
+        cross3(tang, e1, e2);
+        float a = 6.2832f * turns * arc + ph, amp = curl * smooth01(arc / 0.015f);
+        for (int c = 0; c < 3; c++) pts[q * 3 + c] += amp * (cosf(a) * e1[c] + sinf(a) * e2[c] - cosf(ph) * e1[c] * 0.f);
+    }
+}
+
+/* frizz: hashed uniform jitter growing towards the tip */
+static void strand_frizz(float *pts, int k, float frizz, uint64_t seed, uint64_t cell)
+{
+    for (int q = 1; q < k; q++) {
+        float f = (float)q / (float)(k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
+        uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
+        for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
+            pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
+    }
+}
+
+/* scalp hair stays out of the face below the brows (bangs end above them): the series smooths
+ * the guides' own face avoidance, so enforce it on the result; and out of the head */
+static void strand_keep_out(const hr_posed *posed, float *pts, int k, float radius_m)
+{
+    for (int q = 1; q < k; q++) {
+        float l[3];
+        hr_posed_to_local(posed, pts + q * 3, l);
+        if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
+            l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
+            hr_posed_to_world(posed, l, pts + q * 3);
+        }
+        hr_posed_push_out(posed, pts + q * 3, 0.0008f + radius_m);
+    }
+}
+
 int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s, const hr_posed *posed,
                       hr_strands *out, sp_err *err)
 {
@@ -655,45 +705,9 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
                     }
             }
             /* curl: a helix about the strand, after evaluation */
-            if (curl > 0.f) {
-                float ph = 6.2832f * hash01(seed, 6, cell), arc = 0.f;
-                float tang[3], prev[3];
-                memcpy(prev, pts, sizeof prev);
-                float base[HR_NPTS * 3];
-                memcpy(base, pts, sizeof(float) * 3 * (size_t)k);
-                for (int q = 1; q < k; q++) {
-                    int qa = q - 1, qb = q + 1 < k ? q + 1 : q;
-                    for (int c = 0; c < 3; c++) tang[c] = base[qb * 3 + c] - base[qa * 3 + c];
-                    norm3(tang);
-                    float seg[3] = {base[q * 3] - prev[0], base[q * 3 + 1] - prev[1], base[q * 3 + 2] - prev[2]};
-                    arc += sqrtf(dot3(seg, seg));
-                    memcpy(prev, base + q * 3, sizeof prev);
-                    float e1[3], e2[3];
-                    cross3(tang, n, e1);
-                    if (norm3(e1) < 1e-6f) { e1[0] = 1.f; e1[1] = e1[2] = 0.f; }
-                    cross3(tang, e1, e2);
-                    float a = 6.2832f * turns * arc + ph, amp = curl * smooth01(arc / 0.015f);
-                    for (int c = 0; c < 3; c++) pts[q * 3 + c] += amp * (cosf(a) * e1[c] + sinf(a) * e2[c] - cosf(ph) * e1[c] * 0.f);
-                }
-            }
-            if (frizz > 0.f)
-                for (int q = 1; q < k; q++) {
-                    float f = (float)q / (float)(k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
-                    uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
-                    for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
-                        pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
-                }
-            for (int q = 1; q < k; q++) {
-                /* scalp hair stays out of the face below the brows (bangs end above them): the
-                 * series smooths the guides' own face avoidance, so enforce it on the result */
-                float l[3];
-                hr_posed_to_local(posed, pts + q * 3, l);
-                if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
-                    l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
-                    hr_posed_to_world(posed, l, pts + q * 3);
-                }
-                hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
-            }
+            if (curl > 0.f) strand_curl(pts, k, n, curl, turns, seed, cell);
+            if (frizz > 0.f) strand_frizz(pts, k, frizz, seed, cell);
+            strand_keep_out(posed, pts, k, p->radius_m);
             if (reserve(out, 1, k, err)) { rc = -1; break; }
             float eu, ph;
             strand_colour(p, cell, &eu, &ph);
