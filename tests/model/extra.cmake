@@ -9,7 +9,7 @@ set_tests_properties(model.build PROPERTIES FIXTURES_SETUP sphear_model LABELS m
 # model.fetch_ict: the ICT download script against a local file:// mirror (no network needed).
 add_test(NAME model.fetch_ict
   COMMAND bash ${CMAKE_SOURCE_DIR}/tests/model/test_fetch_ict.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_fetch_ict)
-set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHEAR_TEST_ENV}")
+set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHEAR_TEST_ENV}" SKIP_RETURN_CODE 77)
 
 # Tests exit 77 (skipped) when an environment variable ctest sets (SPHEAR_MODEL, SPHEAR_BIN,
 # SPHEAR_SOURCE_DIR) is missing, test_corrupt also when the model file is missing, test_sources

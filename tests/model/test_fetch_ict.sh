@@ -3,8 +3,9 @@
 # arrive; a corrupted file is refused, not kept, and the script fails.
 set -euo pipefail
 src="$1"; work="$2"; ict="${ICT_FACEKIT_DIR:-}"
-[ -n "$ict" ] || for d in "$src/../shared/ict-facekit" /work/shared/ict-facekit; do [ -d "$d" ] && ict="$d" && break; done
-[ -d "$ict/FaceXModel" ] || { echo "ICT-FaceKit sources not found" >&2; exit 1; }
+[ -n "$ict" ] || for d in "$src/../shared/ict-facekit" "$src/assets/ict-facekit"; do [ -d "$d" ] && ict="$d" && break; done
+# no sources to make the mirror from: skipped (ctest's SKIP_RETURN_CODE, tests/model/extra.cmake)
+[ -d "$ict/FaceXModel" ] || { echo "SKIP: ICT-FaceKit sources not found (\$ICT_FACEKIT_DIR, $src/../shared/ict-facekit, $src/assets/ict-facekit)"; exit 77; }
 rm -rf "$work"; mkdir -p "$work/mirror/FaceXModel"
 cp "$ict/LICENSE" "$work/mirror/"
 zcat "$ict/FaceXModel/jawOpen.obj.gz" > "$work/mirror/FaceXModel/jawOpen.obj"
