@@ -30,6 +30,7 @@
 #include "sc_env.h"
 #include "sc_hair.h"
 #include "sc_head.h"
+#include "sc_surface.h"
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "sp_paths.h"
@@ -64,7 +65,7 @@ static int head_load(bench_head *b, sp_err *err)
     hm_params_neutral(&hp);
     if (hm_eval(b->model, &hp, b->head, err)) return -1;
     ap_surface surf;
-    ap_surface_from_head(b->head, &surf);
+    sc_ap_surface(b->head, &surf);
     ap_params ap;
     ap_params_default(&ap);
     ap.resolution = 512;

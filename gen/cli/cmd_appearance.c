@@ -29,6 +29,7 @@
 #include "sc_env.h"
 #include "sc_hair.h"
 #include "sc_head.h"
+#include "sc_surface.h"
 #include "sp_file.h"
 #include "sp_paths.h"
 
@@ -61,7 +62,7 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
             hm_params hp;
             hm_params_neutral(&hp);
             if (s->head && hm_eval(s->model, &hp, s->head, &e2) == 0) {
-                ap_surface_from_head(s->head, &s->surf);
+                sc_ap_surface(s->head, &s->surf);
                 s->real = 1;
                 fprintf(stderr, "appearance: surface from model %s\n", path);
                 return 0;

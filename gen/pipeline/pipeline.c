@@ -22,6 +22,7 @@
 #include "hr_scalp.h"
 #include "img.h"
 #include "progress.h"
+#include "sc_surface.h"
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "sp_math.h"
@@ -158,7 +159,7 @@ pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err 
         p->head0 = hm_head_new(m);
         if (!p->head0) { sp_err_set(err, "out of memory (head)"); goto fail; }
         if (hm_eval(m, &n0, p->head0, err)) goto fail;
-        ap_surface_from_head(p->head0, &surf);
+        sc_ap_surface(p->head0, &surf);
         if (ap_surface_raster(&surf, PL_SKIN_RES, &p->raster, err)) goto fail;
     }
     return p;

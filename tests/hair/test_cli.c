@@ -8,10 +8,21 @@
 #include "hr_io.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 static int run(const char *args)
 {
     char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s hair %s > hair_cli.log 2>&1", sp_test_env("SPHEAR_BIN", "./sphear-gen"), args);
+    snprintf(cmd, sizeof cmd, "%s hair %s > hair_cli.log 2>&1", need_env("SPHEAR_BIN"), args);
     int rc = system(cmd);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -42,7 +53,7 @@ int main(void)
                         (pa[j * 3 + 2] - pb[j * 3 + 2]) * (pa[j * 3 + 2] - pb[j * 3 + 2]));
         n += 100;
     }
-    double mean_mm = n ? sum / n * 1000 : 1e9;
+    double mean_mm = n ? sum / (double)n * 1000 : 1e9;
     printf("export -> .hair (6000 strands, 32 points) -> import: %ld texels compared, mean strand distance %.2f mm\n",
            n / 100, mean_mm);
     CHECK(n > 100 * 1000, "too few texels compared (%ld)", n / 100);

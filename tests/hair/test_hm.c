@@ -4,6 +4,7 @@
  * mouth and eye sockets), roots lie on the posed surface, lashes exist on both eyes. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "hm.h"
@@ -14,9 +15,20 @@
 #include "sp_rng.h"
 #include "sp_test.h"
 
+/* An environment variable ctest sets; the test is skipped (exit 77) without it. */
+static const char *need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (!v || !*v) {
+        printf("SKIP: $%s not set (ctest sets it; see tests/CMakeLists.txt)\n", name);
+        exit(77);
+    }
+    return v;
+}
+
 int main(void)
 {
-    const char *path = sp_test_env("SPHEAR_MODEL", "build/assets/sphear-head.safetensors");
+    const char *path = need_env("SPHEAR_MODEL");
     sp_err err;
     hm_model *model;
     REQUIRE(hm_model_load(path, &model, &err) == 0, "%s", err.msg);
@@ -83,7 +95,7 @@ int main(void)
         printf("hm head (identity 1.5 sd, yaw 25, pitch -12, roll 6, blink 0.5) %-9s + %-7s: %ld scalp strands, %ld lashes, %ld points tested, %ld inside\n",
                hr_style_name(p.style), hr_facial_name(p.facial), nhair, nlash, tested, inside);
         CHECK(inside == 0, "%ld control points inside the head", inside);
-        CHECK(fabs(nhair - 4000.0) < 0.06 * 4000, "%ld scalp strands for 4000", nhair);
+        CHECK(fabs((double)nhair - 4000.0) < 0.06 * 4000, "%ld scalp strands for 4000", nhair);
         CHECK(nlash > 100, "only %ld lashes", nlash);
         long nbrow = 0;
         for (int i = 0; i < s.nstrands; i++) nbrow += s.label[i] == SP_LABEL_EYEBROW_HAIR_LEFT || s.label[i] == SP_LABEL_EYEBROW_HAIR_RIGHT;

@@ -15,6 +15,7 @@
 #include "sc_camera.h"
 #include "sc_hair.h"
 #include "sc_head.h"
+#include "sc_surface.h"
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "sp_test.h"
@@ -54,7 +55,7 @@ int main(void)
     hm_params_neutral(&hp);
     REQUIRE(hm_eval(model, &hp, h0, &err) == 0, "%s", err.msg);
     ap_surface surf;
-    ap_surface_from_head(h0, &surf);
+    sc_ap_surface(h0, &surf);
     ap_raster *r = NULL;
     REQUIRE(ap_surface_raster(&surf, 128, &r, &err) == 0, "%s", err.msg);
 
