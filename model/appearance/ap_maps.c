@@ -750,18 +750,21 @@ static void *ap_worker(void *arg)
     return NULL;
 }
 
-/* Runs jobs [first, first+n) on `threads` threads (the caller is one of them). */
+/* Runs jobs [first, first+n) on `threads` threads (the caller is one of them), as many as asked
+ * (no cap). The maps do not depend on the thread count, so a thread that cannot be started
+ * (or a failed allocation of the handles) only means the others take its jobs. */
 static void ap_run_jobs(ap_run *X, ap_job *jobs, int n, int threads)
 {
     X->jobs = jobs;
     X->njobs = n;
     atomic_store(&X->next, 0);
-    pthread_t th[16];
+    pthread_t *th = threads > 1 ? malloc(sizeof *th * (size_t)(threads - 1)) : NULL;
     int nt = 0;
-    for (int t = 1; t < threads && t < 16; t++)
+    for (int t = 1; th && t < threads; t++)
         if (pthread_create(&th[nt], NULL, ap_worker, X) == 0) nt++;
     ap_worker(X);
     for (int t = 0; t < nt; t++) pthread_join(th[t], NULL);
+    free(th);
 }
 
 static int ap_add_bands(ap_job *jobs, int n, int kind, int tile, int h)
