@@ -283,7 +283,7 @@ typedef struct expect {
     const char *hash;      /* the run's recipe hash */
     uint64_t seed;         /* the run seed */
     const char *ext;       /* image extension */
-    int masks, label_png, wds;
+    int rgb, masks, label_png, wds;
 } expect;
 
 /* 1 if sample idx is complete: its record parses, was made by this run's recipe and seed, lists
@@ -321,12 +321,12 @@ static int sample_done(const char *dir, uint64_t idx, const expect *x, verified 
     char want[DS_MAX_FILES][64];
     int nwant = 0;
     if (x->wds) {
-        snprintf(want[nwant++], 64, "%s.%s", id, x->ext);
+        if (x->rgb) snprintf(want[nwant++], 64, "%s.%s", id, x->ext);
         if (x->masks) snprintf(want[nwant++], 64, "%s.masks.exr", id);
         if (x->label_png) snprintf(want[nwant++], 64, "%s.label.png", id);
         snprintf(want[nwant++], 64, "%s.json", id);
     } else {
-        snprintf(want[nwant++], 64, "images/%s.%s", id, x->ext);
+        if (x->rgb) snprintf(want[nwant++], 64, "images/%s.%s", id, x->ext);
         if (x->masks) snprintf(want[nwant++], 64, "masks/%s.exr", id);
         if (x->label_png) snprintf(want[nwant++], 64, "labels/%s.png", id);
         snprintf(want[nwant++], 64, "annotations/%s.json", id);
@@ -603,7 +603,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, int wds, co
         while (strcmp(split_names[si], sn)) si++;
         fprintf(fs[si], "%06lld\n", (long long)idx[k]);
         n_split[si]++;
-        if (!wds)
+        if (!wds && rcp_bool(r, "outputs.rgb")) /* no images: no image metadata */
             fprintf(fmeta, "{\"file_name\": \"images/%06lld.%s\", \"id\": \"%06lld\", \"annotation\": "
                     "\"annotations/%06lld.json\", \"split\": \"%s\"}\n", (long long)idx[k], ext,
                     (long long)idx[k], (long long)idx[k], sn);
@@ -985,17 +985,20 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
     void *bytes = NULL;
     size_t len = 0;
 
-    pl_display(c->pl, res->frame, 0, c->rgb8);
-    snprintf(name, sizeof name, "%s%s.%s", pre_img, id, c->ext);
-    rc = wr_image_encode(c->ext, res, c->rgb8, (int)rcp_int(c->r, "image.jpeg_quality"), &bytes,
-                         &len, err);
-    if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
-    free(bytes);
-    bytes = NULL;
+    int rgb = res->sample->outputs.rgb;
+    if (rgb) { /* outputs.rgb = false: no image */
+        pl_display(c->pl, res->frame, 0, c->rgb8);
+        snprintf(name, sizeof name, "%s%s.%s", pre_img, id, c->ext);
+        rc = wr_image_encode(c->ext, res, c->rgb8, (int)rcp_int(c->r, "image.jpeg_quality"), &bytes,
+                             &len, err);
+        if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
+        free(bytes);
+        bytes = NULL;
+    }
     if (!rc && c->masks) {
         /* a shard's member keys must differ from the image's, also for image.format = "exr" */
         snprintf(name, sizeof name, c->tar ? "%s%s.masks.exr" : "%s%s.exr", pre_msk, id);
-        rc = wr_masks_encode(res, c->r, &bytes, &len, err);
+        rc = wr_masks_encode(res, &bytes, &len, err);
         if (!rc) rc = put(c, name, bytes, len, &files[nf++], err);
         free(bytes);
         bytes = NULL;
@@ -1014,7 +1017,7 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
         snprintf(img_name, sizeof img_name, "images/%s.%s", id, c->ext);
         jw w;
         jw_init(&w);
-        wr_annotation(&w, res, c->r, c->tar ? img_name + 7 : img_name);
+        wr_annotation(&w, res, !rgb ? NULL : c->tar ? img_name + 7 : img_name);
         snprintf(name, sizeof name, "%s%s.json", pre_ann, id);
         rc = jw_ok(&w) ? put(c, name, w.buf, w.len, &files[nf++], err) : sp_err_set(err, "out of memory");
         jw_free(&w);
@@ -1138,7 +1141,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     run_ctx c = {r, dir, NULL, NULL, NULL, masks, label_png, NULL, NULL, ""};
     const char *fmt = rcp_string(r, "image.format");
     c.ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
-    expect x = {hash, seed, c.ext, masks, label_png, wds};
+    expect x = {hash, seed, c.ext, rcp_bool(r, "outputs.rgb"), masks, label_png, wds};
     c.pl = pl_new(r, m, o->threads, err);
     int w = (int)rcp_int(r, "image.width"), h = (int)rcp_int(r, "image.height");
     c.rgb8 = malloc((size_t)w * (size_t)h * 4);

@@ -122,19 +122,23 @@ void wr_summary(jw *w, const pl_result *res)
     jw_num(w, a[1], 2);
     jw_key(w, "roll_deg");
     jw_num(w, a[2], 2);
+    static const char *const types[] = {"I", "II", "III", "IV", "V", "VI"};
+    const smp_sample *s = res->sample;
+    int fz = s->appearance.fitzpatrick;
     jw_key(w, "fitzpatrick");
-    jw_str(w, smp_choice(res->sample, "appearance.fitzpatrick"));
+    jw_str(w, fz >= 1 && fz <= 6 ? types[fz - 1] : "?");
     jw_key(w, "hair_style");
-    jw_str(w, smp_choice(res->sample, "hair.style"));
+    jw_str(w, hr_style_name(s->hair.p.style));
     jw_key(w, "expression");
-    jw_str(w, smp_choice(res->sample, "head.expression"));
+    jw_str(w, s->expression);
     jw_key(w, "hdri");
     jw_str(w, base ? base + 1 : res->hdri_path);
     jw_obj_end(w);
 }
 
-void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char *image_name)
+void wr_annotation(jw *w, const pl_result *res, const char *image_name)
 {
+    const smp_outputs *o = &res->sample->outputs;
     const rt_camera *c = &res->cam;
     const hm_head *h = res->head;
     char id[32], seed[32];
@@ -151,7 +155,8 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
     jw_key(w, "seed");
     jw_str(w, seed);
     jw_key(w, "image");
-    jw_str(w, image_name);
+    if (image_name) jw_str(w, image_name);
+    else jw_null(w); /* outputs.rgb = false */
     jw_key(w, "width");
     jw_int(w, c->width);
     jw_key(w, "height");
@@ -179,58 +184,60 @@ void wr_annotation(jw *w, const pl_result *res, const rcp_recipe *r, const char 
               "pixel (i,j) covers [i,i+1)x[j,j+1), centre at i+0.5 (OpenCV functions put centres at integers: subtract 0.5); metres");
     jw_obj_end(w);
 
-    jw_key(w, "landmarks_2d");
-    jw_arr_begin(w);
-    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm2d + 2 * i, 2, 3);
-    jw_arr_end(w);
-    jw_key(w, "landmarks_3d");
-    jw_arr_begin(w);
-    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm3d_cam + 3 * i, 3, 6);
-    jw_arr_end(w);
-    jw_key(w, "visibility");
-    jw_arr_begin(w);
-    for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(w, res->vis[i]);
-    jw_arr_end(w);
-    if (rcp_bool(r, "outputs.landmarks_68")) {
-        /* A point between two landmarks (the 300w jaw) is interpolated in camera space and
-         * projected with K, so K x landmarks_3d = landmarks_2d holds for it too; it takes the
-         * visibility of its nearer landmark, or "outside" when it falls out of the image. */
-        lmk_jaw jaw = lmk_jaw_parse(rcp_string(r, "outputs.jaw_68"));
-        float p68[2 * LMK_IBUG68_COUNT];
-        int v68[LMK_IBUG68_COUNT];
-        for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
-            lmk_blend b = lmk_ibug68_blend(jaw, k);
-            v68[k] = res->vis[lmk_blend_nearer(b)];
-            if (b.w == 0) {
-                p68[2 * k] = res->lm2d[2 * b.a];
-                p68[2 * k + 1] = res->lm2d[2 * b.a + 1];
-                continue;
+    if (o->landmarks) { /* outputs.landmarks = false: no landmark arrays */
+        jw_key(w, "landmarks_2d");
+        jw_arr_begin(w);
+        for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm2d + 2 * i, 2, 3);
+        jw_arr_end(w);
+        jw_key(w, "landmarks_3d");
+        jw_arr_begin(w);
+        for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm3d_cam + 3 * i, 3, 6);
+        jw_arr_end(w);
+        jw_key(w, "visibility");
+        jw_arr_begin(w);
+        for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(w, res->vis[i]);
+        jw_arr_end(w);
+        if (o->landmarks_68) {
+            /* A point between two landmarks (the 300w jaw) is interpolated in camera space and
+             * projected with K, so K x landmarks_3d = landmarks_2d holds for it too; it takes the
+             * visibility of its nearer landmark, or "outside" when it falls out of the image. */
+            lmk_jaw jaw = lmk_jaw_parse(o->jaw_68);
+            float p68[2 * LMK_IBUG68_COUNT];
+            int v68[LMK_IBUG68_COUNT];
+            for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
+                lmk_blend b = lmk_ibug68_blend(jaw, k);
+                v68[k] = res->vis[lmk_blend_nearer(b)];
+                if (b.w == 0) {
+                    p68[2 * k] = res->lm2d[2 * b.a];
+                    p68[2 * k + 1] = res->lm2d[2 * b.a + 1];
+                    continue;
+                }
+                float pc[3];
+                lmk_blend_eval(b, res->lm3d_cam, 3, pc);
+                float u = 0, v = 0;
+                if (pc[2] > 0) {
+                    u = c->fx * pc[0] / pc[2] + c->cx;
+                    v = c->fy * pc[1] / pc[2] + c->cy;
+                }
+                if (!(pc[2] > 0 && u >= 0 && v >= 0 && u < (float)c->width && v < (float)c->height))
+                    v68[k] = PL_VIS_OUTSIDE;
+                p68[2 * k] = u;
+                p68[2 * k + 1] = v;
             }
-            float pc[3];
-            lmk_blend_eval(b, res->lm3d_cam, 3, pc);
-            float u = 0, v = 0;
-            if (pc[2] > 0) {
-                u = c->fx * pc[0] / pc[2] + c->cx;
-                v = c->fy * pc[1] / pc[2] + c->cy;
-            }
-            if (!(pc[2] > 0 && u >= 0 && v >= 0 && u < (float)c->width && v < (float)c->height))
-                v68[k] = PL_VIS_OUTSIDE;
-            p68[2 * k] = u;
-            p68[2 * k + 1] = v;
+            jw_key(w, "jaw_68");
+            jw_str(w, lmk_jaw_name(jaw));
+            jw_key(w, "landmarks_68");
+            jw_arr_begin(w);
+            for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_num_array(w, p68 + 2 * k, 2, 3);
+            jw_arr_end(w);
+            jw_key(w, "visibility_68");
+            jw_arr_begin(w);
+            for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(w, v68[k]);
+            jw_arr_end(w);
         }
-        jw_key(w, "jaw_68");
-        jw_str(w, lmk_jaw_name(jaw));
-        jw_key(w, "landmarks_68");
-        jw_arr_begin(w);
-        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_num_array(w, p68 + 2 * k, 2, 3);
-        jw_arr_end(w);
-        jw_key(w, "visibility_68");
-        jw_arr_begin(w);
-        for (int k = 0; k < LMK_IBUG68_COUNT; k++) jw_int(w, v68[k]);
-        jw_arr_end(w);
+        jw_key(w, "face_box");
+        jw_num_array(w, res->face_box, 4, 3);
     }
-    jw_key(w, "face_box");
-    jw_num_array(w, res->face_box, 4, 3);
     face_mask(w, res->frame);
 
     /* head pose relative to the camera */
@@ -319,9 +326,9 @@ int wr_image_encode(const char *ext, const pl_result *res, const uint8_t *rgb8, 
     return rc;
 }
 
-int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, size_t *len,
-                    sp_err *err)
+int wr_masks_encode(const pl_result *res, void **bytes, size_t *len, sp_err *err)
 {
+    const smp_outputs *o = &res->sample->outputs;
     const rt_frame *f = res->frame;
     size_t n = (size_t)f->width * (size_t)f->height;
     float *planes = malloc(sizeof(float) * n * 12);
@@ -365,13 +372,13 @@ int wr_masks_encode(const pl_result *res, const rcp_recipe *r, void **bytes, siz
     ch[k++] = (exr_channel){"tmpl.X", EXR_T_FLOAT, tx};
     ch[k++] = (exr_channel){"tmpl.Y", EXR_T_FLOAT, ty};
     ch[k++] = (exr_channel){"tmpl.Z", EXR_T_FLOAT, tz};
-    if (rcp_bool(r, "outputs.depth")) ch[k++] = (exr_channel){"Z", EXR_T_FLOAT, f->depth};
-    if (rcp_bool(r, "outputs.normals")) {
+    if (o->depth) ch[k++] = (exr_channel){"Z", EXR_T_FLOAT, f->depth};
+    if (o->normals) {
         ch[k++] = (exr_channel){"N.X", EXR_T_HALF, nx};
         ch[k++] = (exr_channel){"N.Y", EXR_T_HALF, ny};
         ch[k++] = (exr_channel){"N.Z", EXR_T_HALF, nz};
     }
-    if (rcp_bool(r, "outputs.albedo")) {
+    if (o->albedo) {
         ch[k++] = (exr_channel){"albedo.R", EXR_T_HALF, ar};
         ch[k++] = (exr_channel){"albedo.G", EXR_T_HALF, ag};
         ch[k++] = (exr_channel){"albedo.B", EXR_T_HALF, ab};

@@ -1,7 +1,11 @@
 /* pipeline: one sample through the whole pipeline, in memory.
  *
- *   smp_sample --hm_eval--> hm_head --scene--> rt_scene --rt_render--> rt_frame
- *                                   \--camera framing, landmark projection + visibility
+ *   smp_sample --evaluate--> hm_head, ap_maps, hr_strands --build scene--> rt_scene, camera
+ *              --render--> rt_frame --landmarks--> projection + visibility
+ *
+ * The pipeline reads the typed sample (gen/recipe/sample.h) field by field: no recipe key is
+ * looked up here. The stages live in pipeline_eval.c, pipeline_scene.c, pipeline_render.c and
+ * pipeline_landmarks.c (pipeline_stages.h).
  *
  * A pipeline holds everything that lives across samples of a run: the model, one head, the Embree
  * device and scene (cleared and refilled per sample), the loaded HDRIs (cached by path: a run
@@ -37,7 +41,10 @@ typedef struct pl_result {
     uint8_t vis[HM_N_LANDMARKS];
     float face_box[4];         /* x0, y0, x1, y1 of the 468 face points, pixels */
     float cam_pos[3];          /* camera centre, world */
-    int missing_teeth[HM_N_TEETH]; /* 1 = this tooth was dropped */
+    int missing_teeth[HM_N_TEETH]; /* 1 = this tooth was dropped (the sample's draw) */
+    const ap_maps *maps;       /* the appearance maps this sample was rendered with */
+    int has_rgb;               /* 0: the frame's rgb was not path traced (outputs.rgb = false
+                                  without masks: labels, depth and template coordinates only) */
     const rt_frame *frame_bare; /* outputs.mask_behind_hair: the head without strands (tmpl,
                                    label, depth); NULL otherwise */
     int nstrands;              /* hair strands rendered (after level of detail) */
@@ -47,9 +54,12 @@ typedef struct pl_result {
 
 typedef struct pl_pipeline pl_pipeline;
 
-/* threads <= 0: all cores. The recipe and model must outlive the pipeline.
- * Caller frees with pl_free. NULL with err filled on failure. */
+/* threads <= 0: all cores. The model must outlive the pipeline. The pipeline renders samples
+ * whose image settings (size, view) equal these. Caller frees with pl_free. NULL with err filled
+ * on failure. pl_new takes the settings of a recipe (smp_settings). */
 pl_pipeline *pl_new(const rcp_recipe *r, const hm_model *m, int threads, sp_err *err);
+pl_pipeline *pl_new_settings(const smp_image *image, const smp_outputs *outputs, const hm_model *m,
+                             int threads, sp_err *err);
 void pl_free(pl_pipeline *p);
 
 /* Progress within a sample: fn is called from the render threads after each finished tile of
@@ -58,7 +68,8 @@ void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int 
                      void *user);
 
 /* Runs sample s; *out points into the pipeline and stays valid until the next pl_run.
- * Errors (an unreadable HDRI, a render failure) fill err. */
+ * Errors (an unreadable HDRI, a render failure, a sample whose image size differs from the
+ * pipeline's) fill err. */
 int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err);
 
 /* The head's materials from a sample's appearance maps (skin per UV tile with albedo, normal

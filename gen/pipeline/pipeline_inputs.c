@@ -62,14 +62,13 @@ static int check_hdri_file(const char *path, sp_err *err)
 
 int pl_check_inputs(const rcp_recipe *r, sp_err *err)
 {
-    const rcp_dist *d = rcp_dist_get(r, "lighting.hdri");
-    int n = rcp_dist_choice_count(d);
+    int n = rcp_hdri_count(r);
     char (*seen)[1024] = calloc((size_t)(n > 0 ? n : 1), sizeof *seen);
     if (!seen) return sp_err_set(err, "out of memory");
     int nseen = 0, rc = 0;
     for (int i = 0; i < n && !rc; i++) {
         char path[1024];
-        if (rcp_hdri_resolve(r, rcp_dist_choice_name(d, i), path, sizeof path, err)) {
+        if (rcp_hdri_resolve(r, rcp_hdri_item(r, i), path, sizeof path, err)) {
             rc = sp_err_mark_input(err);
             break;
         }

@@ -107,6 +107,31 @@ static int row_index(const char *path)
     return -1;
 }
 
+/* Row of key for a getter that accepts kinds a and b: a key path not in the schema, or a getter
+ * of the wrong kind, is a programming error. It aborts with the key's name in every build type
+ * (an assert would be compiled out in release builds, which then read r->v[-1]). */
+static int row_known(const char *key)
+{
+    int i = key ? row_index(key) : -1;
+    if (i < 0) {
+        fprintf(stderr, "sphear-gen: internal error: recipe key '%s' is not in gen/recipe/recipe_schema.c\n",
+                key ? key : "(null)");
+        abort();
+    }
+    return i;
+}
+
+static int row_checked(const char *key, rcp_kind a, rcp_kind b, rcp_kind c)
+{
+    int i = row_known(key);
+    rcp_kind k = rcp_schema[i].kind;
+    if (k != a && k != b && k != c) {
+        fprintf(stderr, "sphear-gen: internal error: recipe key '%s' read with a getter of the wrong kind\n", key);
+        abort();
+    }
+    return i;
+}
+
 const rcp_key *rcp_schema_find(const char *path)
 {
     int i = row_index(path);
@@ -165,8 +190,7 @@ int rcp_plain_name(const char *s)
 
 int rcp_check_int(const char *key, int64_t v, sp_err *err)
 {
-    const rcp_key *k = rcp_schema_find(key);
-    assert(k && k->kind == RCP_INT && "rcp_check_int on a key that is not an integer row");
+    const rcp_key *k = &rcp_schema[row_checked(key, RCP_INT, RCP_INT, RCP_INT)];
     char a[32], b[32];
     if ((double)v < k->lo || (double)v > k->hi)
         return sp_err_input(err, "%s: %" PRId64 " is outside the valid range [%s, %s]", key, v,
@@ -975,6 +999,10 @@ int rcp_load_string(const char *text, size_t len, const char *name, const char *
     walk(&c, r, tml_root(doc), NULL);
     tml_free(doc);
     for (int i = 0; i < nsets; i++) apply_set(r, sets[i], &e);
+    /* keys that depend on others: COCO keypoints annotate images with landmarks */
+    if (!e.n && rcp_bool(r, "outputs.coco") && (!rcp_bool(r, "outputs.rgb") || !rcp_bool(r, "outputs.landmarks")))
+        errs_add(&e, "%s: outputs.coco: needs outputs.rgb and outputs.landmarks (COCO keypoints annotate "
+                 "images with landmarks)", name);
     errs_finish(&e);
     if (e.n) {
         rcp_free(r);
@@ -1017,11 +1045,7 @@ void rcp_free(rcp_recipe *r)
 
 static const rvalue *get(const rcp_recipe *r, const char *key, rcp_kind kind)
 {
-    int i = row_index(key);
-    assert(i >= 0 && "recipe key not in gen/recipe/recipe_schema.c");
-    assert(rcp_schema[i].kind == kind && "recipe getter of the wrong kind");
-    (void)kind;
-    return &r->v[i];
+    return &r->v[row_checked(key, kind, kind, kind)];
 }
 
 int64_t rcp_int(const rcp_recipe *r, const char *key) { return get(r, key, RCP_INT)->i; }
@@ -1030,17 +1054,12 @@ int rcp_bool(const rcp_recipe *r, const char *key) { return get(r, key, RCP_BOOL
 
 const char *rcp_string(const rcp_recipe *r, const char *key)
 {
-    int i = row_index(key);
-    assert(i >= 0 && (rcp_schema[i].kind == RCP_STRING || rcp_schema[i].kind == RCP_ENUM));
-    return r->v[i].s;
+    return r->v[row_checked(key, RCP_STRING, RCP_ENUM, RCP_ENUM)].s;
 }
 
 const rcp_dist *rcp_dist_get(const rcp_recipe *r, const char *key)
 {
-    int i = row_index(key);
-    assert(i >= 0 && "recipe key not in gen/recipe/recipe_schema.c");
-    assert(rcp_schema[i].kind == RCP_DIST || rcp_schema[i].kind == RCP_CHOICE || rcp_schema[i].kind == RCP_FLAG);
-    return &r->v[i].d;
+    return &r->v[row_checked(key, RCP_DIST, RCP_CHOICE, RCP_FLAG)].d;
 }
 
 int rcp_strings_count(const rcp_recipe *r, const char *key) { return get(r, key, RCP_STRINGS)->nlist; }
@@ -1048,23 +1067,25 @@ int rcp_strings_count(const rcp_recipe *r, const char *key) { return get(r, key,
 const char *rcp_strings_item(const rcp_recipe *r, const char *key, int i)
 {
     const rvalue *v = get(r, key, RCP_STRINGS);
-    assert(i >= 0 && i < v->nlist);
+    if (i < 0 || i >= v->nlist) {
+        fprintf(stderr, "sphear-gen: internal error: %s item %d of %d\n", key, i, v->nlist);
+        abort();
+    }
     return v->list[i];
 }
 
 int rcp_floats(const rcp_recipe *r, const char *key, double *out, int max)
 {
-    const rvalue *v = get(r, key, RCP_FLOATS);
-    int n = rcp_schema[row_index(key)].count;
+    int row = row_checked(key, RCP_FLOATS, RCP_FLOATS, RCP_FLOATS);
+    const rvalue *v = &r->v[row];
+    int n = rcp_schema[row].count;
     for (int i = 0; i < n && i < max; i++) out[i] = v->vec[i];
     return n;
 }
 
 int rcp_is_set(const rcp_recipe *r, const char *key)
 {
-    int i = row_index(key);
-    assert(i >= 0);
-    return r->v[i].set != 0;
+    return r->v[row_known(key)].set != 0;
 }
 
 const char *rcp_path(const rcp_recipe *r) { return r->path; }
@@ -1156,7 +1177,10 @@ int rcp_dist_choice_count(const rcp_dist *d) { return d->kind == RCP_D_CHOICE ? 
 
 const char *rcp_dist_choice_name(const rcp_dist *d, int i)
 {
-    assert(d->kind == RCP_D_CHOICE && d->names && i >= 0 && i < d->n);
+    if (!(d->kind == RCP_D_CHOICE && d->names && i >= 0 && i < d->n)) {
+        fprintf(stderr, "sphear-gen: internal error: %s: no choice name %d\n", d->key ? d->key->path : "?", i);
+        abort();
+    }
     return d->names[i];
 }
 
@@ -1212,6 +1236,13 @@ void rcp_dist_support(const rcp_dist *d, double *lo, double *hi)
         return;
     case RCP_D_BERNOULLI: *lo = d->p[0] == 1 ? 1 : 0; *hi = d->p[0] == 0 ? 0 : 1; return;
     }
+}
+
+int rcp_hdri_count(const rcp_recipe *r) { return rcp_dist_choice_count(rcp_dist_get(r, "lighting.hdri")); }
+
+const char *rcp_hdri_item(const rcp_recipe *r, int i)
+{
+    return rcp_dist_choice_name(rcp_dist_get(r, "lighting.hdri"), i);
 }
 
 int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err)

@@ -111,6 +111,9 @@ void rcp_dist_support(const rcp_dist *d, double *lo, double *hi);
  * a path is returned as is; a bare name NAME is NAME.exr in the first folder of
  * lighting.search_path that has it. Writes into buf; errors name the key and the folders. */
 int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err);
+/* The items of lighting.hdri's choice (names or paths), for checking every file up front. */
+int rcp_hdri_count(const rcp_recipe *r);
+const char *rcp_hdri_item(const rcp_recipe *r, int i);
 
 /* Writes the fully resolved recipe (every key of the schema, defaults filled) as TOML that
  * rcp_load reads back to an equal recipe. Returns 0, or -1 on a write error. */

@@ -1,50 +1,130 @@
-/* sample: the parameters of sample i, from (recipe, recipe seed, i) alone.
+/* sample: the parameters of sample i, from (recipe, recipe seed, i) alone, as typed structs.
  *
  * Every distribution key of the recipe schema is drawn from its own stream,
  * sp_rng_make(sample_seed, hash(key path)), where sample_seed = hash(recipe seed, i). So a
  * sample can be rebuilt alone (--only i), shards never interact, and adding a key to the
- * schema does not change the values drawn for the others. The identity vector and a random
- * expression mixture have their own named streams the same way.
+ * schema does not change the values drawn for the others. The identity vector, a random
+ * expression mixture, the appearance prior, the hair code, the missing teeth, the principal
+ * point and the key light's direction have their own named streams the same way.
  *
- * smp_sample holds one value per schema row (numbers for distributions and flags, an index
- * and a name for choices) plus the derived head parameters, and can be written into the
- * annotation as "params". */
+ * smp_draw is the only code that turns recipe keys into engine parameters: it fills plain
+ * structs (settings, camera, head, appearance incl. the missing teeth, hair incl. the derived
+ * code, lighting incl. the resolved HDRI and the key light's direction, background) that the
+ * pipeline reads field by field. The raw draw of every schema row is kept as well (`draws`),
+ * for the annotation. smp_write_json writes all of it with exact numbers and smp_from_json reads
+ * it back, so a sample can be re-rendered from its annotation alone (`sphear-gen render
+ * --params`). Key paths are resolved once here; an unknown key is a programming error and
+ * aborts with its name in every build type (never a silent out-of-bounds read). */
 #ifndef SAMPLE_H
 #define SAMPLE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
+#include "ap.h"
 #include "hm.h"
+#include "hr_gen.h"
 #include "jw.h"
 #include "recipe.h"
 
+/* What every sample of a recipe shares (not sampled): image and output settings. */
+typedef struct smp_image {
+    int width, height, spp, max_depth;
+    char format[8];        /* "png", "jpeg", "exr" */
+    int jpeg_quality;
+    char view[8];          /* display transform: "srgb", "aces" */
+} smp_image;
+
+typedef struct smp_outputs {
+    int rgb, landmarks, masks, mask_behind_hair, depth, normals, albedo, label_png, coco;
+    int landmarks_68;
+    char jaw_68[16];       /* "facemesh", "300w" */
+} smp_outputs;
+
+enum smp_framing { SMP_FRAMING_FACE_FILL, SMP_FRAMING_DISTANCE };
+
+typedef struct smp_camera {
+    int framing;                  /* enum smp_framing */
+    double face_fill;             /* fraction of the image height brow to chin (face_fill) */
+    double distance_m;            /* from the face centre (distance) */
+    double yaw_deg, pitch_deg, roll_deg, fov_deg;
+    float principal_offset_px[2]; /* principal point minus the image centre, drawn once */
+} smp_camera;
+
+typedef struct smp_appearance {
+    int fitzpatrick;              /* 1..6 */
+    ap_params ap;                 /* what the appearance model is given, incl. the missing
+                                     teeth (ap.teeth_missing_given = 1) */
+    uint64_t maps_seed;           /* ap_generate's seed */
+} smp_appearance;
+
+typedef struct smp_hair {
+    hr_params p;                  /* what the hair generator is given (style, facial hair,
+                                     code, colour, frizz...; p.seed its seed) */
+} smp_hair;
+
+typedef struct smp_lighting {
+    char hdri[256];               /* the choice item: a studio-world name or a path */
+    char hdri_path[1024];         /* the file it resolved to ("": none) */
+    double rotation_deg, exposure_ev;
+    int key_light;                /* 1: the key light is on */
+    float key_dir[3];             /* world, towards the light (not normalised; 0 when off) */
+    float key_irradiance;         /* per channel */
+} smp_lighting;
+
+enum smp_bg_mode { SMP_BG_HDRI, SMP_BG_COLOR, SMP_BG_HDRI_BLUR };
+
+typedef struct smp_background {
+    int mode;                     /* enum smp_bg_mode */
+    double color[3];              /* linear RGB (mode color) */
+} smp_background;
+
+/* One row's raw draw: a number (distributions, flags 0/1) or a name (choices). */
+typedef struct smp_draw_row {
+    int drawn;
+    double value;
+    char name[256];
+} smp_draw_row;
+
 typedef struct smp_sample {
     uint64_t index;
-    uint64_t seed;          /* the sample's own seed */
-    const rcp_recipe *recipe;
-    double *value;          /* [rcp_schema_len]: sampled number, flag (0/1) or choice index */
-    unsigned char *drawn;   /* [rcp_schema_len]: 1 for rows that were sampled */
-    hm_params head;         /* identity, expression weights, pose, gaze, blink, pupil */
-    char expression[32];    /* the preset name ("random" for a mixture) */
+    uint64_t seed;                /* the sample's own seed (render seed; stream root) */
+    smp_image image;
+    smp_outputs outputs;
+    smp_camera camera;
+    hm_params head;               /* identity, expression weights, pose, gaze, blink, pupil */
+    char expression[32];          /* the preset name ("random" for a mixture) */
+    smp_appearance appearance;
+    smp_hair hair;
+    smp_lighting lighting;
+    smp_background background;
+    const rcp_recipe *recipe;     /* the recipe drawn from (NULL for a sample read from JSON) */
+    smp_draw_row *draws;          /* [rcp_schema_len] */
 } smp_sample;
 
-/* Allocates the per-row arrays for r (which must outlive s). Caller frees with smp_free. */
+/* The settings every sample of r shares. */
+void smp_settings(const rcp_recipe *r, smp_image *image, smp_outputs *outputs);
+
+/* Allocates the per-row arrays; r (which must outlive s) may be NULL for smp_from_json.
+ * Caller frees with smp_free. */
 int smp_init(smp_sample *s, const rcp_recipe *r, sp_err *err);
 void smp_free(smp_sample *s);
 
-/* Draws sample index of a run with the given recipe seed. Deterministic. */
+/* Draws sample index of a run with the given recipe seed. Deterministic. Reads no file: an
+ * HDRI name found in no folder of lighting.search_path leaves lighting.hdri_path "". */
 int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err);
 
-/* The sample's own stream for a purpose not in the schema (e.g. "teeth.which", "hair"). */
-sp_rng smp_stream(const smp_sample *s, const char *purpose);
-
-/* Values by key path (asserts on keys that are not distributions of the right kind). */
-double smp_f(const smp_sample *s, const char *key);
-int smp_flag(const smp_sample *s, const char *key);
-const char *smp_choice(const smp_sample *s, const char *key);
-
-/* Writes {"key.path": value, ...} of every sampled row, plus "head.identity" (100 numbers)
- * and "head.expression_weights" (53, by ICT name). */
+/* Writes the sample as one object: "key.path": raw draw for every drawn schema row (as the
+ * annotation always had them), "head.identity" (100 numbers), "head.expression_weights" (by ICT
+ * name), and the typed parameters actually used: "sample", "image", "outputs", "camera",
+ * "head", "appearance" (every ap_params field and "teeth_missing", the dropped teeth), "hair"
+ * (every hr_params field, "style"/"facial" by name, "code"), "lighting" (incl. "key_dir"),
+ * "background". Numbers are exact (they read back to the same bits). */
 void smp_write_json(const smp_sample *s, jw *w);
+
+/* Reads what smp_write_json wrote (text of that object, or of an annotation holding it as
+ * "params") into s (smp_init'ed, any recipe). Unknown, missing or ill-typed members are
+ * input errors naming the member. */
+int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err);
 
 #endif

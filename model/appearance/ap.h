@@ -88,6 +88,12 @@ typedef struct ap_params {
     float teeth_erosion;   /* worn, translucent incisal edges */
     float teeth_cavities;  /* per-tooth probability of a carious lesion */
     float teeth_missing;   /* mean per-tooth probability of a missing tooth (see ap_teeth_missing) */
+    /* which teeth are missing: teeth_missing_given = 0 draws them from teeth_missing and the
+     * seed (ap_teeth_missing); 1 takes the caller's draw, teeth_missing_which[k] = 1 dropping
+     * tooth k (a dataset sample draws them once, gen/recipe/sample.h). ap_generate copies
+     * the result into ap_maps.teeth[k].missing. */
+    int teeth_missing_given;
+    uint8_t teeth_missing_which[AP_N_TEETH];
     /* output */
     int resolution;       /* skin map size (texels per side of the face tile) [64, 4096]; every
                              other tile gets min(res / 2, 512) */

@@ -577,7 +577,10 @@ static void ap_teeth_params(const ap_params *P, uint64_t seed, ap_maps *M, float
                             float cav_r[AP_N_TEETH], const ap_raster *R)
 {
     uint8_t miss[AP_N_TEETH];
-    ap_teeth_missing(P->teeth_missing, sp_hash2(seed, 0x7eef), miss);
+    if (P->teeth_missing_given)
+        for (int k = 0; k < AP_N_TEETH; k++) miss[k] = P->teeth_missing_which[k] != 0;
+    else
+        ap_teeth_missing(P->teeth_missing, sp_hash2(seed, 0x7eef), miss);
     for (int k = 0; k < AP_N_TEETH; k++) {
         sp_rng r = sp_rng_make(seed, sp_hash2(sp_hash_str("tooth"), (uint64_t)k));
         ap_tooth *t = &M->teeth[k];

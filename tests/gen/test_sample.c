@@ -28,17 +28,17 @@ int main(void)
         REQUIRE(smp_draw(&a, 42, i, &err) == 0, "%s", err.msg);
         REQUIRE(smp_draw(&b, 42, i, &err) == 0, "%s", err.msg);
         REQUIRE(smp_draw(&c, 42, i, &err) == 0, "%s", err.msg);
-        CHECK(!memcmp(a.value, b.value, sizeof(double) * (size_t)rcp_schema_len), "same draw, index %llu", (unsigned long long)i);
+        CHECK(!memcmp(a.draws, b.draws, sizeof *a.draws * (size_t)rcp_schema_len), "same draw, index %llu", (unsigned long long)i);
         CHECK(!memcmp(&a.head, &b.head, sizeof a.head), "same head params");
-        CHECK(smp_f(&a, "camera.yaw_deg") == smp_f(&c, "camera.yaw_deg"),
+        CHECK(a.camera.yaw_deg == c.camera.yaw_deg,
               "another key's override must not move camera.yaw_deg");
         CHECK(!memcmp(a.head.identity, c.head.identity, sizeof a.head.identity), "identity unchanged");
-        differs += smp_f(&c, "head.pitch_deg") != 0.0;
-        double y = smp_f(&a, "camera.yaw_deg");
+        differs += c.head.head_pitch_deg != 0.0f;
+        double y = a.camera.yaw_deg;
         if (y < lo) lo = y;
         if (y > hi) hi = y;
         CHECK(y >= -30 && y <= 30, "uniform in range: %f", y);
-        double hy = smp_f(&a, "head.yaw_deg");
+        double hy = a.head.head_yaw_deg;
         CHECK(hy >= -90 && hy <= 90, "head yaw clamped to its key range: %f", hy);
     }
     CHECK(differs > 190, "the override applies (%d of 200 nonzero)", differs);
@@ -46,10 +46,10 @@ int main(void)
 
     smp_draw(&a, 42, 0, &err);
     smp_draw(&b, 42, 1, &err);
-    CHECK(smp_f(&a, "camera.yaw_deg") != smp_f(&b, "camera.yaw_deg"), "indices differ");
+    CHECK(a.camera.yaw_deg != b.camera.yaw_deg, "indices differ");
     CHECK(memcmp(a.head.identity, b.head.identity, sizeof a.head.identity), "identities differ");
     smp_draw(&b, 43, 0, &err);
-    CHECK(smp_f(&a, "camera.yaw_deg") != smp_f(&b, "camera.yaw_deg"), "recipe seeds differ");
+    CHECK(a.camera.yaw_deg != b.camera.yaw_deg, "recipe seeds differ");
 
     /* identity prior: N(0, 1) per mode */
     double m = 0, v = 0;

@@ -212,7 +212,7 @@ int main(void)
         int style[3] = {0}, hdri[2] = {0};
         for (int i = 0; i < M; i++) {
             REQUIRE(smp_draw(&s, 42, (uint64_t)i, &err) == 0, "sample %d: %s", i, err.msg);
-            const char *st = smp_choice(&s, "hair.style"), *h = smp_choice(&s, "lighting.hdri");
+            const char *st = hr_style_name(s.hair.p.style), *h = s.lighting.hdri;
             style[!strcmp(st, "bob") ? 0 : !strcmp(st, "afro") ? 1 : 2]++;
             hdri[!strcmp(h, "night")]++;
         }
