@@ -19,5 +19,6 @@ int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n
 int cmd_view(int argc, char **argv);        /* gen/cmd_view.c: view DIR -o sheet.png | --html */
 int cmd_hair(int argc, char **argv);        /* gen/cmd_hair.c: hair styles / import */
 int cmd_appearance(int argc, char **argv);  /* gen/cmd_appearance.c: appearance contact sheet */
+int cmd_render(int argc, char **argv);      /* gen/cmd_render.c: render --params ANNOTATION -o OUT */
 
 #endif

@@ -18,6 +18,7 @@ static const char usage[] =
     "                  [--gaze-yaw-deg Y] [--gaze-pitch-deg P]\n"
     "       sphear-gen hair ...        (hair styles; see 'sphear-gen hair --help')\n"
     "       sphear-gen appearance ...  (appearance sheets; see 'sphear-gen appearance --help')\n"
+    "       sphear-gen render --params ANNOTATION.json -o OUT.png [--model FILE]  (one sample again)\n"
     "       sphear-gen toml-decode     (toml-test decoder: TOML on stdin, tagged JSON out)\n"
     "       sphear-gen --help | --version\n"
     "\n"
@@ -59,6 +60,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "view")) return cmd_view(argc - 1, argv + 1);
     if (!strcmp(c, "hair")) return cmd_hair(argc - 1, argv + 1);
     if (!strcmp(c, "appearance")) return cmd_appearance(argc - 1, argv + 1);
+    if (!strcmp(c, "render")) return cmd_render(argc - 1, argv + 1);
     if (c[0] == '-') {
         fprintf(stderr, "sphear-gen: unknown option '%s'\n\n%s", c, usage);
         return CMD_EXIT_USAGE;
