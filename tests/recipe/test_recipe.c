@@ -13,6 +13,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "recipe.h"
 #include "sp_file.h"
@@ -79,6 +82,40 @@ static void round_trip(const rcp_recipe *r, const char *what)
         rcp_free(back);
     }
     remove(p1);
+}
+
+
+/* A getter on a key path that is not in the schema is a programming error: in every build
+ * type (asserts are compiled out in RelWithDebInfo) it must stop the process with a message
+ * naming the key, never read out of bounds. Runs the lookup in a child: 1 if the child died
+ * of SIGABRT and its stderr names the key. */
+static int lookup_aborts(const rcp_recipe *r, int which, const char *key)
+{
+    int fd[2];
+    if (pipe(fd)) return 0;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        dup2(fd[1], 2);
+        volatile double sink = 0;
+        if (which == 0) sink = (double)rcp_int(r, key);
+        else if (which == 1) sink = (double)rcp_bool(r, key);
+        else if (which == 2) sink = rcp_dist_get(r, key) ? 1.0 : 0.0;
+        else sink = rcp_string(r, key) ? 1.0 : 0.0;
+        (void)sink;
+        _exit(0);
+    }
+    close(fd[1]);
+    char buf[1024];
+    size_t n = 0;
+    ssize_t k;
+    while (n < sizeof buf - 1 && (k = read(fd[0], buf + n, sizeof buf - 1 - n)) > 0) n += (size_t)k;
+    buf[n] = '\0';
+    close(fd[0]);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFSIGNALED(st) && WTERMSIG(st) == SIGABRT && strstr(buf, key) != NULL;
 }
 
 int main(void)
@@ -349,5 +386,15 @@ int main(void)
     CHECK(rcp_check_int("dataset.seed", -1, &err) == -1 && strstr(err.msg, "dataset.seed: -1 is outside"), "seed -1");
     CHECK(rcp_check_int("dataset.seed", 1000000000000001LL, &err) == -1, "seed above 1e15");
 
+    {
+        rcp_recipe *d = NULL;
+        sp_err e;
+        REQUIRE(rcp_defaults(&d, &e) == 0, "%s", e.msg);
+        CHECK(lookup_aborts(d, 0, "image.widht"), "rcp_int of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(d, 1, "outputs.rbg"), "rcp_bool of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(d, 2, "hair.frizzz"), "rcp_dist_get of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(d, 3, "image.width"), "rcp_string of an integer key aborts naming it");
+        rcp_free(d);
+    }
     return sp_test_result();
 }
