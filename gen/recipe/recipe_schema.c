@@ -77,9 +77,13 @@ const rcp_key rcp_schema[] = {
     {"image.view", RCP_ENUM, "\"srgb\"", 0, 0, views, 0, 0,
      "display transform for png/jpeg: plain sRGB or the ACES sRGB output transform"},
 
-    {"outputs.rgb", RCP_BOOL, "true", 0, 0, NULL, 0, 0, "write the RGB image"},
+    {"outputs.rgb", RCP_BOOL, "true", 0, 0, NULL, 0, 0,
+     "write the RGB image; false: no image file (the annotation's image is null) and, without "
+     "outputs.masks, no path-traced colour pass (labels and face mask come from the pixel-centre "
+     "ray either way)"},
     {"outputs.landmarks", RCP_BOOL, "true", 0, 0, NULL, 0, 0,
-     "478 FaceMesh landmarks (2D, 3D, visibility) in the annotation"},
+     "478 FaceMesh landmarks (2D, 3D, visibility), the face box and landmarks_68 in the "
+     "annotation; false: none of them"},
     {"outputs.masks", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "dense masks EXR: template XYZ, segmentation id, alpha"},
     {"outputs.mask_behind_hair", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
@@ -88,7 +92,8 @@ const rcp_key rcp_schema[] = {
     {"outputs.normals", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "camera-space normals (masks EXR)"},
     {"outputs.albedo", RCP_BOOL, "false", 0, 0, NULL, 0, 0, "first-hit albedo (masks EXR)"},
     {"outputs.coco", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
-     "also a COCO keypoints JSON (coco_keypoints.json) for the whole dataset"},
+     "also a COCO keypoints JSON (coco_keypoints.json) for the whole dataset (needs outputs.rgb "
+     "and outputs.landmarks)"},
     {"outputs.label_png", RCP_BOOL, "false", 0, 0, NULL, 0, 0,
      "also the segmentation ids as an 8-bit PNG per sample (labels/000123.png; a tenth of the "
      "masks EXR's size)"},
@@ -127,7 +132,9 @@ const rcp_key rcp_schema[] = {
      "fraction of the 53 shapes left at zero by the \"random\" preset"},
     {"head.yaw_deg", RCP_DIST, "0", -90, 90, NULL, 0, 0,
      "head yaw about the neck in degrees (+ = turning to the subject's left)"},
-    {"head.pitch_deg", RCP_DIST, "0", -60, 60, NULL, 0, 0, "head pitch in degrees (+ = chin down, the face tilting towards the chest; the annotation's head_pose.pitch_deg has the same sign)"},
+    {"head.pitch_deg", RCP_DIST, "0", -60, 60, NULL, 0, 0,
+     "head pitch in degrees (+ = chin down: the face tilts towards the chest, the forehead comes "
+     "towards a frontal camera; the annotation's head_pose.pitch_deg has the same sign)"},
     {"head.roll_deg", RCP_DIST, "0", -45, 45, NULL, 0, 0,
      "head roll in degrees (+ = the top of the head towards the subject's right shoulder, as head_pose.roll_deg)"},
     {"head.gaze_yaw_deg", RCP_DIST, "0", -40, 40, NULL, 0, 0,
@@ -135,7 +142,10 @@ const rcp_key rcp_schema[] = {
     {"head.gaze_pitch_deg", RCP_DIST, "0", -30, 30, NULL, 0, 0,
      "eye gaze pitch relative to the head in degrees (+ = looking up: the opposite sign to head.pitch_deg, the same as the annotation's gaze pitch_deg)"},
     {"head.blink", RCP_DIST, "0", 0, 1, NULL, 0, 0, "eyelid closure (0 open, 1 closed)"},
-    {"head.pupil", RCP_DIST, "0.5", 0, 1, NULL, 0, 0, "pupil dilation (0 constricted, 1 dilated)"},
+    {"head.pupil", RCP_DIST, "0.5", 0, 1, NULL, 0, 0,
+     "pupil dilation: 0 = the model's rest pupil (ICT's neutral, mid-sized), 1 = fully dilated "
+     "(ICT's PupilDilate shape), linear in between (the model's constricted range, below 0, is "
+     "not used)"},
 
     {"appearance.fitzpatrick", RCP_CHOICE,
      "{ choice = [\"I\", \"II\", \"III\", \"IV\", \"V\", \"VI\"] }", 0, 0, fitzpatrick, 0, 0,
