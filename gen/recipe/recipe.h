@@ -13,8 +13,9 @@
  * on its own stream (see base/sp_rng.h).
  *
  * To add a key: add a row to rcp_schema[] in gen/recipe/recipe_schema.c, and read it with the getter
- * of its kind. Getters on a key path that is not in the schema, or of the wrong kind, are
- * programming errors (assert). The reference for users is docs/recipes.md
+ * of its kind where the typed sample is drawn (gen/recipe/sample.c). Getters on a key path that
+ * is not in the schema, or of the wrong kind, are programming errors: they abort with a message
+ * naming the key in every build type. The reference for users is docs/recipes.md
  * (`sphear-gen check --doc` prints it from the same table). */
 #ifndef RCP_RECIPE_H
 #define RCP_RECIPE_H
