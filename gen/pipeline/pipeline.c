@@ -23,16 +23,13 @@ void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int 
 void pl_free(pl_pipeline *p)
 {
     if (!p) return;
-    pl_envs_free(p);
+    sc_env_cache_free(p->envs);
+    sc_builder_free(p->builder);
     col_display_free(p->display);
     rt_frame_free(p->frame);
     rt_scene_free(p->scene);
     rt_device_free(p->dev);
     hm_head_free(p->head);
-    free(p->tri_label16);
-    free(p->tri_mat);
-    free(p->tris_kept);
-    free(p->label_kept);
     hr_strands_free(&p->strands);
     hr_strands_free(&p->strands_lod);
     ap_maps_free(&p->maps);
@@ -99,16 +96,12 @@ pl_pipeline *pl_new_settings(const smp_image *image, const smp_outputs *outputs,
         p->frame_bare = rt_frame_new(w, h);
         if (!p->frame_bare) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
     }
-    int nt = p->head->ntris;
-    p->tri_label16 = malloc(sizeof *p->tri_label16 * (size_t)nt);
-    p->tri_mat = malloc(sizeof *p->tri_mat * (size_t)nt);
-    p->tris_kept = malloc(sizeof *p->tris_kept * 3 * (size_t)nt);
-    p->label_kept = malloc(sizeof *p->label_kept * (size_t)nt);
-    if (!p->tri_label16 || !p->tri_mat || !p->tris_kept || !p->label_kept) {
+    p->envs = sc_env_cache_new(PL_MAX_ENVS, SC_ENV_BLUR);
+    p->builder = sc_builder_new();
+    if (!p->envs || !p->builder) {
         sp_err_set(err, "out of memory");
         goto fail;
     }
-    for (int i = 0; i < nt; i++) p->tri_label16[i] = p->head->tri_label[i];
     hm_params n0;
     hm_params_neutral(&n0);
     p->head0 = hm_head_new(m);

@@ -72,23 +72,6 @@ void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int 
  * pipeline's) fill err. */
 int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err);
 
-/* The head's materials from a sample's appearance maps (skin per UV tile with albedo, normal
- * and roughness maps; wet mouth tissue; teeth; refracting cornea and thin tear film, both
- * transparent for labels; the inner eyeball with the iris texture), added to scene; ids[]
- * receives their indices. Textures are retained by the materials. */
-enum { PL_MAT_FACE, PL_MAT_HEAD, PL_MAT_SOCKET, PL_MAT_MOUTH, PL_MAT_GUMS, PL_MAT_TEETH,
-       PL_MAT_CORNEA, PL_MAT_EYE_R, PL_MAT_EYE_L, PL_MAT_TEAR, PL_MAT_COUNT };
-int pl_add_materials(rt_scene *scene, const hm_head *h, const ap_maps *m, int ids[PL_MAT_COUNT],
-                     sp_err *err);
-/* Material index of an hm_part from those ids, or -1 for parts that are not rendered (ICT's
- * eyelash strips: lashes are strands). */
-int pl_part_material(int part, const int ids[PL_MAT_COUNT]);
-
-/* Strands as curves of the given basis (flat ribbons or round tubes) with one HAIR material per
- * melanin bin: the strands of one head share a handful of colours. */
-int pl_add_strands(rt_scene *scene, const hr_strands *hs, int flat, enum rt_curve_basis basis,
-                   sp_err *err);
-
 /* Display-transforms the frame's rgb into 8-bit RGB (3*w*h) or RGBA (with alpha). */
 void pl_display(const pl_pipeline *p, const rt_frame *f, int with_alpha, uint8_t *out);
 

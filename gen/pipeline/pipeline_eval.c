@@ -5,10 +5,8 @@
  * in the scene stage. */
 #include "pipeline_stages.h"
 
-#include <math.h>
-
 #include "progress.h"
-#include "sp_labels.h"
+#include "sc_hair.h"
 
 static int eval_hair(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
@@ -21,14 +19,7 @@ static int eval_hair(pl_pipeline *p, const smp_sample *s, sp_err *err)
     }
     hr_strands_free(&p->strands);
     if (hr_generate(&s->hair.p, p->scalp, p->face, &p->hview.mesh, &p->strands, err)) return -1;
-    /* The styles grow ~20-30k scalp strands; a real head has ~100k. Widen them (at most 4x)
-     * to the coverage of a full head, as `sphear-gen hair render` does. */
-    long nh = 0;
-    for (int i = 0; i < p->strands.nstrands; i++) nh += p->strands.label[i] == SP_LABEL_HAIR;
-    float widen = nh > 0 && nh < 100000 ? fminf(4.f, 100000.f / (float)nh) : 1.f;
-    for (int i = 0; i < p->strands.nstrands; i++)
-        if (p->strands.label[i] == SP_LABEL_HAIR)
-            for (int q = 0; q < p->strands.count[i]; q++) p->strands.radius[p->strands.first[i] + q] *= widen;
+    sc_hair_widen(&p->strands); /* to a full head's coverage, as `sphear-gen hair render` does */
     return 0;
 }
 

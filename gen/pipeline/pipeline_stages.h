@@ -2,9 +2,10 @@
  *
  *   evaluate (pipeline_eval.c):      sample -> posed head, appearance maps, hair strands
  *   build scene (pipeline_scene.c):  camera framing, head mesh + materials, strands (level of
- *                                    detail), the strand-free copy for mask_behind_hair
- *   render (pipeline_render.c):      environment (loaded once per file), settings, rt_render,
- *                                    the blurred backdrop
+ *                                    detail), the strand-free copy for mask_behind_hair, all
+ *                                    through gen/scene (sc_)
+ *   render (pipeline_render.c):      environment (sc_env cache), settings, rt_render, the
+ *                                    blurred backdrop
  *   landmarks (pipeline_landmarks.c): projection, visibility, face box
  *
  * Each stage reads the typed sample (gen/recipe/sample.h) field by field and writes into the
@@ -15,16 +16,10 @@
 #include "img.h"
 #include "hr_hm.h"
 #include "pipeline.h"
+#include "sc_env.h"
+#include "sc_head.h"
 
-#define PL_MAX_ENVS 16
-#define PL_BLUR_W 128
-#define PL_BLUR_H 64
-
-typedef struct pl_env_slot {
-    char path[1024];
-    rt_env *env;
-    float *blur; /* [3*PL_BLUR_W*PL_BLUR_H] blurred lat-long copy for background hdri_blur */
-} pl_env_slot;
+#define PL_MAX_ENVS 16 /* HDRIs kept loaded: a run uses a handful */
 
 struct pl_pipeline {
     smp_image image;
@@ -35,14 +30,8 @@ struct pl_pipeline {
     rt_scene *scene;
     rt_frame *frame;
     col_display *display;
-    pl_env_slot envs[PL_MAX_ENVS];
-    int nenvs;
-    uint16_t *tri_label16;   /* [ntris] the model's labels, widened once */
-    int32_t *tri_mat;        /* [ntris] per-sample material per triangle */
-    uint32_t *tris_kept;     /* [3*ntris] triangles after dropping teeth */
-    uint16_t *label_kept;
-    int nkept;
-    rt_mesh_desc mesh;       /* the head as added to the scene (pointing into the above) */
+    sc_env_cache *envs;      /* by path, with blurred copies */
+    sc_builder *builder;     /* the head's triangle buffers, reused per sample */
     /* hair: the head view, scalp and face roots are built once per model (on the first
      * evaluated head; the view follows later evaluations of the same head) */
     hr_head_view hview;
@@ -72,7 +61,5 @@ void pl_stage_landmarks(pl_pipeline *p);
 
 /* The appearance raster at resolution res (rebuilt only when res changes). */
 int pl_raster_ensure(pl_pipeline *p, int res, sp_err *err);
-/* Frees the loaded environments (pipeline_render.c). */
-void pl_envs_free(pl_pipeline *p);
 
 #endif

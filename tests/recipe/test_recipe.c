@@ -387,14 +387,14 @@ int main(void)
     CHECK(rcp_check_int("dataset.seed", 1000000000000001LL, &err) == -1, "seed above 1e15");
 
     {
-        rcp_recipe *d = NULL;
-        sp_err e;
-        REQUIRE(rcp_defaults(&d, &e) == 0, "%s", e.msg);
-        CHECK(lookup_aborts(d, 0, "image.widht"), "rcp_int of a misspelled key aborts naming it");
-        CHECK(lookup_aborts(d, 1, "outputs.rbg"), "rcp_bool of a misspelled key aborts naming it");
-        CHECK(lookup_aborts(d, 2, "hair.frizzz"), "rcp_dist_get of a misspelled key aborts naming it");
-        CHECK(lookup_aborts(d, 3, "image.width"), "rcp_string of an integer key aborts naming it");
-        rcp_free(d);
+        rcp_recipe *dr = NULL;
+        sp_err de;
+        REQUIRE(rcp_defaults(&dr, &de) == 0, "%s", de.msg);
+        CHECK(lookup_aborts(dr, 0, "image.widht"), "rcp_int of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(dr, 1, "outputs.rbg"), "rcp_bool of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(dr, 2, "hair.frizzz"), "rcp_dist_get of a misspelled key aborts naming it");
+        CHECK(lookup_aborts(dr, 3, "image.width"), "rcp_string of an integer key aborts naming it");
+        rcp_free(dr);
     }
     return sp_test_result();
 }
