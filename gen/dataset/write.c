@@ -138,7 +138,7 @@ void wr_summary(jw *w, const pl_result *res)
 
 void wr_annotation(jw *w, const pl_result *res, const char *image_name)
 {
-    const smp_outputs *o = &res->sample->outputs;
+    const smp_outputs *outs = &res->sample->outputs;
     const rt_camera *c = &res->cam;
     const hm_head *h = res->head;
     char id[32], seed[32];
@@ -184,7 +184,7 @@ void wr_annotation(jw *w, const pl_result *res, const char *image_name)
               "pixel (i,j) covers [i,i+1)x[j,j+1), centre at i+0.5 (OpenCV functions put centres at integers: subtract 0.5); metres");
     jw_obj_end(w);
 
-    if (o->landmarks) { /* outputs.landmarks = false: no landmark arrays */
+    if (outs->landmarks) { /* outputs.landmarks = false: no landmark arrays */
         jw_key(w, "landmarks_2d");
         jw_arr_begin(w);
         for (int i = 0; i < HM_N_LANDMARKS; i++) jw_num_array(w, res->lm2d + 2 * i, 2, 3);
@@ -197,11 +197,11 @@ void wr_annotation(jw *w, const pl_result *res, const char *image_name)
         jw_arr_begin(w);
         for (int i = 0; i < HM_N_LANDMARKS; i++) jw_int(w, res->vis[i]);
         jw_arr_end(w);
-        if (o->landmarks_68) {
+        if (outs->landmarks_68) {
             /* A point between two landmarks (the 300w jaw) is interpolated in camera space and
              * projected with K, so K x landmarks_3d = landmarks_2d holds for it too; it takes the
              * visibility of its nearer landmark, or "outside" when it falls out of the image. */
-            lmk_jaw jaw = lmk_jaw_parse(o->jaw_68);
+            lmk_jaw jaw = lmk_jaw_parse(outs->jaw_68);
             float p68[2 * LMK_IBUG68_COUNT];
             int v68[LMK_IBUG68_COUNT];
             for (int k = 0; k < LMK_IBUG68_COUNT; k++) {
