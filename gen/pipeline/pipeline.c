@@ -85,16 +85,16 @@ pl_pipeline *pl_new_settings(const smp_image *image, const smp_outputs *outputs,
     p->scene = rt_scene_new(p->dev, &so, err);
     if (!p->scene) goto fail;
     int w = image->width, h = image->height;
-    p->frame = rt_frame_new(w, h);
-    if (!p->frame) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+    p->frame = rt_frame_new(w, h, err);
+    if (!p->frame) goto fail;
     p->display = col_display_new(image->view, err);
     if (!p->display) goto fail;
     if (outputs->mask_behind_hair) {
         rt_scene_opts bo = {RT_BUILD_FAST, 1, 0};
         p->scene_bare = rt_scene_new(p->dev, &bo, err);
         if (!p->scene_bare) goto fail;
-        p->frame_bare = rt_frame_new(w, h);
-        if (!p->frame_bare) { sp_err_set(err, "out of memory (frame %dx%d)", w, h); goto fail; }
+        p->frame_bare = rt_frame_new(w, h, err);
+        if (!p->frame_bare) goto fail;
     }
     p->envs = sc_env_cache_new(PL_MAX_ENVS, SC_ENV_BLUR);
     p->builder = sc_builder_new();
