@@ -328,12 +328,6 @@ static const field f_image[] = {
     F_INT(image.width, "width"), F_INT(image.height, "height"), F_INT(image.spp, "spp"),
     F_INT(image.max_depth, "max_depth"), F_STR(image.format, "format"),
     F_INT(image.jpeg_quality, "jpeg_quality"), F_STR(image.view, "view"), F_END};
-static const field f_outputs[] = {
-    F_BOOL(outputs.rgb, "rgb"), F_BOOL(outputs.landmarks, "landmarks"), F_BOOL(outputs.masks, "masks"),
-    F_BOOL(outputs.mask_behind_hair, "mask_behind_hair"), F_BOOL(outputs.depth, "depth"),
-    F_BOOL(outputs.normals, "normals"), F_BOOL(outputs.albedo, "albedo"),
-    F_BOOL(outputs.label_png, "label_png"), F_BOOL(outputs.coco, "coco"),
-    F_BOOL(outputs.landmarks_68, "landmarks_68"), F_STR(outputs.jaw_68, "jaw_68"), F_END};
 static const field f_camera[] = {
     F_ENUM(camera.framing, "framing", framing_names), F_DBL(camera.face_fill, "face_fill", 1),
     F_DBL(camera.distance_m, "distance_m", 1), F_DBL(camera.yaw_deg, "yaw_deg", 1),
@@ -458,8 +452,6 @@ void smp_write_json(const smp_sample *s, jw *w)
     write_section(w, s, "sample", f_sample);
     jw_obj_end(w);
     write_section(w, s, "image", f_image);
-    jw_obj_end(w);
-    write_section(w, s, "outputs", f_outputs);
     jw_obj_end(w);
     write_section(w, s, "camera", f_camera);
     jw_obj_end(w);
@@ -672,6 +664,10 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
     const cJSON *root = cJSON_GetObjectItemCaseSensitive(doc, "params");
     if (!root) root = doc;
     int rc = 0;
+    /* which files a dataset writes is not part of a sample: the image and the landmarks */
+    memset(&s->outputs, 0, sizeof s->outputs);
+    s->outputs.rgb = s->outputs.landmarks = 1;
+    copy_str(s->outputs.jaw_68, sizeof s->outputs.jaw_68, "facemesh");
     if (!cJSON_IsObject(root)) rc = sp_err_input(err, "params: expected an object");
     for (int i = 0; i < rcp_schema_len && !rc; i++) {
         const rcp_key *k = &rcp_schema[i];
@@ -693,7 +689,7 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
         d->drawn = 1;
     }
     static const char *const sections[] = {"head.identity", "head.expression_weights", "sample", "image",
-                                           "outputs", "camera", "head", "appearance", "hair",
+                                           "camera", "head", "appearance", "hair",
                                            "lighting", "background", NULL};
     const cJSON *it;
     if (!rc)
@@ -712,7 +708,6 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
     if (!rc)
         rc = read_section(root, s, "sample", f_sample, NULL, NULL, err) ||
              read_section(root, s, "image", f_image, NULL, NULL, err) ||
-             read_section(root, s, "outputs", f_outputs, NULL, NULL, err) ||
              read_section(root, s, "camera", f_camera, NULL, NULL, err) || read_head(root, s, err) ||
              read_section(root, s, "appearance", f_appearance, ap_extra, &apo, err) ||
              read_appearance(apo, &s->appearance.ap, err) || read_hair(root, s, err) ||

@@ -116,7 +116,7 @@ int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err);
 
 /* Writes the sample as one object: "key.path": raw draw for every drawn schema row (as the
  * annotation always had them), "head.identity" (100 numbers), "head.expression_weights" (by ICT
- * name), and the typed parameters actually used: "sample", "image", "outputs", "camera",
+ * name), and the typed parameters actually used: "sample", "image", "camera",
  * "head", "appearance" (every ap_params field and "teeth_missing", the dropped teeth), "hair"
  * (every hr_params field, "style"/"facial" by name, "code"), "lighting" (incl. "key_dir"),
  * "background". Numbers are exact (they read back to the same bits). */
@@ -124,7 +124,9 @@ void smp_write_json(const smp_sample *s, jw *w);
 
 /* Reads what smp_write_json wrote (text of that object, or of an annotation holding it as
  * "params") into s (smp_init'ed, any recipe). Unknown, missing or ill-typed members are
- * input errors naming the member. */
+ * input errors naming the member. The output settings are not part of a sample's parameters
+ * (two datasets of the same samples may write different files): s->outputs is set to the image
+ * and the landmarks only. */
 int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err);
 
 #endif
