@@ -365,7 +365,14 @@ int wr_masks_encode(const pl_result *res, void **bytes, size_t *len, sp_err *err
             bz[i] = b->tmpl[3 * i + 2];
             blabel[i] = b->label[i];
         }
-    exr_channel ch[16]; /* at most 15 below */
+    exr_channel ch[16];
+    int need = 5 + (o->depth ? 1 : 0) + (o->normals ? 3 : 0) + (o->albedo ? 3 : 0) + (b ? 4 : 0);
+    if (need > (int)(sizeof ch / sizeof ch[0])) {
+        free(planes);
+        free(label);
+        return sp_err_set(err, "internal: masks EXR needs %d channels, room for %d", need,
+                          (int)(sizeof ch / sizeof ch[0]));
+    }
     int k = 0;
     ch[k++] = (exr_channel){"A", EXR_T_HALF, f->alpha};
     ch[k++] = (exr_channel){"label", EXR_T_UINT, label};
