@@ -3,13 +3,19 @@
 #ifndef CMD_H
 #define CMD_H
 
+#include "sp_err.h"
+
 enum {
     CMD_EXIT_OK = 0,
-    CMD_EXIT_FAIL = 1,   /* runtime failure: a render, a file, a model */
-    CMD_EXIT_USAGE = 2,  /* bad command line */
-    CMD_EXIT_INPUT = 3,  /* bad input: recipe, model file, HDRI, sources */
-    CMD_EXIT_UNAVAILABLE = 4 /* feature not built yet */
+    CMD_EXIT_FAIL = 1,  /* runtime failure: a render, a write, memory */
+    CMD_EXIT_USAGE = 2, /* bad command line */
+    CMD_EXIT_INPUT = 3  /* bad input: recipe, model file, HDRI, sources */
 };
+
+/* The exit code of a failed command from its error: CMD_EXIT_INPUT for an error of kind
+ * SP_ERR_INPUT (sp_err_input, sp_err_mark_input), else CMD_EXIT_FAIL. Every subcommand maps its
+ * errors through this, so a bad model file or HDRI exits 3 whichever command read it. */
+int cmd_exit_code(const sp_err *err);
 
 int cmd_run(int argc, char **argv);         /* gen/cmd_run.c:  RECIPE [-n N] ... */
 int cmd_check(int argc, char **argv);       /* gen/cmd_run.c:  check RECIPE (the run's parser) */

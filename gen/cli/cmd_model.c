@@ -10,13 +10,18 @@
 
 #include "hm.h"
 #include "sp_file.h"
+#include "sp_paths.h"
 #include "sp_rng.h"
 
-static const char *default_model_path(char *buf, size_t n)
+/* The model file to write or read when none is given: $SPHEAR_MODEL, else the data root's
+ * assets/sphear-head.safetensors (sp_model_path); NULL with a message on stderr. */
+static const char *default_model_path(const char *who, char *buf, size_t n)
 {
-    const char *env = getenv("SPHEAR_MODEL");
-    if (env && *env) return env;
-    snprintf(buf, n, "%s/assets/sphear-head.safetensors", SPHEAR_SOURCE_DIR);
+    sp_err err;
+    if (sp_model_path(NULL, buf, n, NULL, &err)) {
+        fprintf(stderr, "sphear-gen model %s: %s (or give the model file)\n", who, err.msg);
+        return NULL;
+    }
     return buf;
 }
 
@@ -39,7 +44,7 @@ static int cmd_build(int argc, char **argv)
         else if (!strcmp(argv[i], "-o") && i + 1 < argc) out = argv[++i];
         else { fprintf(stderr, "sphear-gen model build: unexpected argument \"%s\"\n", argv[i]); return usage(); }
     }
-    if (!out) out = default_model_path(defbuf, sizeof defbuf);
+    if (!out && !(out = default_model_path("build", defbuf, sizeof defbuf))) return CMD_EXIT_INPUT;
     hm_build_report r;
     sp_err err;
     if (hm_model_build(ict, fm, out, &r, &err)) {
@@ -134,7 +139,7 @@ static int cmd_export(int argc, char **argv)
         } else { fprintf(stderr, "sphear-gen model export: unexpected argument \"%s\"\n", argv[i]); return usage(); }
     }
     if (!out) { fprintf(stderr, "sphear-gen model export: -o DIR is required\n"); return usage(); }
-    if (!model) model = default_model_path(defbuf, sizeof defbuf);
+    if (!model && !(model = default_model_path("export", defbuf, sizeof defbuf))) return CMD_EXIT_INPUT;
     hm_params p;
     hm_params_neutral(&p);
     sp_err err;

@@ -246,7 +246,7 @@ int cmd_check(int argc, char **argv)
     if (pl_check_inputs(r, &err)) {
         fprintf(stderr, "%s: %s\n", rcp_path(r), err.msg);
         rcp_free(r);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     char est[512];
     int64_t n = a.o.count >= 0 ? a.o.count : rcp_int(r, "dataset.count");
@@ -288,7 +288,7 @@ int cmd_run(int argc, char **argv)
     rcp_free(r);
     if (rc) {
         fprintf(stderr, "sphear-gen: %s\n", err.msg);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     return CMD_EXIT_OK;
 }
@@ -367,7 +367,7 @@ int cmd_preview(int argc, char **argv)
 done:
     if (rc) {
         fprintf(stderr, "sphear-gen preview: %s\n", err.msg);
-        if (err.kind == SP_ERR_INPUT) rc = CMD_EXIT_INPUT;
+        rc = cmd_exit_code(&err);
     }
     free(sheet);
     free(tile);

@@ -123,7 +123,7 @@ int cmd_view(int argc, char **argv)
     if (html) {
         if (vw_write_html(dir, (int)max, &err)) {
             fprintf(stderr, "sphear-gen view: %s\n", err.msg);
-            return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+            return cmd_exit_code(&err);
         }
         fprintf(stderr, "view: wrote %s/view/index.html\n", dir);
         return CMD_EXIT_OK;
@@ -131,7 +131,7 @@ int cmd_view(int argc, char **argv)
     vw_dataset *d;
     if (vw_open(dir, &d, &err)) {
         fprintf(stderr, "sphear-gen view: %s\n", err.msg);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     static size_t ks[VIEW_MAX];
     int count = 0, rc = CMD_EXIT_OK;
@@ -156,7 +156,7 @@ int cmd_view(int argc, char **argv)
     }
     if (vw_write_sheet(d, ks, count, out, &err)) {
         fprintf(stderr, "sphear-gen view: %s\n", err.msg);
-        rc = err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        rc = cmd_exit_code(&err);
     } else {
         fprintf(stderr, "view: wrote %s (%d samples)\n", out, count);
     }

@@ -1,7 +1,7 @@
 /* sphear-gen: command-line entry. Dispatches to the subcommands in cmd.h.
  *
  * Exit codes: 0 success; 1 runtime failure; 2 bad command line; 3 bad input (recipe,
- * model file, HDRI, sources); 4 a feature not available in this build. */
+ * model file, HDRI, sources). */
 #include <stdio.h>
 #include <string.h>
 
@@ -35,7 +35,12 @@ static const char usage[] =
     "  Every long option also takes its value as --option=value.\n"
     "\n"
     "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input\n"
-    "(recipe, model, HDRI), 4 feature not available in this build.\n";
+    "(recipe, model file, HDRI, sources).\n";
+
+int cmd_exit_code(const sp_err *err)
+{
+    return err && err->kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+}
 
 int main(int argc, char **argv)
 {

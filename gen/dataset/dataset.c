@@ -27,24 +27,25 @@
 #include "sample.h"
 #include "sp_file.h"
 #include "sp_labels.h"
+#include "sp_paths.h"
 #include "tarw.h"
 #include "viewer.h"
 #include "write.h"
 
 int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err)
 {
-    const char *env = getenv("SPHEAR_MODEL");
-    const char *p = explicit_path && *explicit_path ? explicit_path : env && *env ? env : NULL;
-    if (p) {
-        snprintf(out, n, "%s", p);
+    const char *source = NULL;
+    if (sp_model_path(explicit_path, out, n, &source, err)) return -1;
+    if (!strcmp(source, "default")) {
         if (!sp_path_exists(out))
-            return sp_err_input(err, "%s: model file not found (build it with 'sphear-gen model build -o %s')", out, out);
+            return sp_err_input(err, "%s: model file not found: run 'bash tools/setup.sh' or "
+                                "'sphear-gen model build -o %s', or give --model / $SPHEAR_MODEL", out, out);
         return 0;
     }
-    snprintf(out, n, "%s/assets/sphear-head.safetensors", SPHEAR_SOURCE_DIR);
     if (!sp_path_exists(out))
-        return sp_err_input(err, "%s: model file not found: run 'bash tools/setup.sh' or "
-                          "'sphear-gen model build -o %s', or give --model / $SPHEAR_MODEL", out, out);
+        return sp_err_input(err, "%s: model file not found (%s; build it with 'sphear-gen model build -o %s')",
+                            out, source, out);
+    if (!sp_path_exists_file(out)) return sp_err_input(err, "%s: model file is a folder (%s)", out, source);
     return 0;
 }
 
@@ -1023,11 +1024,14 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
     return rc;
 }
 
-/* Removes temporary files left by killed runs (see sp_file.h for which count as stale). */
+/* Removes temporary files left by killed runs (see sp_file.h for which count as stale) in every
+ * folder a run writes: the samples' (files and webdataset layouts), the dataset-level files and
+ * the viewer's (view/ and its image folders, written at the end of every run). */
 static void remove_stale_temps(const char *dir)
 {
     static const char *const subs[] = {"", "images", "annotations", "masks", "labels", "records",
-                                       "shards", "splits"};
+                                       "shards", "splits", "view", "view/img", "view/seg",
+                                       "view/tmpl", "view/depth"};
     for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
         char d[4096];
         sp_pathf(d, sizeof d, "%s/%s", dir, subs[i]);

@@ -48,7 +48,8 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err);
  * over an hour. Printed before every run starts. */
 int ds_estimate(const rcp_recipe *r, int64_t todo, int threads, char *buf, size_t n);
 
-/* Finds the model file: explicit path, $SPHEAR_MODEL, SPHEAR_SOURCE_DIR/assets/... */
+/* Finds the model file (sp_model_path: explicit path, $SPHEAR_MODEL, <data root>/assets/...)
+ * and checks that it exists: -1 with err (kind input) naming the path and where it came from. */
 int ds_find_model(const char *explicit_path, char *out, size_t n, sp_err *err);
 
 #endif

@@ -16,6 +16,10 @@
  *  - pl_check_inputs itself: the default recipe's eight Blender worlds pass; NaN, infinite,
  *    clearly negative values, one channel and a truncated file are errors of kind input
  *    naming the file and the pixel; slight negative ringing passes.
+ *  - a model file that is missing (named by --model or $SPHEAR_MODEL), a folder, empty or
+ *    corrupt exits 3 (bad input) from a run, preview and model export, naming the file (and
+ *    where its name came from), before any output is made; --help documents exactly the exit
+ *    codes 0..3 (there is no feature a build can lack, so no code 4);
  * None of this needs the model: every refusal happens before the model is loaded. Runs that
  * must be refused name a model file that does not exist (NOMODEL), so a binary that fails to
  * refuse them stops at the model instead of rendering (the test then fails on the exit code). */
@@ -329,6 +333,52 @@ static void api_check_inputs(void)
     printf("pl_check_inputs %-20s %s\n", "trunc.exr", err.msg);
 }
 
+/* Bad model files: exit 3 naming the file, from every command that loads the model. */
+static void cli_model_files(void)
+{
+    char missing[PATH_MAX + 32], folder[PATH_MAX + 32], empty[PATH_MAX + 32], corrupt[PATH_MAX + 32];
+    char dir[PATH_MAX + 32];
+    snprintf(missing, sizeof missing, "%s/missing.safetensors", tmpd);
+    snprintf(folder, sizeof folder, "%s/folder.safetensors", tmpd);
+    snprintf(empty, sizeof empty, "%s/empty.safetensors", tmpd);
+    snprintf(corrupt, sizeof corrupt, "%s/corrupt.safetensors", tmpd);
+    snprintf(dir, sizeof dir, "%s/model_out", tmpd);
+    REQUIRE(mkdir(folder, 0777) == 0, "mkdir %s", folder);
+    write_file(empty, "");
+    /* an 8-byte header length far beyond the file, then bytes that are not JSON */
+    write_file(corrupt, "zzzzzzzzthis is not json");
+    const struct { const char *name, *path, *want; } cases[] = {
+        {"missing", missing, "not found"}, {"folder", folder, "folder"},
+        {"empty", empty, "truncated"}, {"corrupt", corrupt, "corrupt"}};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        char what[128];
+        snprintf(what, sizeof what, "run, %s model", cases[i].name);
+        expect(what, run("'%s' -n 1 -o '%s' --model '%s'", quick, dir, cases[i].path), 3, cases[i].path,
+               cases[i].want, NULL);
+        CHECK(!exists(dir), "%s: the output folder was made", what);
+        snprintf(what, sizeof what, "preview, %s model", cases[i].name);
+        expect(what, run("preview '%s' -n 1 -o '%s/p.png' --model '%s'", quick, tmpd, cases[i].path), 3,
+               cases[i].path, cases[i].want, NULL);
+        snprintf(what, sizeof what, "model export, %s model", cases[i].name);
+        expect(what, run("model export -o '%s' --model '%s'", dir, cases[i].path), 3, cases[i].path, NULL);
+    }
+    /* the name from $SPHEAR_MODEL: the message says where it came from */
+    char cmdline[PATH_MAX * 6];
+    snprintf(cmdline, sizeof cmdline, "SPHEAR_MODEL='%s' '%s' '%s' -n 1 -o '%s' 2>'%s'", missing, bin, quick, dir, errp);
+    int st = system(cmdline);
+    free(err_text);
+    err_text = slurp(errp);
+    expect("run, $SPHEAR_MODEL names a missing file", WIFEXITED(st) ? WEXITSTATUS(st) : -1, 3, missing,
+           "$SPHEAR_MODEL", NULL);
+    CHECK(!exists(dir), "a run with a missing model made the output folder");
+
+    /* the documented exit codes are the ones the code has */
+    expect("--help", run("--help"), 0, NULL);
+    CHECK(strstr(out_text, "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input") &&
+              !strstr(out_text, "4 feature"),
+          "--help documents another set of exit codes: %s", out_text);
+}
+
 int main(void)
 {
     bin = sp_test_env("SPHEAR_BIN", NULL);
@@ -348,6 +398,7 @@ int main(void)
     cli_help();
     check_hdris();
     api_check_inputs();
+    cli_model_files();
 
     free(out_text);
     free(err_text);
