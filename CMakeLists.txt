@@ -20,7 +20,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SPHEAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPHEAR_TSAN "Build with ThreadSanitizer (tools/test.sh: build-tsan, tests/tsan.supp)" OFF)
 option(SPHEAR_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+if(SPHEAR_SANITIZE AND SPHEAR_TSAN)
+  message(FATAL_ERROR "SPHEAR_SANITIZE and SPHEAR_TSAN exclude each other (ASan and TSan cannot share a process): use two build folders")
+endif()
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L SPHEAR_VERSION="${PROJECT_VERSION}"
   SPHEAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -28,6 +32,10 @@ add_compile_options(-Wall -Wextra -pedantic -Werror)
 if(SPHEAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SPHEAR_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Threads REQUIRED)
@@ -47,3 +55,23 @@ foreach(dir base image render model gen tests bench)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# cmake --install BUILD --prefix P: P/bin/sphear-gen and its data root P/share/sphear-gen, laid
+# out like a checkout (base/sp_paths.h finds it from the executable's location): recipes/, docs/,
+# LICENSE, NOTICE (the ICT-FaceKit and FaceMesh notices), model/head/ict-facekit.sha256 and
+# tools/fetch-ict.sh (to download the ICT-FaceKit sources), the FaceMesh file `model build` reads
+# (node_modules/@mediapipe/face_mesh, when npm ci has installed it) and the Python reader
+# (python/: pip install P/share/sphear-gen/python). The head model is not installed: build it
+# with `sphear-gen model build -o FILE` and pass --model FILE or $SPHEAR_MODEL.
+include(GNUInstallDirs)
+set(SPHEAR_SHARE ${CMAKE_INSTALL_DATADIR}/sphear-gen)
+install(TARGETS sphear-gen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY recipes docs DESTINATION ${SPHEAR_SHARE})
+install(FILES LICENSE NOTICE README.md DESTINATION ${SPHEAR_SHARE})
+install(FILES model/head/ict-facekit.sha256 DESTINATION ${SPHEAR_SHARE}/model/head)
+install(PROGRAMS tools/fetch-ict.sh DESTINATION ${SPHEAR_SHARE}/tools)
+set(SPHEAR_FACEMESH_DIR ${CMAKE_SOURCE_DIR}/node_modules/@mediapipe/face_mesh)
+install(FILES ${SPHEAR_FACEMESH_DIR}/face_mesh_solution_packed_assets.data ${SPHEAR_FACEMESH_DIR}/package.json
+  ${SPHEAR_FACEMESH_DIR}/README.md DESTINATION ${SPHEAR_SHARE}/node_modules/@mediapipe/face_mesh OPTIONAL)
+install(DIRECTORY python/ DESTINATION ${SPHEAR_SHARE}/python
+  PATTERN "__pycache__" EXCLUDE PATTERN "*.egg-info" EXCLUDE PATTERN "build" EXCLUDE)

@@ -1,6 +1,7 @@
 # tests/: one folder per area (toml, recipe, model, render, img, hair, appearance, gen).
 # Every tests/<area>/test_*.c becomes a ctest test named <area>.<name>, linked against the
-# libraries of its area only (SP_TEST_LIBS_<area> below), run from the build directory with these environment variables:
+# libraries of its area only (SP_TEST_LIBS_<area> below), run from the build directory with these
+# environment variables (a test never falls back to a compiled-in path: without them it skips, 77):
 #   SPHEAR_SOURCE_DIR  the checkout,   SPHEAR_BIN  the sphear-gen binary,
 #   SPHEAR_ASSETS      where set-up put generated assets,
 #   SPHEAR_MODEL       the model file the fixture test model.build writes for this build.
@@ -38,7 +39,9 @@ foreach(area ${SP_TEST_AREAS})
       target_link_libraries(${exe} PRIVATE ${SP_TEST_LIBS_${area}} sp_base)
       target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
       add_test(NAME ${area}.${name} COMMAND ${exe} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-      set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "${SPHEAR_TEST_ENV}" LABELS ${area})
+      # 77: skipped (an input is missing, e.g. run outside ctest without these variables)
+      set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "${SPHEAR_TEST_ENV}" LABELS ${area}
+        SKIP_RETURN_CODE 77)
       if(area IN_LIST SP_TEST_NEEDS_MODEL)
         set_tests_properties(${area}.${name} PROPERTIES FIXTURES_REQUIRED sphear_model)
       endif()

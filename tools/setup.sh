@@ -10,7 +10,7 @@ ninja -C build sphear-gen
 mkdir -p assets
 if [ ! -f assets/sphear-head.safetensors ]; then
   # ICT-FaceKit sources: ../shared/ict-facekit or $ICT_FACEKIT_DIR if present, else a verified download
-  if [ -z "${ICT_FACEKIT_DIR:-}" ] && [ ! -d ../shared/ict-facekit ] && [ ! -d /work/shared/ict-facekit ]; then
+  if [ -z "${ICT_FACEKIT_DIR:-}" ] && [ ! -d ../shared/ict-facekit ]; then
     bash tools/fetch-ict.sh assets/ict-facekit
   fi
   ./build/sphear-gen model build -o assets/sphear-head.safetensors

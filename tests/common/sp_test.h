@@ -41,4 +41,15 @@ static inline const char *sp_test_env(const char *name, const char *fallback)
     return (v && *v) ? v : fallback;
 }
 
+/* The value of an environment variable ctest sets for every test (tests/CMakeLists.txt:
+ * SPHEAR_SOURCE_DIR, SPHEAR_BIN, SPHEAR_MODEL, ...). Without it (the test run by hand, outside
+ * ctest) the test is skipped with ctest's skip code 77, never given a compiled-in path. */
+static inline const char *sp_test_need_env(const char *name)
+{
+    const char *v = getenv(name);
+    if (v && *v) return v;
+    printf("SKIP: $%s is not set (run the test through ctest, which sets it)\n", name);
+    exit(77);
+}
+
 #endif

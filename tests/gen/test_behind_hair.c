@@ -23,7 +23,7 @@ static int is_strand(uint32_t l)
 
 int main(void)
 {
-    const char *bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
+    const char *bin = sp_test_need_env("SPHEAR_BIN");
     char root[4096], rp[4200], mp[4300];
     sp_pathf(root, sizeof root, "%s/test_gen_behind_hair", sp_test_env("TMPDIR_TEST", "."));
     REQUIRE(gu_run(NULL, "rm -rf %s && mkdir -p %s", root, root) == 0, "mkdir");

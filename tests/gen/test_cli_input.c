@@ -381,9 +381,8 @@ static void cli_model_files(void)
 
 int main(void)
 {
-    bin = sp_test_env("SPHEAR_BIN", NULL);
-    src = sp_test_env("SPHEAR_SOURCE_DIR", NULL);
-    REQUIRE(bin && src, "run through ctest: SPHEAR_BIN and SPHEAR_SOURCE_DIR are needed");
+    bin = sp_test_need_env("SPHEAR_BIN");
+    src = sp_test_need_env("SPHEAR_SOURCE_DIR");
     REQUIRE(mkdtemp(tmpl), "mkdtemp");
     char real[PATH_MAX];
     REQUIRE(realpath(tmpl, real) && strlen(real) < 1000, "realpath"); /* paths in messages are resolved ones */

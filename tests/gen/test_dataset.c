@@ -126,7 +126,7 @@ static void check_decodes(const char *dir)
 
 int main(void)
 {
-    bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
+    bin = sp_test_need_env("SPHEAR_BIN");
     snprintf(root, sizeof root, "%s/test_gen_dataset", sp_test_env("TMPDIR_TEST", "."));
     REQUIRE(gu_run(NULL, "rm -rf %s && mkdir -p %s", root, root) == 0, "mkdir");
     char rp[4200];

@@ -293,9 +293,9 @@ static void test_webdataset(void)
 
 int main(void)
 {
-    bin = sp_test_env("SPHEAR_BIN", NULL);
-    const char *src = sp_test_env("SPHEAR_SOURCE_DIR", NULL);
-    REQUIRE(bin && src && getenv("SPHEAR_MODEL"), "SPHEAR_BIN, SPHEAR_SOURCE_DIR and SPHEAR_MODEL must be set");
+    bin = sp_test_need_env("SPHEAR_BIN");
+    const char *src = sp_test_need_env("SPHEAR_SOURCE_DIR");
+    sp_test_need_env("SPHEAR_MODEL");
     static char rp[4096];
     snprintf(rp, sizeof rp, "%s/recipes/quickstart.toml", src);
     recipe = rp;

@@ -232,8 +232,8 @@ static void check_symmetry(lmk_jaw jaw, const int flip[HM_N_LANDMARKS])
 /* Two runs of the real binary differing only in outputs.jaw_68. */
 static void check_dataset(void)
 {
-    const char *bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
-    const char *srcdir = sp_test_env("SPHEAR_SOURCE_DIR", "..");
+    const char *bin = sp_test_need_env("SPHEAR_BIN");
+    const char *srcdir = sp_test_need_env("SPHEAR_SOURCE_DIR");
     char root[4096];
     sp_pathf(root, sizeof root, "%s/test_gen_jaw68", sp_test_env("TMPDIR_TEST", "."));
     gu_run(NULL, "rm -rf %s", root);
@@ -309,7 +309,7 @@ int main(void)
 {
     sp_err err;
     hm_model *m;
-    REQUIRE(hm_model_load(sp_test_env("SPHEAR_MODEL", "assets/sphear-head.safetensors"), &m, &err) == 0, "%s",
+    REQUIRE(hm_model_load(sp_test_need_env("SPHEAR_MODEL"), &m, &err) == 0, "%s",
             err.msg);
     hm_head *h = hm_head_new(m);
     hm_params p;

@@ -349,9 +349,9 @@ static void test_html(const char *files, const char *wds)
 
 int main(void)
 {
-    snprintf(bin, sizeof bin, "%s", sp_test_env("SPHEAR_BIN", "./sphear-gen"));
-    snprintf(src, sizeof src, "%s", sp_test_env("SPHEAR_SOURCE_DIR", "."));
-    snprintf(model, sizeof model, "%s", sp_test_env("SPHEAR_MODEL", "assets/sphear-head.safetensors"));
+    snprintf(bin, sizeof bin, "%s", sp_test_need_env("SPHEAR_BIN"));
+    snprintf(src, sizeof src, "%s", sp_test_need_env("SPHEAR_SOURCE_DIR"));
+    snprintf(model, sizeof model, "%s", sp_test_need_env("SPHEAR_MODEL"));
     REQUIRE(getcwd(root, sizeof root - 32), "getcwd");
     strcat(root, "/test_view");
     char files[4200], wds[4200];

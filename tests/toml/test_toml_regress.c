@@ -23,7 +23,7 @@ static int has_position(const char *msg, const char *name)
 int main(void)
 {
     char dir[1024];
-    snprintf(dir, sizeof dir, "%s/tests/toml/regress", sp_test_env("SPHEAR_SOURCE_DIR", "."));
+    snprintf(dir, sizeof dir, "%s/tests/toml/regress", sp_test_need_env("SPHEAR_SOURCE_DIR"));
     DIR *d = opendir(dir);
     REQUIRE(d, "cannot open %s", dir);
     FILE *null = fopen("/dev/null", "w");

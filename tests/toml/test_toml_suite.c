@@ -7,8 +7,8 @@
  * JSON equal to the case's .json, compared as toml-test does (objects as unordered maps,
  * integers and floats by value, nan equal to nan, date-times normalised); invalid cases must
  * exit 1 (a crash or any other code fails).
- * Suite location: $TOML_TEST_DIR, else $SPHEAR_SOURCE_DIR/../shared/toml-test, else
- * /work/shared/toml-test. A missing suite is a failure, never a silent pass. */
+ * Suite location: $TOML_TEST_DIR, else ../shared/toml-test beside the checkout
+ * ($SPHEAR_SOURCE_DIR/../shared/toml-test). A missing suite is a failure, never a silent pass. */
 #include <cjson/cJSON.h>
 #include <ctype.h>
 #include <fcntl.h>
@@ -153,15 +153,14 @@ static int same(const cJSON *a, const cJSON *b, char *why, size_t wn)
 
 int main(void)
 {
-    const char *bin = sp_test_env("SPHEAR_BIN", "./sphear-gen");
+    const char *bin = sp_test_need_env("SPHEAR_BIN");
     char dir[2048] = "";
     const char *env = getenv("TOML_TEST_DIR");
-    const char *src = sp_test_env("SPHEAR_SOURCE_DIR", ".");
-    char cand[3][2000];
+    const char *src = sp_test_need_env("SPHEAR_SOURCE_DIR");
+    char cand[2][2000];
     snprintf(cand[0], sizeof cand[0], "%s", env ? env : "");
     snprintf(cand[1], sizeof cand[1], "%s/../shared/toml-test", src);
-    snprintf(cand[2], sizeof cand[2], "/work/shared/toml-test");
-    for (int i = 0; i < 3 && !dir[0]; i++) {
+    for (int i = 0; i < 2 && !dir[0]; i++) {
         if (!cand[i][0]) continue;
         char list[2100];
         int w = snprintf(list, sizeof list, "%s/tests/files-toml-1.0.0", cand[i]);
@@ -172,8 +171,8 @@ int main(void)
     }
     if (!dir[0]) {
         fprintf(stderr, "toml-test suite not found: set TOML_TEST_DIR to the toml-test checkout "
-                        "(looked for tests/files-toml-1.0.0 under %s%s%s and %s)\n",
-                env ? env : "", env ? ", " : "", cand[1], cand[2]);
+                        "(looked for tests/files-toml-1.0.0 under %s%s%s)\n",
+                env ? env : "", env ? ", " : "", cand[1]);
         return 1;
     }
     REQUIRE(access(bin, X_OK) == 0, "SPHEAR_BIN '%s' is not executable", bin);

@@ -1,5 +1,5 @@
 # viewer.browser: the HTML viewer in headless Debian Chromium through npm playwright-core
-# (tests/viewer/test_browser.js). No skip: a missing node, chromium or playwright-core fails,
+# (tests/viewer/test_browser.js). Skips (77) only outside ctest; a missing node, chromium or playwright-core fails,
 # since tools/install-deps.sh installs all three. NODE_PATH from the caller's environment is
 # searched after the checkout's node_modules.
 find_program(SPHEAR_NODE node)
@@ -11,4 +11,4 @@ add_test(NAME viewer.browser
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(viewer.browser PROPERTIES
   ENVIRONMENT "${SPHEAR_TEST_ENV};VW_OUT=${CMAKE_BINARY_DIR}/test_viewer"
-  FIXTURES_REQUIRED sphear_model LABELS viewer TIMEOUT 600)
+  FIXTURES_REQUIRED sphear_model LABELS viewer TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -18,7 +18,10 @@ function check(cond, msg) {
 function fatal(msg) { console.error("FAIL: " + msg); process.exit(1); }
 
 const bin = process.env.SPHEAR_BIN, src = process.env.SPHEAR_SOURCE_DIR;
-if (!bin || !src) fatal("SPHEAR_BIN and SPHEAR_SOURCE_DIR must be set (run through ctest)");
+if (!bin || !src) { // run by hand, outside ctest: skipped (77), never a guessed path
+  console.log("SKIP: SPHEAR_BIN and SPHEAR_SOURCE_DIR must be set (run through ctest)");
+  process.exit(77);
+}
 const chromiumPath = process.env.VW_CHROMIUM || "/usr/bin/chromium";
 if (!fs.existsSync(chromiumPath)) fatal(chromiumPath + " is missing: run tools/install-deps.sh (Debian package chromium)");
 let pw;
