@@ -13,3 +13,9 @@ endforeach()
 if(TEST gen.test_faults)
   set_tests_properties(gen.test_faults PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+# gen.install: cmake --install into a temporary prefix, then the installed binary outside the
+# checkout (tests/gen/test_install.sh). Skips (77) without the fixture's model file.
+add_test(NAME gen.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gen/test_install.sh ${CMAKE_BINARY_DIR}
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(gen.install PROPERTIES LABELS gen ENVIRONMENT "${SPHEAR_TEST_ENV}"
+  FIXTURES_REQUIRED sphear_model SKIP_RETURN_CODE 77)
