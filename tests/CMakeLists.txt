@@ -15,7 +15,8 @@ set(SPHEAR_TEST_ENV
   "SPHEAR_ASSETS=${CMAKE_SOURCE_DIR}/assets"
   "SPHEAR_MODEL=${CMAKE_BINARY_DIR}/assets/sphear-head.safetensors"
   "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1"
-  "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
+  "TSAN_OPTIONS=halt_on_error=1:exitcode=66:second_deadlock_stack=1:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
 set(SP_TEST_LIBS_toml sp_toml sp_recipe)
 set(SP_TEST_LIBS_recipe sp_recipe)
 set(SP_TEST_LIBS_img sp_image)
@@ -51,3 +52,21 @@ foreach(area ${SP_TEST_AREAS})
     endif()
   endif()
 endforeach()
+
+# ThreadSanitizer (tools/test.sh: build-tsan, -DSPHEAR_TSAN=ON): the tests that run our threads
+# (the render pool's tiles, appearance map threads, hair builders, OpenColorIO from threads, whole
+# runs of the binary) carry the label tsan; `ninja tsan-tests` builds just them. TSAN_OPTIONS
+# (SPHEAR_TEST_ENV): any report fails the process (exit 66 of a child binary fails its test).
+# tests/tsan.supp names only races inside Embree, TBB and OpenImageIO/OpenColorIO/OpenEXR, which
+# are not instrumented; never one of ours.
+set(SP_TSAN_TESTS render.test_determinism render.test_golden img.test_color appearance.test_maps
+  appearance.test_render hair.test_gen hair.test_hm gen.test_dataset gen.test_landmarks gen.test_sample)
+set(SP_TSAN_TARGETS sphear-gen)
+foreach(t ${SP_TSAN_TESTS})
+  if(TEST ${t})
+    set_property(TEST ${t} APPEND PROPERTY LABELS tsan)
+    string(REPLACE "." "_" exe ${t})
+    list(APPEND SP_TSAN_TARGETS ${exe})
+  endif()
+endforeach()
+add_custom_target(tsan-tests DEPENDS ${SP_TSAN_TARGETS})

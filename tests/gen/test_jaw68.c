@@ -160,7 +160,7 @@ static double blend_param(lmk_blend b)
 {
     for (int j = 0; j < PATH_N; j++)
         if (path_vertex(j) == b.a && (b.w == 0 ? b.a == b.b : j + 1 < PATH_N && path_vertex(j + 1) == b.b))
-            return j + b.w;
+            return (double)j + (double)b.w;
     return -1;
 }
 

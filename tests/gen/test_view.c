@@ -112,12 +112,12 @@ static int check_landmarks(const float *img, int iw, int ch, const vw_sheet_layo
     for (int y = 24; y < th; y++)
         for (int x = 0; x < tw; x++) {
             if (dot[y * tw + x]) continue;
-            uint8_t a[3], b[3];
-            px_at(img, iw, ch, x0 + x, y0 + y, a);
-            px_at(im, iw2, ich, x / l->scale, y / l->scale, b);
-            if (memcmp(a, b, 3) && others++ < 3)
-                fprintf(stderr, "tile pixel (%d, %d) is %d %d %d, the image has %d %d %d\n", x, y, a[0],
-                        a[1], a[2], b[0], b[1], b[2]);
+            uint8_t pa[3], pb[3];
+            px_at(img, iw, ch, x0 + x, y0 + y, pa);
+            px_at(im, iw2, ich, x / l->scale, y / l->scale, pb);
+            if (memcmp(pa, pb, 3) && others++ < 3)
+                fprintf(stderr, "tile pixel (%d, %d) is %d %d %d, the image has %d %d %d\n", x, y, pa[0],
+                        pa[1], pa[2], pb[0], pb[1], pb[2]);
         }
     CHECK(others == 0, "%s: %d tile pixels away from the landmarks differ from the image", ann_path, others);
     free(im);
