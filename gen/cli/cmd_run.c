@@ -23,6 +23,7 @@
 #include "sp_file.h"
 #include "viewer.h"
 #include "recipe.h"
+#include "rt.h"
 #include "sample.h"
 #include "sp_labels.h"
 
@@ -166,8 +167,9 @@ static int parse_args(int argc, char **argv, arg_cmd cmd, run_args *a)
             else a->o.model_path = v;
         } else if (!strcmp(name, "--threads")) {
             if (parse_i64(who, "--threads", v, &x)) return -1;
-            if (x < 1 || x > 1024) {
-                fprintf(stderr, "%s: --threads %lld: expected 1..1024\n", who, (long long)x);
+            if (x < 1 || x > RT_MAX_THREADS) { /* the render pool's limit: never a silent cap */
+                fprintf(stderr, "%s: --threads %lld: expected 1..%d (the renderer's thread limit)\n", who,
+                        (long long)x, RT_MAX_THREADS);
                 return -1;
             }
             a->o.threads = (int)x;

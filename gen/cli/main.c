@@ -6,6 +6,10 @@
 #include <string.h>
 
 #include "cmd.h"
+#include "rt.h" /* RT_MAX_THREADS */
+
+#define SP_STR(x) #x
+#define SP_XSTR(x) SP_STR(x)
 
 static const char usage[] =
     "usage: sphear-gen RECIPE.toml [-n N] [-o DIR] [--seed S] [--threads T]\n"
@@ -27,7 +31,8 @@ static const char usage[] =
     "  -n N              number of samples, 1..1000000000 (default: dataset.count)\n"
     "  -o DIR            output directory (default: out/<dataset.name>)\n"
     "  --seed S          recipe seed, 0..1000000000000000 (default: dataset.seed)\n"
-    "  --threads T       render threads (default: all cores); never changes the bytes\n"
+    "  --threads T       render threads, 1.." SP_XSTR(RT_MAX_THREADS) " (default: all cores, at most\n"
+    "                    " SP_XSTR(RT_MAX_THREADS) "); never changes the bytes\n"
     "  --shard K/N       render only samples i with i % N == K (0 <= K < N)\n"
     "  --only I          render only sample I (0 <= I < N), exactly as a full run would\n"
     "  --model FILE      head model (default: $SPHEAR_MODEL or the built one)\n"

@@ -4,7 +4,8 @@
  * the fault probe:
  *  - -n and --seed are held to the ranges of dataset.count and dataset.seed (exit 2, in the
  *    recipe's words), -n 0 is refused ("nothing to render") and leaves a finished dataset's
- *    manifest as it was;
+ *    manifest as it was; --threads to 1..256, the render pool's limit (RT_MAX_THREADS), where it
+ *    used to accept 1024 and the pool silently used 256;
  *  - --only outside the run's samples (from -n or the recipe), outside --shard, or with the
  *    webdataset layout exits 2 naming the range, before the output folder is made;
  *  - a run takes --set=k=v and any number of --set, like check (test_recipe_cli.c);
@@ -155,6 +156,16 @@ static void cli_numbers(void)
     char *after = slurp(man);
     CHECK(!strcmp(after, lines), "-n 0 changed the manifest of a finished dataset to '%s'", after);
     free(after);
+    /* --threads: at most the render pool's limit (256, RT_MAX_THREADS), never silently capped */
+    expect("--threads 257", run("'%s' --threads 257 -o '%s' " NOMODEL, quick, dir), 2,
+           "--threads 257: expected 1..256", NULL);
+    expect("--threads 1024", run("'%s' --threads=1024 -o '%s' " NOMODEL, quick, dir), 2, "expected 1..256", NULL);
+    expect("--threads 0", run("'%s' --threads 0 -o '%s' " NOMODEL, quick, dir), 2, "expected 1..256", NULL);
+    expect("preview --threads 300", run("preview '%s' --threads 300 -o '%s/p.png' " NOMODEL, quick, tmpd), 2,
+           "--threads 300: expected 1..256", NULL);
+    /* the limit itself is accepted: the run goes on to the (missing) model */
+    expect("--threads 256", run("'%s' --threads 256 -o '%s' " NOMODEL, quick, dir), 3, "model file not found", NULL);
+    CHECK(!exists(dir), "a refused command line made the output folder");
     /* preview: the same ranges */
     expect("preview -n 0", run("preview '%s' -n 0 -o '%s/p.png' " NOMODEL, quick, tmpd), 2, "dataset.count: 0 is outside", NULL);
     expect("preview --seed -5", run("preview '%s' --seed -5 -o '%s/p.png' " NOMODEL, quick, tmpd), 2, "dataset.seed: -5", NULL);
