@@ -60,7 +60,7 @@ endforeach()
 # tests/tsan.supp names only races inside Embree, TBB and OpenImageIO/OpenColorIO/OpenEXR, which
 # are not instrumented; never one of ours.
 set(SP_TSAN_TESTS render.test_determinism render.test_golden img.test_color appearance.test_maps
-  appearance.test_render hair.test_gen hair.test_hm gen.test_dataset gen.test_landmarks gen.test_sample)
+  appearance.test_render hair.test_gen hair.test_hm gen.test_landmarks gen.test_sample gen.test_stale)
 set(SP_TSAN_TARGETS sphear-gen)
 foreach(t ${SP_TSAN_TESTS})
   if(TEST ${t})
