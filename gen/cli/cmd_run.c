@@ -23,6 +23,7 @@
 #include "sp_file.h"
 #include "viewer.h"
 #include "recipe.h"
+#include "rt.h"
 #include "sample.h"
 #include "sp_labels.h"
 
@@ -166,8 +167,9 @@ static int parse_args(int argc, char **argv, arg_cmd cmd, run_args *a)
             else a->o.model_path = v;
         } else if (!strcmp(name, "--threads")) {
             if (parse_i64(who, "--threads", v, &x)) return -1;
-            if (x < 1 || x > 1024) {
-                fprintf(stderr, "%s: --threads %lld: expected 1..1024\n", who, (long long)x);
+            if (x < 1 || x > RT_MAX_THREADS) { /* the render pool's limit: never a silent cap */
+                fprintf(stderr, "%s: --threads %lld: expected 1..%d (the renderer's thread limit)\n", who,
+                        (long long)x, RT_MAX_THREADS);
                 return -1;
             }
             a->o.threads = (int)x;
@@ -246,7 +248,7 @@ int cmd_check(int argc, char **argv)
     if (pl_check_inputs(r, &err)) {
         fprintf(stderr, "%s: %s\n", rcp_path(r), err.msg);
         rcp_free(r);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     char est[512];
     int64_t n = a.o.count >= 0 ? a.o.count : rcp_int(r, "dataset.count");
@@ -288,7 +290,7 @@ int cmd_run(int argc, char **argv)
     rcp_free(r);
     if (rc) {
         fprintf(stderr, "sphear-gen: %s\n", err.msg);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     return CMD_EXIT_OK;
 }
@@ -367,7 +369,7 @@ int cmd_preview(int argc, char **argv)
 done:
     if (rc) {
         fprintf(stderr, "sphear-gen preview: %s\n", err.msg);
-        if (err.kind == SP_ERR_INPUT) rc = CMD_EXIT_INPUT;
+        rc = cmd_exit_code(&err);
     }
     free(sheet);
     free(tile);

@@ -1,11 +1,15 @@
 /* sphear-gen: command-line entry. Dispatches to the subcommands in cmd.h.
  *
  * Exit codes: 0 success; 1 runtime failure; 2 bad command line; 3 bad input (recipe,
- * model file, HDRI, sources); 4 a feature not available in this build. */
+ * model file, HDRI, sources). */
 #include <stdio.h>
 #include <string.h>
 
 #include "cmd.h"
+#include "rt.h" /* RT_MAX_THREADS */
+
+#define SP_STR(x) #x
+#define SP_XSTR(x) SP_STR(x)
 
 static const char usage[] =
     "usage: sphear-gen RECIPE.toml [-n N] [-o DIR] [--seed S] [--threads T]\n"
@@ -28,7 +32,8 @@ static const char usage[] =
     "  -n N              number of samples, 1..1000000000 (default: dataset.count)\n"
     "  -o DIR            output directory (default: out/<dataset.name>)\n"
     "  --seed S          recipe seed, 0..1000000000000000 (default: dataset.seed)\n"
-    "  --threads T       render threads (default: all cores); never changes the bytes\n"
+    "  --threads T       render threads, 1.." SP_XSTR(RT_MAX_THREADS) " (default: all cores, at most\n"
+    "                    " SP_XSTR(RT_MAX_THREADS) "); never changes the bytes\n"
     "  --shard K/N       render only samples i with i % N == K (0 <= K < N)\n"
     "  --only I          render only sample I (0 <= I < N), exactly as a full run would\n"
     "  --model FILE      head model (default: $SPHEAR_MODEL or the built one)\n"
@@ -36,7 +41,12 @@ static const char usage[] =
     "  Every long option also takes its value as --option=value.\n"
     "\n"
     "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input\n"
-    "(recipe, model, HDRI), 4 feature not available in this build.\n";
+    "(recipe, model file, HDRI, sources).\n";
+
+int cmd_exit_code(const sp_err *err)
+{
+    return err && err->kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+}
 
 int main(int argc, char **argv)
 {
