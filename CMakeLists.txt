@@ -26,9 +26,9 @@ if(SPHEAR_SANITIZE AND SPHEAR_TSAN)
   message(FATAL_ERROR "SPHEAR_SANITIZE and SPHEAR_TSAN exclude each other (ASan and TSan cannot share a process): use two build folders")
 endif()
 
-add_compile_definitions(_POSIX_C_SOURCE=200809L SPHEAR_VERSION="${PROJECT_VERSION}"
-  SPHEAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_compile_options(-Wall -Wextra -pedantic -Werror)
+add_compile_definitions(_POSIX_C_SOURCE=200809L SPHEAR_VERSION="${PROJECT_VERSION}")
+add_compile_options(-Wall -Wextra -pedantic -Wshadow -Wconversion -Werror
+  $<$<COMPILE_LANGUAGE:C>:-Wmissing-prototypes>)
 if(SPHEAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -7,10 +7,7 @@
 #   cli/       the sphear-gen command line
 add_subdirectory(toml)
 add_subdirectory(recipe)
-file(GLOB SP_SCENE_ANY ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.c)
-if(SP_SCENE_ANY) # (until gen/scene has its first source)
-  add_subdirectory(scene)
-endif()
+add_subdirectory(scene)
 add_subdirectory(pipeline)
 add_subdirectory(dataset)
 add_subdirectory(cli)

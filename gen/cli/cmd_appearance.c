@@ -68,11 +68,14 @@ static int ap_src_open(ap_src *s, const char *model_path, sp_err *err)
                 return 0;
             }
         }
-        fprintf(stderr, "appearance: model %s not usable (%s); using the synthetic surface\n", path, e2.msg);
+        /* a model file that is there but does not load is an error, never a silent fallback */
         if (s->head) hm_head_free(s->head);
         if (s->model) hm_model_free(s->model);
         s->head = NULL;
         s->model = NULL;
+        if (err) *err = e2;
+        sp_err_prefix(err, "model %s (%s)", path, source ? source : "default");
+        return sp_err_mark_input(err);
     } else if (model_path && *model_path) {
         return sp_err_input(err, "%s: no such model file", model_path);
     } else {

@@ -44,7 +44,6 @@ typedef struct hair_opts {
 } hair_opts;
 
 /* The exit code of a failed subcommand: bad input (a model file, an HDRI, a style file) is 3. */
-static int exit_of(const sp_err *err) { return err->kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL; }
 
 /* ---- render: head, strands, scene, image ----------------------------------------------- */
 
@@ -316,7 +315,7 @@ static int hair_render(const hair_opts *o)
     sp_err err = {{0}, SP_ERR_RUNTIME};
     if (!o->out) return usage();
     if (o->size < 16 || o->size > 8192 || o->spp < 1) { fprintf(stderr, "sphear-gen hair: bad --size/--spp\n"); return CMD_EXIT_USAGE; }
-    if (render_one(o, &err)) { fprintf(stderr, "sphear-gen hair render: %s\n", err.msg); return exit_of(&err); }
+    if (render_one(o, &err)) { fprintf(stderr, "sphear-gen hair render: %s\n", err.msg); return cmd_exit_code(&err); }
     return CMD_EXIT_OK;
 }
 
@@ -342,7 +341,7 @@ static int hair_gallery(const hair_opts *o)
         q.ph = g[i].ph;
         q.grey = g[i].grey;
         q.out = path;
-        if (render_one(&q, &err)) { fprintf(stderr, "sphear-gen hair gallery: %s\n", err.msg); return exit_of(&err); }
+        if (render_one(&q, &err)) { fprintf(stderr, "sphear-gen hair gallery: %s\n", err.msg); return cmd_exit_code(&err); }
     }
     return CMD_EXIT_OK;
 }
@@ -396,25 +395,25 @@ static int hair_export(const hair_opts *o)
     if (with_template(o->model, &model, &head, &v, &scalp, &err) ||
         (o->style_file ? hr_style_load(o->style_file, &st, &err) : hr_style_generate(&p, scalp, &v.mesh, 256, &st, &err))) {
         fprintf(stderr, "sphear-gen hair export: %s\n", err.msg);
-        rc = CMD_EXIT_FAIL;
+        rc = cmd_exit_code(&err);
     } else if (ends_with(o->out, ".hair")) {
         p.points = 32;
         if (hr_posed_build(scalp, &v.mesh, &posed, &err) || hr_style_evaluate(&st, &p, scalp, posed, &s, &err)) {
             fprintf(stderr, "sphear-gen hair export: %s\n", err.msg);
-            rc = CMD_EXIT_FAIL;
+            rc = cmd_exit_code(&err);
         } else {
             hr_polys pl = {s.nstrands, s.npoints, s.count, s.first, s.xyz, NULL};
             for (long q = 0; q < s.npoints * 3; q++) s.xyz[q] *= 100.f; /* .hair in centimetres */
             if (hr_hair_write(o->out, &pl, "sphear-gen hair export (cm, y up)", &err)) {
                 fprintf(stderr, "sphear-gen hair export: %s\n", err.msg);
-                rc = CMD_EXIT_FAIL;
+                rc = cmd_exit_code(&err);
             } else {
                 printf("%s: %d strands, %ld points (centimetres, y up)\n", o->out, s.nstrands, s.npoints);
             }
         }
     } else if (hr_style_save(o->out, &st, o->style_file ? o->style_file : hr_style_name(style), &err)) {
         fprintf(stderr, "sphear-gen hair export: %s\n", err.msg);
-        rc = CMD_EXIT_FAIL;
+        rc = cmd_exit_code(&err);
     } else {
         printf("%s: %dx%d style texture\n", o->out, st.res, st.res);
     }

@@ -101,7 +101,7 @@ int main(void)
 
     char path[4096];
     snprintf(path, sizeof path, "%s/tests/render/golden/spheres.exr",
-             sp_test_env("SPHEAR_SOURCE_DIR", SPHEAR_SOURCE_DIR));
+             sp_test_need_env("SPHEAR_SOURCE_DIR"));
     if (getenv("SPHEAR_UPDATE_GOLDEN")) {
         REQUIRE(img_write_float(path, 48, 48, 3, f->rgb, 0, &err) == 0, "%s", err.msg);
         printf("wrote %s\n", path);

@@ -75,6 +75,26 @@ int main(void)
     printf("hair render, corrupt HDRI: exit %d: %s", rc, errtext);
     CHECK(rc == 3, "exit %d, expected 3 (bad input)", rc);
 
+    /* a model file that is there but corrupt: an error naming it (exit 3), never a silent
+     * fallback to the synthetic surface or an exit 1 */
+    char badm[1100];
+    snprintf(badm, sizeof badm, "%s/bad.safetensors", dir);
+    f = fopen(badm, "wb");
+    REQUIRE(f, "cannot write %s", badm);
+    fputs("{\"not\": \"a model\"}\n", f);
+    fclose(f);
+    rc = run(bin, "appearance sheet --res 64 --spp 1 --model '%s' -o '%s/sheet.png'", badm, dir);
+    printf("appearance sheet, corrupt model: exit %d: %s", rc, errtext);
+    CHECK(rc == 3, "exit %d, expected 3 (bad input)", rc);
+    CHECK(strstr(errtext, "bad.safetensors") != NULL, "the message does not name the model file");
+    rc = run(bin, "hair render --size 16 --spp 1 --model '%s' -o '%s/hair.png'", badm, dir);
+    printf("hair render, corrupt model: exit %d: %s", rc, errtext);
+    CHECK(rc == 3, "exit %d, expected 3 (bad input)", rc);
+    CHECK(strstr(errtext, "bad.safetensors") != NULL, "the message does not name the model file");
+    rc = run(bin, "hair export --model '%s' -o '%s/x.hair'", badm, dir);
+    printf("hair export, corrupt model: exit %d: %s", rc, errtext);
+    CHECK(rc == 3, "exit %d, expected 3 (bad input)", rc);
+
     char cmd[2200];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
