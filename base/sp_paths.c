@@ -130,6 +130,6 @@ int sp_find_hdri(const char *item, const char *const *dirs, int ndirs, char *out
         if (w < 0 || (size_t)w >= sizeof list - o) break;
         o += (size_t)w;
     }
-    return sp_err_input(err, "no HDRI %s.exr in %s%s", item, ndirs ? list : "(no search folders)",
+    return sp_err_input(err, "no %s.exr in %s%s", item, ndirs ? list : "(no search folders)",
                         ndirs ? "; is the blender-data package installed?" : "");
 }

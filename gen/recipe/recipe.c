@@ -34,6 +34,7 @@
 #include <string.h>
 
 #include "sp_file.h"
+#include "sp_paths.h"
 #include "toml.h"
 
 #define RCP_MAX_FLOATS 4
@@ -1247,24 +1248,10 @@ const char *rcp_hdri_item(const rcp_recipe *r, int i)
 
 int rcp_hdri_resolve(const rcp_recipe *r, const char *item, char *buf, size_t bufsize, sp_err *err)
 {
-    if (strchr(item, '/')) {
-        if (snprintf(buf, bufsize, "%s", item) >= (int)bufsize) return sp_err_input(err, "lighting.hdri: path too long");
-        return 0;
-    }
     const rvalue *sp = get(r, "lighting.search_path", RCP_STRINGS);
-    for (int i = 0; i < sp->nlist; i++) {
-        if (snprintf(buf, bufsize, "%s/%s.exr", sp->list[i], item) >= (int)bufsize) continue;
-        if (sp_path_exists(buf)) return 0;
-    }
-    char dirs[600] = "";
-    size_t o = 0;
-    for (int i = 0; i < sp->nlist && o + 8 < sizeof dirs; i++) {
-        int w = snprintf(dirs + o, sizeof dirs - o, "%s%s", i ? ", " : "", sp->list[i]);
-        if (w < 0 || (size_t)w >= sizeof dirs - o) break;
-        o += (size_t)w;
-    }
-    return sp_err_input(err, "lighting.hdri: no %s.exr in lighting.search_path (%s)%s", item, dirs,
-                      sp->nlist ? "; is the blender-data package installed?" : "");
+    if (sp_find_hdri(item, (const char *const *)sp->list, sp->nlist, buf, bufsize, err))
+        return sp_err_prefix(err, "lighting.hdri (searched lighting.search_path)");
+    return 0;
 }
 
 /* ------------------------------------------------------------------------------------ */

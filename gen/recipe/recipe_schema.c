@@ -9,6 +9,7 @@
  * To add a key: add a row here (keep rows of a section together, sections in rcp_sections
  * order) and read it with the getter of its kind. Units go in the key name (_deg, _m, _px). */
 #include "recipe.h"
+#include "sp_paths.h"
 
 #include <float.h>
 
@@ -192,7 +193,7 @@ const rcp_key rcp_schema[] = {
      0, 0, hdris, 0, RCP_F_PATHS,
      "environment map: a Blender studio-world name (looked up in lighting.search_path) or a "
      "path to an .exr/.hdr file"},
-    {"lighting.search_path", RCP_STRINGS, "[\"/usr/share/blender/datafiles/studiolights/world\"]",
+    {"lighting.search_path", RCP_STRINGS, "[\"" SP_BLENDER_HDRI_DIR "\"]",
      0, 64, NULL, 0, RCP_F_DIRS, "directories where a bare lighting.hdri name NAME is NAME.exr"},
     {"lighting.rotation_deg", RCP_DIST, "{ uniform = [0, 360] }", -360, 360, NULL, 0, 0,
      "rotation of the environment about the vertical axis in degrees"},

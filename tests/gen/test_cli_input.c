@@ -32,6 +32,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+
+#include "sp_paths.h"
 #include <sys/wait.h>
 
 #include "img.h"
@@ -232,7 +234,7 @@ static void cli_help(void)
 
 /* ---- input files -------------------------------------------------------------------------- */
 
-static const char *world = "/usr/share/blender/datafiles/studiolights/world";
+static const char *world = SP_BLENDER_HDRI_DIR;
 
 static void check_hdris(void)
 {
