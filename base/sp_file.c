@@ -67,6 +67,12 @@ int sp_file_tmp_name(const char *path, char *buf, size_t bufsize, sp_err *err)
     return 0;
 }
 
+unsigned sp_file_host_key(void)
+{
+    pthread_once(&host_once, host_init);
+    return host_key;
+}
+
 /* 0 if parsed: a name of our format with its host key and pid. */
 static int tmp_parse(const char *name, uint32_t *host, long *pid)
 {

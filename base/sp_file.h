@@ -38,6 +38,10 @@ int sp_file_tmp_name(const char *path, char *buf, size_t bufsize, sp_err *err);
 int sp_file_commit(const char *tmp, const char *path, sp_err *err);
 void sp_file_abort(const char *tmp);
 
+/* This host's key (host name, boot id, PID namespace; the <host> of temporary names), for other
+ * files that must tell this host's processes from those of other hosts. */
+unsigned sp_file_host_key(void);
+
 /* Removes the stale temporaries (see the top of this file) in folder dir; returns how many. */
 int sp_file_remove_stale_temps(const char *dir);
 

@@ -12,6 +12,7 @@ pkgs=(build-essential cmake ninja-build pkg-config git curl
       libembree-dev libopenimageio-dev libopenexr-dev libopencolorio-dev
       zlib1g-dev libcjson-dev clang libclang-rt-14-dev blender-data
       strace     # the durability test traces fsync and rename
+      slurm-wlm munge  # tests/cluster: a single-node Slurm (slurmctld, slurmd, munged)
       chromium   # the HTML viewer's browser test (tests/viewer), driven by playwright-core
       # the Python reader (python/) and its tests
       python3-numpy python3-pil python3-openimageio python3-torch python3-pytest)

@@ -284,6 +284,8 @@ int cmd_run(int argc, char **argv)
         return CMD_EXIT_USAGE;
     }
     sp_err err;
+    a.o.argc = argc; /* recorded as the command that resumes this shard */
+    a.o.argv = argv;
     rc = ds_run(r, &a.o, &err);
     rcp_free(r);
     if (rc) {

@@ -7,6 +7,7 @@
 #include "dataset.h"
 
 #include <cJSON.h>
+#include <time.h>
 #include <dirent.h>
 #include <signal.h>
 #include <errno.h>
@@ -16,6 +17,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "cluster.h"
 #include "hm.h"
 #include "img.h"
 #include "jw.h"
@@ -1027,7 +1029,7 @@ static int make_sample(run_ctx *c, smp_sample *s, rec_file *files, int *nfiles, 
 static void remove_stale_temps(const char *dir)
 {
     static const char *const subs[] = {"", "images", "annotations", "masks", "labels", "records",
-                                       "shards", "splits"};
+                                       "shards", "splits", "status", "locks"};
     for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
         char d[4096];
         sp_pathf(d, sizeof d, "%s/%s", dir, subs[i]);
@@ -1083,6 +1085,90 @@ int ds_estimate(const rcp_recipe *r, int64_t todo, int threads, char *buf, size_
     return per > 3600 ? 1 : 0;
 }
 
+static double wall_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_REALTIME, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Appends s to b (at *l, capacity n) in single quotes for sh. */
+static void sh_quote(char *b, size_t n, size_t *l, const char *s)
+{
+    if (*l + 3 >= n) return;
+    b[(*l)++] = '\'';
+    for (; *s && *l + 6 < n; s++) {
+        if (*s == '\'') { memcpy(b + *l, "'\\''", 4); *l += 4; }
+        else b[(*l)++] = *s;
+    }
+    b[(*l)++] = '\'';
+    b[*l] = 0;
+}
+
+/* The command that resumes this shard: the run's own command line in its working folder
+ * (the program by its absolute path), so every recipe path, --set and -n means the same. */
+static void resume_command(cl_progress *p, const ds_opts *o)
+{
+    char cwd[4096], exe[4096];
+    size_t l = 0, n = sizeof p->command;
+    p->command[0] = 0;
+    if (!o->argv || o->argc < 1 || !getcwd(cwd, sizeof cwd)) return;
+    ssize_t el = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (el > 0) exe[el] = 0;
+    else snprintf(exe, sizeof exe, "%s", o->argv[0]);
+    memcpy(p->command, "cd ", 4);
+    l = 3;
+    sh_quote(p->command, n, &l, cwd);
+    if (l + 4 < n) { memcpy(p->command + l, " && ", 5); l += 4; }
+    sh_quote(p->command, n, &l, exe);
+    for (int i = 1; i < o->argc && l + 1 < n; i++) {
+        p->command[l++] = ' ';
+        p->command[l] = 0;
+        sh_quote(p->command, n, &l, o->argv[i]);
+    }
+}
+
+/* manifest.shard-K-of-N.jsonl: the records of shard K's samples below n, in index order. */
+static int write_shard_manifest(const char *dir, int k, int nshards, int64_t per, int64_t n,
+                                sp_err *err)
+{
+    char *man = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&man, &len);
+    if (!f) return sp_err_set(err, "out of memory");
+    int64_t nunits = (n + per - 1) / per;
+    int rc = 0;
+    for (int64_t u = k; u < nunits && !rc; u += nshards)
+        for (int64_t i = u * per; i < (u + 1) * per && i < n && !rc; i++) {
+            char path[4096], *rec = NULL;
+            size_t rl = 0;
+            sp_pathf(path, sizeof path, "%s/records/%06lld.json", dir, (long long)i);
+            if (sp_file_read_all(path, &rec, &rl, err)) rc = -1;
+            else fwrite(rec, 1, rl, f);
+            free(rec);
+        }
+    if (fclose(f) != 0 && !rc) rc = sp_err_set(err, "out of memory");
+    char path[4096];
+    sp_pathf(path, sizeof path, "%s/manifest.shard-%d-of-%d.jsonl", dir, k, nshards);
+    if (!rc) rc = sp_file_write_atomic(path, man ? man : "", len, err);
+    free(man);
+    return rc;
+}
+
+/* Everything dataset-level, from the records: manifest, splits, metadata, card, COCO, viewer.
+ * Written by an unsharded run at its end and by finalize. */
+static int write_dataset_level(const rcp_recipe *r, const char *dir, int wds, const char *ext,
+                               int64_t *listed, sp_err *err)
+{
+    int rc = write_dataset_files(r, dir, wds, ext, listed, err);
+    if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
+    /* the HTML viewer is derived data: a failure there is a warning, not a lost run */
+    sp_err ve;
+    if (rc == 0 && vw_write_html(dir, 500, &ve))
+        fprintf(stderr, "sphear-gen: warning: view/ not written: %s\n", ve.msg);
+    return rc;
+}
+
 static void on_tiles(void *user, int done, int total)
 {
     progress_within(user, (double)done / (double)total);
@@ -1134,6 +1220,12 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         return -1;
     }
     remove_stale_temps(dir);
+    /* one process per shard (an unsharded run is shard 0 of 1); --only rebuilds one sample */
+    cl_lock *shard_lock = NULL;
+    if (o->only < 0 && cl_lock_take(dir, sk, sn, &shard_lock, err)) {
+        hm_model_free(m);
+        return -1;
+    }
 
     run_ctx c = {r, dir, NULL, NULL, NULL, masks, label_png, NULL, NULL, ""};
     const char *fmt = rcp_string(r, "image.format");
@@ -1151,6 +1243,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         free(c.rgb8);
         free(c.lab8);
         hm_model_free(m);
+        cl_lock_release(shard_lock);
         return -1;
     }
 
@@ -1163,6 +1256,18 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     char est[512];
     ds_estimate(r, todo, o->threads, est, sizeof est);
     fprintf(stderr, "sphear-gen: %s\n", est);
+    cl_progress cp;
+    memset(&cp, 0, sizeof cp);
+    cp.k = sk;
+    cp.n = sn;
+    cp.count = n;
+    cp.todo = todo;
+    cp.state = "running";
+    cp.started = cp.updated = wall_s();
+    cl_progress_read_runs(dir, sk, sn, &cp.runs);
+    cp.runs++;
+    resume_command(&cp, o);
+    double last_status = 0;
     progress pr;
     progress_start(&pr, "sphear-gen", todo);
     pl_set_progress(c.pl, on_tiles, &pr);
@@ -1178,7 +1283,15 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
         if (done < 0) { rc = -1; break; }
         if (done) {
             for (int64_t i = i0; i < i1; i++) progress_step(&pr, 1);
+            cp.done += i1 - i0;
             continue;
+        }
+        if (o->only < 0 && progress_now() - last_status >= 5) { /* every 5 s at most */
+            sp_err se;
+            cp.updated = wall_s();
+            if (cl_progress_write(dir, &cp, &se))
+                fprintf(stderr, "sphear-gen: warning: %s\n", se.msg);
+            last_status = progress_now();
         }
         if (wds) {
             sp_pathf(c.tar_name, sizeof c.tar_name, "shards/shard-%06lld.tar", (long long)u);
@@ -1215,28 +1328,129 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
             }
             c.tar = NULL;
         }
+        if (rc == 0) {
+            cp.done += i1 - i0;
+            cp.made += i1 - i0;
+        }
     }
     for (int64_t k = 0; summ && k < per; k++) free(summ[k]);
     free(summ);
     free(files);
     free(nfiles);
     progress_finish(&pr);
-    if (rc == 0) {
-        int64_t listed = 0;
-        rc = write_dataset_files(r, dir, wds, c.ext, &listed, err);
-        if (rc == 0 && listed < n && sn > 1)
-            fprintf(stderr, "sphear-gen: manifest lists %lld of %lld samples; the other shards "
-                    "complete it\n", (long long)listed, (long long)n);
-        if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
-        /* the HTML viewer is derived data: a failure there is a warning, not a lost run */
-        sp_err ve;
-        if (rc == 0 && vw_write_html(dir, 500, &ve))
-            fprintf(stderr, "sphear-gen: warning: view/ not written: %s\n", ve.msg);
+    if (o->only < 0) {
+        sp_err se;
+        cp.updated = wall_s();
+        cp.state = rc ? "failed" : "finished";
+        if (rc) snprintf(cp.error, sizeof cp.error, "%.500s", err->msg);
+        if (cl_progress_write(dir, &cp, &se)) fprintf(stderr, "sphear-gen: warning: %s\n", se.msg);
     }
+    if (rc == 0 && sn > 1) {
+        /* many writers: this shard's own manifest; the dataset-level files are finalize's */
+        rc = write_shard_manifest(dir, sk, sn, per, n, err);
+        if (rc == 0)
+            fprintf(stderr, "sphear-gen: shard %d/%d complete (manifest.shard-%d-of-%d.jsonl); when "
+                    "every shard is, 'sphear-gen finalize %s' writes manifest.jsonl, splits and "
+                    "exports\n", sk, sn, sk, sn, dir);
+    } else if (rc == 0) {
+        int64_t listed = 0;
+        rc = write_dataset_level(r, dir, wds, c.ext, &listed, err);
+    }
+    cl_lock_release(shard_lock);
     smp_free(&s);
     pl_free(c.pl);
     free(c.rgb8);
     free(c.lab8);
     hm_model_free(m);
+    return rc;
+}
+
+/* ---- finalize ------------------------------------------------------------------------- */
+
+int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_err *err)
+{
+    *missing = 0;
+    if (strlen(dir) > 3000) return sp_err_set(err, "%.60s...: dataset path too long", dir);
+    char path[4096];
+    sp_pathf(path, sizeof path, "%s/recipe.lock.toml", dir);
+    if (!sp_path_exists_file(path))
+        return sp_err_input(err, "%s: no dataset here (no recipe.lock.toml; the runs write it first)", dir);
+    /* the lock is the resolved recipe the runs used; its CRC is their recipe hash */
+    char *lock = NULL;
+    size_t locklen = 0;
+    if (sp_file_read_all(path, &lock, &locklen, err)) return -1;
+    char hash[9];
+    snprintf(hash, sizeof hash, "%08x", (unsigned)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)lock, (uInt)locklen));
+    const char *rs = strstr(lock, "# run_seed = ");
+    if (!rs) {
+        free(lock);
+        return sp_err_input(err, "%s: no '# run_seed = ' line: not a lock written by sphear-gen", path);
+    }
+    uint64_t seed = strtoull(rs + 13, NULL, 10);
+    free(lock);
+    rcp_recipe *r = NULL;
+    if (rcp_load(path, NULL, 0, &r, err)) return -1;
+    if (count < 0) {
+        int found = cl_recorded_count(dir, &count, err);
+        if (found < 0) { rcp_free(r); return -1; }
+        if (!found) count = rcp_int(r, "dataset.count");
+    }
+    int wds = !strcmp(rcp_string(r, "dataset.layout"), "webdataset");
+    int64_t per = wds ? rcp_int(r, "dataset.shard_size") : 1;
+    const char *fmt = rcp_string(r, "image.format");
+    const char *ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
+    expect x = {hash, seed, ext, rcp_bool(r, "outputs.masks"), rcp_bool(r, "outputs.label_png"), wds};
+    int64_t nunits = (count + per - 1) / per, shown = 0;
+    /* the commands that make the missing samples: one per shard that owns some */
+    char (*cmds)[2048] = NULL;
+    size_t ncmds = 0;
+    int rc = 0;
+    for (int64_t u = 0; u < nunits && !rc; u++) {
+        int64_t i0 = u * per, i1 = i0 + per < count ? i0 + per : count;
+        verified vc = {"", ""};
+        int done = 1;
+        for (int64_t i = i0; i < i1 && done > 0; i++) done = sample_done(dir, (uint64_t)i, &x, &vc, err);
+        if (done < 0) { rc = -1; break; }
+        if (done) continue;
+        *missing += i1 - i0;
+        if (shown++ < 20) {
+            if (wds)
+                fprintf(rep, "missing: shards/shard-%06lld.tar (samples %06lld..%06lld)\n",
+                        (long long)u, (long long)i0, (long long)(i1 - 1));
+            else
+                fprintf(rep, "missing: sample %06lld\n", (long long)i0);
+        }
+        char cmd[2048];
+        if (cl_resume_command(dir, u, cmd, sizeof cmd))
+            snprintf(cmd, sizeof cmd, "(no shard recorded a command for sample %06lld: run the "
+                     "command that made the others again, with the same recipe, -o, -n, --seed "
+                     "and --set; add --only %lld for this sample alone)", (long long)i0,
+                     (long long)i0);
+        size_t q = 0;
+        while (q < ncmds && strcmp(cmds[q], cmd)) q++;
+        if (q == ncmds && ncmds < 4096) {
+            char (*nc)[2048] = realloc(cmds, (ncmds + 1) * sizeof *cmds);
+            if (!nc) { rc = sp_err_set(err, "out of memory"); break; }
+            cmds = nc;
+            memcpy(cmds[ncmds++], cmd, sizeof cmd);
+        }
+    }
+    if (!rc && *missing) {
+        if (shown > 20) fprintf(rep, "missing: ... (%lld more)\n", (long long)(shown - 20));
+        fprintf(rep, "%s: %lld of %lld samples missing or damaged (nothing written); make them "
+                "with (each resumes: it makes exactly what is missing), then finalize again:\n",
+                dir, (long long)*missing, (long long)count);
+        for (size_t q = 0; q < ncmds; q++) fprintf(rep, "  %s\n", cmds[q]);
+    } else if (!rc) {
+        int64_t listed = 0;
+        rc = write_dataset_level(r, dir, wds, ext, &listed, err);
+        if (!rc)
+            fprintf(rep, "%s: all %lld samples present, every CRC matches; wrote manifest.jsonl "
+                    "(%lld records), splits/, %sREADME.md%s\n", dir, (long long)count,
+                    (long long)listed, wds ? "" : "metadata.jsonl, ",
+                    rcp_bool(r, "outputs.coco") ? ", coco_keypoints.json, view/" : ", view/");
+    }
+    free(cmds);
+    rcp_free(r);
     return rc;
 }
