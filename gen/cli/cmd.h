@@ -8,7 +8,8 @@ enum {
     CMD_EXIT_FAIL = 1,   /* runtime failure: a render, a file, a model */
     CMD_EXIT_USAGE = 2,  /* bad command line */
     CMD_EXIT_INPUT = 3,  /* bad input: recipe, model file, HDRI, sources */
-    CMD_EXIT_UNAVAILABLE = 4 /* feature not built yet */
+    CMD_EXIT_UNAVAILABLE = 4, /* feature not built yet (or a tool it needs, e.g. sbatch) */
+    CMD_EXIT_INCOMPLETE = 5   /* finalize: samples are missing (listed, with commands) */
 };
 
 int cmd_run(int argc, char **argv);         /* gen/cmd_run.c:  RECIPE [-n N] ... */
@@ -19,5 +20,8 @@ int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n
 int cmd_view(int argc, char **argv);        /* gen/cmd_view.c: view DIR -o sheet.png | --html */
 int cmd_hair(int argc, char **argv);        /* gen/cmd_hair.c: hair styles / import */
 int cmd_appearance(int argc, char **argv);  /* gen/cmd_appearance.c: appearance contact sheet */
+int cmd_submit(int argc, char **argv);      /* gen/cmd_submit.c: Slurm array job + finalize job */
+int cmd_finalize(int argc, char **argv);    /* gen/cmd_finalize.c: check all samples, dataset files */
+int cmd_status(int argc, char **argv);      /* gen/cmd_finalize.c: progress from the files */
 
 #endif

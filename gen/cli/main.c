@@ -1,7 +1,8 @@
 /* sphear-gen: command-line entry. Dispatches to the subcommands in cmd.h.
  *
  * Exit codes: 0 success; 1 runtime failure; 2 bad command line; 3 bad input (recipe,
- * model file, HDRI, sources); 4 a feature not available in this build. */
+ * model file, HDRI, sources); 4 a feature not available in this build; 5 finalize: samples
+ * missing. */
 #include <stdio.h>
 #include <string.h>
 
@@ -18,6 +19,9 @@ static const char usage[] =
     "                  [--gaze-yaw-deg Y] [--gaze-pitch-deg P]\n"
     "       sphear-gen hair ...        (hair styles; see 'sphear-gen hair --help')\n"
     "       sphear-gen appearance ...  (appearance sheets; see 'sphear-gen appearance --help')\n"
+    "       sphear-gen submit RECIPE.toml -o DIR --shards N ...  (Slurm; see 'submit --help')\n"
+    "       sphear-gen finalize DIR  (check every sample, write manifest, splits, exports)\n"
+    "       sphear-gen status DIR    (progress of a running or stopped dataset)\n"
     "       sphear-gen toml-decode     (toml-test decoder: TOML on stdin, tagged JSON out)\n"
     "       sphear-gen --help | --version\n"
     "\n"
@@ -35,7 +39,7 @@ static const char usage[] =
     "  Every long option also takes its value as --option=value.\n"
     "\n"
     "Exit codes: 0 ok, 1 runtime failure, 2 bad command line, 3 bad input\n"
-    "(recipe, model, HDRI), 4 feature not available in this build.\n";
+    "(recipe, model, HDRI), 4 feature not available in this build, 5 finalize: samples missing.\n";
 
 int main(int argc, char **argv)
 {
@@ -59,6 +63,9 @@ int main(int argc, char **argv)
     if (!strcmp(c, "view")) return cmd_view(argc - 1, argv + 1);
     if (!strcmp(c, "hair")) return cmd_hair(argc - 1, argv + 1);
     if (!strcmp(c, "appearance")) return cmd_appearance(argc - 1, argv + 1);
+    if (!strcmp(c, "submit")) return cmd_submit(argc - 1, argv + 1);
+    if (!strcmp(c, "finalize")) return cmd_finalize(argc - 1, argv + 1);
+    if (!strcmp(c, "status")) return cmd_status(argc - 1, argv + 1);
     if (c[0] == '-') {
         fprintf(stderr, "sphear-gen: unknown option '%s'\n\n%s", c, usage);
         return CMD_EXIT_USAGE;

@@ -256,6 +256,8 @@ int cl_progress_write(const char *dir, const cl_progress *p, sp_err *err)
     }
     jw_key(&w, "command");
     jw_str(&w, p->command);
+    jw_key(&w, "recipe");
+    jw_str(&w, p->recipe);
     jw_obj_end(&w);
     jw_newline(&w);
     progress_path(dir, p->k, p->n, path, sizeof path);
@@ -345,6 +347,21 @@ int cl_resume_command(const char *dir, int64_t u, char *buf, size_t n)
             rc = 0;
         }
     }
+    free_status(s, ns);
+    return rc;
+}
+
+int cl_recorded_recipe(const char *dir, char *buf, size_t n)
+{
+    cJSON **s;
+    size_t ns;
+    status_files(dir, &s, &ns);
+    int rc = -1;
+    for (size_t i = 0; i < ns && rc; i++)
+        if (*str(s[i], "recipe")) {
+            snprintf(buf, n, "%s", str(s[i], "recipe"));
+            rc = 0;
+        }
     free_status(s, ns);
     return rc;
 }

@@ -48,6 +48,7 @@ typedef struct cl_progress {
     const char *state;        /* "running", "finished", "failed" */
     char error[512];          /* the failure, when state is "failed" */
     char command[2048];       /* a command line that resumes this shard */
+    char recipe[1024];        /* the recipe's path as the run was given it (the card names it) */
 } cl_progress;
 
 /* Reads the previous status of shard K/N (to count runs); 0 if there was one. */
@@ -61,6 +62,9 @@ int cl_recorded_count(const char *dir, int64_t *count, sp_err *err);
 /* The resume command the status file of the shard owning sample unit u records (u % N == K of
  * any sharding found), into buf; 0 found, -1 none. */
 int cl_resume_command(const char *dir, int64_t u, char *buf, size_t n);
+
+/* The recipe path the status files record (the first found), into buf; 0 found, -1 none. */
+int cl_recorded_recipe(const char *dir, char *buf, size_t n);
 
 /* `sphear-gen status`: done/total, per shard, rate, time left, failures, from the files alone;
  * printed to f. Returns 0, or -1 (err) when dir holds no dataset. */

@@ -1267,6 +1267,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
     cl_progress_read_runs(dir, sk, sn, &cp.runs);
     cp.runs++;
     resume_command(&cp, o);
+    snprintf(cp.recipe, sizeof cp.recipe, "%s", rcp_path(r));
     double last_status = 0;
     progress pr;
     progress_start(&pr, "sphear-gen", todo);
@@ -1370,6 +1371,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
 int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_err *err)
 {
     *missing = 0;
+    int rc = 0;
     if (strlen(dir) > 3000) return sp_err_set(err, "%.60s...: dataset path too long", dir);
     char path[4096];
     sp_pathf(path, sizeof path, "%s/recipe.lock.toml", dir);
@@ -1387,9 +1389,13 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
         return sp_err_input(err, "%s: no '# run_seed = ' line: not a lock written by sphear-gen", path);
     }
     uint64_t seed = strtoull(rs + 13, NULL, 10);
-    free(lock);
+    /* named as the runs' recipe (the card says which recipe made the set) */
+    char name[4096];
+    if (cl_recorded_recipe(dir, name, sizeof name)) snprintf(name, sizeof name, "%s", path);
     rcp_recipe *r = NULL;
-    if (rcp_load(path, NULL, 0, &r, err)) return -1;
+    rc = rcp_load_string(lock, locklen, name, dir, NULL, 0, &r, err);
+    free(lock);
+    if (rc) return sp_err_prefix(err, "%s", path);
     if (count < 0) {
         int found = cl_recorded_count(dir, &count, err);
         if (found < 0) { rcp_free(r); return -1; }
@@ -1404,7 +1410,6 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
     /* the commands that make the missing samples: one per shard that owns some */
     char (*cmds)[2048] = NULL;
     size_t ncmds = 0;
-    int rc = 0;
     for (int64_t u = 0; u < nunits && !rc; u++) {
         int64_t i0 = u * per, i1 = i0 + per < count ? i0 + per : count;
         verified vc = {"", ""};
