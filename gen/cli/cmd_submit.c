@@ -1,6 +1,9 @@
 /* cmd_submit: `sphear-gen submit RECIPE -o DIR --shards N [...]`: a dataset as one Slurm array
  * job (one task per shard) and a finalize job that depends on it.
  *
+ * The finalize job depends on the array with afterany, not afterok: Slurm keeps an array's
+ * worst exit code, so after a task failed and was requeued an afterok job would wait for ever
+ * (DependencyNeverSatisfied); finalize itself checks that every sample is there.
  * Only standard Slurm: the scripts go to DIR/slurm/ (job.sh, finalize.sh; readable, re-submittable
  * by hand), are given to sbatch, and no daemon of ours runs. Task K runs
  * `sphear-gen RECIPE -o DIR --shard K/N --threads $SLURM_CPUS_PER_TASK` with the run's options;
@@ -25,8 +28,10 @@ static const char submit_usage[] =
     "Renders the dataset on Slurm: writes DIR/slurm/job.sh, an array job of N tasks\n"
     "(--array=0-(N-1)%K), task K running 'sphear-gen RECIPE -o DIR --shard K/N --threads C'\n"
     "(logs DIR/slurm/logs/JOB_TASK.out, --requeue: a requeued task resumes its shard), and\n"
-    "DIR/slurm/finalize.sh, run after every task succeeded (--dependency=afterok), which\n"
-    "writes manifest.jsonl, splits and exports ('sphear-gen finalize DIR'); then submits\n"
+    "DIR/slurm/finalize.sh, run when every task has ended (--dependency=afterany: a task that\n"
+    "failed and is requeued is waited for), which checks every sample and writes\n"
+    "manifest.jsonl, splits and exports ('sphear-gen finalize DIR'; its log lists what is\n"
+    "missing and the commands that make it, exit 5); then submits\n"
     "both with sbatch and prints their job ids. DIR must be visible to every node.\n"
     "  --shards N        tasks (shards), 1..100000\n"
     "  --partition P     Slurm partition (default: the cluster's default)\n"
@@ -75,7 +80,7 @@ static int sbatch(const char *sb, const char *dep, const char *script, char *id,
     if (!m) return -1;
     q(m, sb);
     fputs(" --parsable ", m);
-    if (dep) fprintf(m, "--dependency=afterok:%s ", dep);
+    if (dep) fprintf(m, "--dependency=afterany:%s ", dep);
     q(m, script);
     if (fclose(m) != 0) { free(cmd); return -1; }
     FILE *p = popen(cmd, "r");
@@ -199,7 +204,7 @@ int cmd_submit(int argc, char **argv)
         FILE *f = open_memstream(&text, &len);
         if (!f) goto done;
         fprintf(f, "#!/bin/bash\n# written by sphear-gen submit; submit again by hand with "
-                "'sbatch %s'\n", which ? "--dependency=afterok:ARRAY_JOB_ID finalize.sh" : "job.sh");
+                "'sbatch %s'\n", which ? "--dependency=afterany:ARRAY_JOB_ID finalize.sh" : "job.sh");
         fprintf(f, "#SBATCH --job-name=sphear-gen%s\n", which ? "-finalize" : "");
         if (!which) {
             fprintf(f, "#SBATCH --array=0-%ld", shards - 1);
@@ -249,7 +254,7 @@ int cmd_submit(int argc, char **argv)
     }
     fprintf(stderr, WHO ": wrote %s and %s\n", job, fin);
     if (dry) {
-        printf("sbatch --parsable %s\nsbatch --parsable --dependency=afterok:ARRAY_JOB_ID "
+        printf("sbatch --parsable %s\nsbatch --parsable --dependency=afterany:ARRAY_JOB_ID "
                "%s\n", job, fin);
         rc = CMD_EXIT_OK;
         goto done;
@@ -262,7 +267,7 @@ int cmd_submit(int argc, char **argv)
         goto done;
     }
     fprintf(stderr, WHO ": array job %s: %ld shard%s%s, logs %s/%s_K.out; finalize job %s runs "
-            "when every shard succeeded; progress: sphear-gen status %s\n", aid, shards,
+            "when every shard has ended; progress: sphear-gen status %s\n", aid, shards,
             shards == 1 ? "" : "s", maxpar ? " (limited in parallel)" : "", logs, aid, fid, dir);
     printf("array_job %s\nfinalize_job %s\n", aid, fid);
     rc = CMD_EXIT_OK;

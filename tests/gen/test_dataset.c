@@ -139,6 +139,8 @@ int main(void)
     CHECK(run_tiny("b", "--threads 1") == 0, "1-thread run");
     check_same_run("a", "b", "1 vs 2 threads");
     CHECK(run_tiny("c", "--shard 0/2") == 0 && run_tiny("c", "--shard 1/2") == 0, "shards");
+    /* shards leave manifest.jsonl and the exports to finalize */
+    CHECK(gu_run(NULL, "%s finalize %s/c >/dev/null", bin, root) == 0, "finalize of the shards");
     check_same_run("a", "c", "shards 0/2 + 1/2");
     CHECK(run_tiny("d", "--only 2") == 0, "--only");
     {
