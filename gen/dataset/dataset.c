@@ -492,11 +492,20 @@ static void hist_print(FILE *f, hist *h, int sorted_names)
     fprintf(f, "```\n\n");
 }
 
-/* The split of a sample, drawn from its seed alone (so shards and resumes agree). */
+/* The split of a sample, drawn from its seed alone (so shards and resumes agree); with an
+ * identity pool (head.identity_pool = P > 0) from its identity's seed, so every identity is in
+ * exactly one split (smp_identity_seed: sample i shows identity i % P). */
 static const char *split_of(uint64_t sample_seed, double val, double test)
 {
     double u = (double)(sp_hash2(sample_seed, 0x73706c6974ull) >> 11) * 0x1.0p-53;
     return u < val ? "val" : u < val + test ? "test" : "train";
+}
+
+static const char *split_of_sample(uint64_t run_seed, int64_t pool, int64_t index,
+                                   uint64_t sample_seed, double val, double test)
+{
+    if (pool <= 0) return split_of(sample_seed, val, test);
+    return split_of(smp_identity_seed(run_seed, (uint64_t)(index % pool)), val, test);
 }
 
 static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, int64_t count,
@@ -559,9 +568,10 @@ static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, i
  * all from the records: they hold nothing the records do not, so they are rebuilt whole at
  * the end of every run (never appended to) and a lost or damaged one is repaired by running
  * again. *count receives the records listed. */
-static int write_dataset_files(const rcp_recipe *r, const char *dir, int wds, const char *ext,
-                               int64_t *count, sp_err *err)
+static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t run_seed, int wds,
+                               const char *ext, int64_t *count, sp_err *err)
 {
+    int64_t pool = rcp_int(r, "head.identity_pool");
     int64_t *idx = NULL;
     size_t n = 0;
     if (rec_list(dir, &idx, &n, err)) return -1;
@@ -601,7 +611,8 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, int wds, co
         free(rec);
         (*count)++;
         int si = 0;
-        const char *sn = split_of(strtoull(seed->valuestring, NULL, 16), val, test);
+        const char *sn = split_of_sample(run_seed, pool, idx[k], strtoull(seed->valuestring, NULL, 16),
+                                         val, test);
         while (strcmp(split_names[si], sn)) si++;
         fprintf(fs[si], "%06lld\n", (long long)idx[k]);
         n_split[si]++;
@@ -1157,10 +1168,10 @@ static int write_shard_manifest(const char *dir, int k, int nshards, int64_t per
 
 /* Everything dataset-level, from the records: manifest, splits, metadata, card, COCO, viewer.
  * Written by an unsharded run at its end and by finalize. */
-static int write_dataset_level(const rcp_recipe *r, const char *dir, int wds, const char *ext,
-                               int64_t *listed, sp_err *err)
+static int write_dataset_level(const rcp_recipe *r, const char *dir, uint64_t run_seed, int wds,
+                               const char *ext, int64_t *listed, sp_err *err)
 {
-    int rc = write_dataset_files(r, dir, wds, ext, listed, err);
+    int rc = write_dataset_files(r, dir, run_seed, wds, ext, listed, err);
     if (rc == 0 && rcp_bool(r, "outputs.coco")) rc = write_coco(dir, wds, err);
     /* the HTML viewer is derived data: a failure there is a warning, not a lost run */
     sp_err ve;
@@ -1355,7 +1366,7 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
                     "exports\n", sk, sn, sk, sn, dir);
     } else if (rc == 0) {
         int64_t listed = 0;
-        rc = write_dataset_level(r, dir, wds, c.ext, &listed, err);
+        rc = write_dataset_level(r, dir, seed, wds, c.ext, &listed, err);
     }
     cl_lock_release(shard_lock);
     smp_free(&s);
@@ -1448,7 +1459,7 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
         for (size_t q = 0; q < ncmds; q++) fprintf(rep, "  %s\n", cmds[q]);
     } else if (!rc) {
         int64_t listed = 0;
-        rc = write_dataset_level(r, dir, wds, ext, &listed, err);
+        rc = write_dataset_level(r, dir, seed, wds, ext, &listed, err);
         if (!rc)
             fprintf(rep, "%s: all %lld samples present, every CRC matches; wrote manifest.jsonl "
                     "(%lld records), splits/, %sREADME.md%s\n", dir, (long long)count,

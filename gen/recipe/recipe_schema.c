@@ -119,6 +119,10 @@ const rcp_key rcp_schema[] = {
      "multiplies the N(0,1) identity PCA weights (0 = the mean face)"},
     {"head.identity_modes", RCP_INT, "100", 0, 100, NULL, 0, 0,
      "number of identity PCA modes used (the first N of ICT's 100)"},
+    {"head.identity_pool", RCP_INT, "0", 0, 1000000000, NULL, 0, 0,
+     "identities shown: sample i shows identity i % N (its identity weights and identity_scale "
+     "drawn from the identity's seed) and the splits keep each identity in one split; 0 = every "
+     "sample its own identity"},
     {"head.expression", RCP_CHOICE, "\"neutral\"", 0, 0, expressions, 0, 0,
      "expression preset; \"random\" mixes the 53 ARKit shapes sparsely"},
     {"head.expression_intensity", RCP_DIST, "1.0", 0, 1, NULL, 0, 0,

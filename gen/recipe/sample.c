@@ -76,6 +76,14 @@ int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err)
     int modes = (int)rcp_int(s->recipe, "head.identity_modes");
     double scale = smp_f(s, "head.identity_scale");
     sp_rng id = smp_stream(s, "head.identity");
+    int64_t pool = rcp_int(s->recipe, "head.identity_pool");
+    if (pool > 0) { /* the identity's own draws, shared by every sample showing it */
+        uint64_t is = smp_identity_seed(recipe_seed, index % (uint64_t)pool);
+        sp_rng sr = sp_rng_make(is, sp_hash_str("head.identity_scale"));
+        int row = row_of("head.identity_scale");
+        s->value[row] = scale = rcp_dist_sample(rcp_dist_get(s->recipe, "head.identity_scale"), &sr);
+        id = sp_rng_make(is, sp_hash_str("head.identity"));
+    }
     for (int k = 0; k < HM_N_IDENTITY; k++) {
         double z = sp_rng_normal(&id); /* always drawn, so modes does not shift the stream */
         p->identity[k] = k < modes ? (float)(z * scale) : 0.0f;
@@ -124,4 +132,9 @@ void smp_write_json(const smp_sample *s, jw *w)
     }
     jw_obj_end(w);
     jw_obj_end(w);
+}
+
+uint64_t smp_identity_seed(uint64_t recipe_seed, uint64_t id)
+{
+    return sp_hash2(recipe_seed ^ 0x6964656e74697479ull, id); /* "identity" */
 }

@@ -38,6 +38,10 @@ int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err);
 /* The sample's own stream for a purpose not in the schema (e.g. "teeth.which", "hair"). */
 sp_rng smp_stream(const smp_sample *s, const char *purpose);
 
+/* The seed of identity id of a run (head.identity_pool > 0): what the head's identity is drawn
+ * from, and what the dataset's splits are drawn from, so an identity is in one split. */
+uint64_t smp_identity_seed(uint64_t recipe_seed, uint64_t id);
+
 /* Values by key path (asserts on keys that are not distributions of the right kind). */
 double smp_f(const smp_sample *s, const char *key);
 int smp_flag(const smp_sample *s, const char *key);

@@ -23,7 +23,10 @@ die() { echo "FAIL: $*"; exit 1; }
 N=16
 SHARDS=4
 RECIPE=$SRC/recipes/quickstart.toml
-SETS=(--set image.width=32 --set image.height=32 --set image.spp=1 --set hair.style=bald)
+POOL=5
+# 5 identities over 16 samples, and large val/test fractions so every split gets identities
+SETS=(--set image.width=32 --set image.height=32 --set image.spp=1 --set hair.style=bald
+      --set head.identity_pool=$POOL --set dataset.split_val=0.3 --set dataset.split_test=0.3)
 
 # ---- one process: the reference -----------------------------------------------------------
 t0=$(date +%s.%N)
@@ -98,6 +101,8 @@ check "the killed task did not complete" test "$st" != COMPLETED
 "$BIN" status "$D" >"$W/status_killed.out" 2>&1
 cat "$W/status_killed.out"
 scontrol requeue "${AJ}_1" || die "scontrol requeue ${AJ}_1"
+# Slurm holds a requeued job back (BeginTime ~2 min ahead); a test need not wait for that
+scontrol update JobId="${AJ}_1" StartTime=now 2>/dev/null || true
 
 # the finalize job runs after every task succeeded
 for i in $(seq 1 1500); do
@@ -129,6 +134,17 @@ check "$N images" test "$n_img" -eq $N
 all=$(cat "$D"/splits/*.txt | sort)
 check "splits cover the set" test "$(echo "$all" | wc -l)" -eq $N
 check "splits are disjoint" test "$(echo "$all" | uniq -d | wc -l)" -eq 0
+# by identity: sample i shows identity i % POOL; no identity in two splits
+for sp in train val test; do
+  awk -v p=$POOL '{print ($1 + 0) % p}' "$D/splits/$sp.txt" | sort -u > "$W/ids_$sp"
+done
+nonempty=0
+for sp in train val test; do [ -s "$W/ids_$sp" ] && nonempty=$((nonempty + 1)); done
+check "identities fall into $nonempty splits (at least 2)" test $nonempty -ge 2
+check "no identity in two splits" test "$(cat "$W"/ids_* | sort | uniq -d | wc -l)" -eq 0
+idvec() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['params']['head.identity'][:5])" "$1"; }
+check "samples 0 and $POOL show one identity" test "$(idvec "$D/annotations/000000.json")" = "$(idvec "$D/annotations/$(printf %06d $POOL).json")"
+check "samples 0 and 1 show two identities" test "$(idvec "$D/annotations/000000.json")" != "$(idvec "$D/annotations/000001.json")"
 check "splits/ holds only train, val, test" test "$(ls "$D/splits" | tr '\n' ' ')" = "test.txt train.txt val.txt "
 
 if [ $fails -ne 0 ]; then
