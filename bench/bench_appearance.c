@@ -12,6 +12,7 @@
 #include "ap.h"
 #include "hm.h"
 #include "sp_paths.h"
+#include "sc_surface.h"
 
 static double now(void)
 {
@@ -45,7 +46,7 @@ int main(void)
         (head = hm_head_new(model))) {
         hm_params hp;
         hm_params_neutral(&hp);
-        if (hm_eval(model, &hp, head, &err) == 0) ap_surface_from_head(head, &surf);
+        if (hm_eval(model, &hp, head, &err) == 0) sc_ap_surface(head, &surf);
         else { hm_head_free(head); head = NULL; }
     }
     if (!head) {

@@ -212,13 +212,10 @@ static void tangential(const float *v, const float *n, float *o)
 }
 
 /* Grows one guide (100 points, metres, head frame) from root x0 with frame t, b, n. */
-static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, const float *x0, const float *t,
-                       const float *b, const float *n, uint64_t seed, float *pts)
+/* Guide length at scalp (u, v): region lengths - front (v small), back (v large), sides
+ * (|u - 0.5| large) - and the fringe; *fw_out gets the fringe weight. */
+static float guide_length(const resolved *r, float u, float v, uint64_t seed, float *fw_out)
 {
-    float C[3];
-    hr_posed_centre(tp, C);
-    (void)b;
-    /* region lengths: front (v small), back (v large), sides (|u - 0.5| large) */
     float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
     float wf = smooth01((-fy - 0.25f) / 0.5f), wb = smooth01((fy - 0.1f) / 0.6f), ws = smooth01((fabsf(fx) - 0.35f) / 0.4f);
     float len = r->s.len_top;
@@ -231,10 +228,17 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
     len += smooth01(fw / 0.35f) * (r->s.len_front - len);
     len *= r->len_scale * (0.92f + 0.16f * hash01(seed, 11, (uint64_t)(u * 1e6f) * 7919u + (uint64_t)(v * 1e6f)));
     if (len < 0.0005f) len = 0.0005f;
-    /* comb direction */
-    float c[3] = {t[0], t[1], t[2]}, tmp[3];
+    *fw_out = fw;
+    return len;
+}
+
+/* Comb direction c at the root (not yet tangential), swirled about n; 1 for a fringe guide. */
+static int guide_comb(const resolved *r, float v, const float *x0, const float *t, const float *n, float fw, float c[3])
+{
+    float fy = 2.f * (v - 0.5f), tmp[3];
     int fringe = 0;
     float xpart = 0.035f * r->part;
+    for (int k = 0; k < 3; k++) c[k] = t[k];
     switch (r->s.comb) {
     case COMB_PART:
     case COMB_FRINGE: {
@@ -270,97 +274,143 @@ static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, 
         cross3(n, c, bn);
         for (int k = 0; k < 3; k++) c[k] = c[k] * cosf(r->swirl) + bn[k] * sinf(r->swirl);
     }
+    return fringe;
+}
+
+/* State of one guide while it grows. */
+typedef struct guide_walk {
+    float C[3];          /* head centre */
+    float G[3];          /* ponytail / bun gather point */
+    float e1[3], e2[3];  /* the bun's coil plane */
+    float step, curv, shell, len;
+    int phase2, fringe;  /* past the gather point; a fringe guide */
+    float bun_ang, bun_r;
+} guide_walk;
+
+/* The growth direction d at step i from x: towards the gather point, then down the tail or
+ * round the bun; outwards (afro); else bent by gravity. */
+static void guide_steer(const resolved *r, guide_walk *W, const float x[3], int i, uint64_t seed, float d[3])
+{
+    const float *G = W->G, *C = W->C;
+    float step = W->step;
+    if (r->s.comb == COMB_PONY || r->s.comb == COMB_BUN) {
+        float g[3] = {G[0] - x[0], G[1] - x[1], G[2] - x[2]};
+        float dg = norm3(g);
+        if (!W->phase2 && dg < 0.012f) {
+            W->phase2 = 1;
+            W->bun_ang = atan2f(x[1] - G[1], x[0] - G[0]);
+            W->bun_r = 0.008f + 0.01f * hash01(seed, 12, (uint64_t)i);
+        }
+        if (!W->phase2) {
+            for (int k = 0; k < 3; k++) d[k] += 0.25f * (g[k] - d[k]);
+        } else if (r->s.comb == COMB_PONY) {
+            float tail[3] = {0.f, -1.f, -0.12f};
+            norm3(tail);
+            for (int k = 0; k < 3; k++) d[k] += 0.3f * (tail[k] - d[k]);
+        } else { /* bun: coil about G in the plane (e1, e2), growing outwards */
+            W->bun_ang += step / fmaxf(W->bun_r, 0.005f);
+            W->bun_r += step * 0.06f;
+            float target[3];
+            for (int k = 0; k < 3; k++)
+                target[k] = G[k] + W->bun_r * (cosf(W->bun_ang) * W->e1[k] + sinf(W->bun_ang) * W->e2[k]) + 0.01f * (0.f) ;
+            target[2] -= 0.012f * smooth01(W->bun_r / 0.03f);
+            for (int k = 0; k < 3; k++) d[k] = target[k] - x[k];
+            if (norm3(d) < 1e-9f) d[1] = -1.f;
+        }
+    } else if (r->s.comb == COMB_OUT) {
+        float rad[3] = {x[0] - C[0], x[1] - C[1], x[2] - C[2]};
+        norm3(rad);
+        for (int k = 0; k < 3; k++) d[k] += 0.15f * (rad[k] - d[k]);
+        d[1] -= W->curv * step;
+    } else {
+        d[1] -= W->curv * step;
+    }
+    norm3(d);
+}
+
+/* The next point xn slides over the shell around the head, and (not a fringe) stays out of a box
+ * in front of the face (template metres); d follows. */
+static void guide_collide(const hr_posed *tp, const guide_walk *W, float s, float xn[3], float d[3])
+{
+    const float *C = W->C;
+    float rs = hr_posed_surface_radius(tp, xn);
+    float rad[3] = {xn[0] - C[0], xn[1] - C[1], xn[2] - C[2]};
+    float lr = norm3(rad);
+    float want = rs + W->shell * smooth01(s * W->len / 0.03f) + 0.0005f;
+    if (rs > 0.f && lr < want) {
+        for (int k = 0; k < 3; k++) xn[k] = C[k] + rad[k] * want;
+        float dr = dot3(d, rad);
+        if (dr < 0.f) for (int k = 0; k < 3; k++) d[k] -= dr * rad[k];
+        norm3(d);
+    }
+    if (!W->fringe && xn[2] > 0.01f && xn[1] < 0.085f && xn[1] > -0.13f && fabsf(xn[0]) < 0.072f) {
+        float sx = xn[0] >= 0.f ? 1.f : -1.f;
+        xn[0] = sx * 0.072f;
+        if (d[0] * sx < 0.f) d[0] = 0.f;
+        norm3(d);
+    }
+}
+
+/* waves: a sine sideways to the strand, growing from the root */
+static void guide_wave(const resolved *r, float u, float v, const float *n, uint64_t seed, float *pts)
+{
+    if (!(r->wave_amp > 0.f && r->wave_freq > 0.f)) return;
+    float ph = 6.2832f * hash01(seed, 13, (uint64_t)(u * 4096) * 4099u + (uint64_t)(v * 4096));
+    float side[3];
+    float dd[3] = {pts[(HR_NPTS - 1) * 3] - pts[0], pts[(HR_NPTS - 1) * 3 + 1] - pts[1], pts[(HR_NPTS - 1) * 3 + 2] - pts[2]};
+    cross3(dd, n, side);
+    norm3(side);
+    for (int j = 0; j < HR_NPTS; j++) {
+        float s = (float)j / (HR_NPTS - 1);
+        float a = r->wave_amp * smooth01(s * 4.f) * (sinf(ph + 6.2832f * r->wave_freq * s) - sinf(ph));
+        for (int k = 0; k < 3; k++) pts[j * 3 + k] += a * side[k];
+    }
+}
+
+static void grow_guide(const resolved *r, const hr_posed *tp, float u, float v, const float *x0, const float *t,
+                       const float *b, const float *n, uint64_t seed, float *pts)
+{
+    guide_walk W;
+    memset(&W, 0, sizeof W);
+    hr_posed_centre(tp, W.C);
+    (void)b;
+    float fw;
+    float len = guide_length(r, u, v, seed, &fw);
+    float c[3], tmp[3];
+    W.fringe = guide_comb(r, v, x0, t, n, fw, c);
     tangential(c, n, tmp);
     if (norm3(tmp) < 1e-6f) memcpy(tmp, t, sizeof tmp);
     float fa = smooth01((fw - 0.4f) / 0.3f);
     float d[3], lift = fa * -0.1f + (1.f - fa) * r->lift;
     for (int k = 0; k < 3; k++) d[k] = tmp[k] * cosf(lift) + n[k] * sinf(lift);
     norm3(d);
-    float step = len / (HR_NPTS - 1);
+    W.len = len;
+    W.step = len / (HR_NPTS - 1);
     float stiff = fa + (1.f - fa) * fminf(1.f, len / 0.15f);
-    float curv = r->gravity * (14.f + 16.f * fa) * stiff * stiff; /* 1/m */
-    float shell = 0.001f + 0.012f * r->volume;
+    W.curv = r->gravity * (14.f + 16.f * fa) * stiff * stiff; /* 1/m */
+    W.shell = 0.001f + 0.012f * r->volume;
     float x[3] = {x0[0], x0[1], x0[2]};
     float grown[HR_NPTS * 3];
     int np = 1;
     memcpy(grown, x, sizeof x);
-    int phase2 = 0;
-    float G[3] = {0.f, r->s.comb == COMB_PONY ? 0.062f : 0.112f, r->s.comb == COMB_PONY ? -0.097f : -0.078f};
-    float bun_ang = 0.f, bun_r = 0.f;
-    float e1[3] = {1.f, 0.f, 0.f}, e2[3] = {0.f, 0.6f, 0.8f};
-    norm3(e2);
+    W.G[1] = r->s.comb == COMB_PONY ? 0.062f : 0.112f;
+    W.G[2] = r->s.comb == COMB_PONY ? -0.097f : -0.078f;
+    W.e1[0] = 1.f;
+    W.e2[1] = 0.6f;
+    W.e2[2] = 0.8f;
+    norm3(W.e2);
     for (int i = 1; i < HR_NPTS; i++) {
         float s = (float)i / (HR_NPTS - 1);
-        if (r->s.comb == COMB_PONY || r->s.comb == COMB_BUN) {
-            float g[3] = {G[0] - x[0], G[1] - x[1], G[2] - x[2]};
-            float dg = norm3(g);
-            if (!phase2 && dg < 0.012f) {
-                phase2 = 1;
-                bun_ang = atan2f(x[1] - G[1], x[0] - G[0]);
-                bun_r = 0.008f + 0.01f * hash01(seed, 12, (uint64_t)i);
-            }
-            if (!phase2) {
-                for (int k = 0; k < 3; k++) d[k] += 0.25f * (g[k] - d[k]);
-            } else if (r->s.comb == COMB_PONY) {
-                float tail[3] = {0.f, -1.f, -0.12f};
-                norm3(tail);
-                for (int k = 0; k < 3; k++) d[k] += 0.3f * (tail[k] - d[k]);
-            } else { /* bun: coil about G in the plane (e1, e2), growing outwards */
-                bun_ang += step / fmaxf(bun_r, 0.005f);
-                bun_r += step * 0.06f;
-                float target[3];
-                for (int k = 0; k < 3; k++)
-                    target[k] = G[k] + bun_r * (cosf(bun_ang) * e1[k] + sinf(bun_ang) * e2[k]) + 0.01f * (0.f) ;
-                target[2] -= 0.012f * smooth01(bun_r / 0.03f);
-                for (int k = 0; k < 3; k++) d[k] = target[k] - x[k];
-                if (norm3(d) < 1e-9f) d[1] = -1.f;
-            }
-        } else if (r->s.comb == COMB_OUT) {
-            float rad[3] = {x[0] - C[0], x[1] - C[1], x[2] - C[2]};
-            norm3(rad);
-            for (int k = 0; k < 3; k++) d[k] += 0.15f * (rad[k] - d[k]);
-            d[1] -= curv * step;
-        } else {
-            d[1] -= curv * step;
-        }
-        norm3(d);
-        float xn[3] = {x[0] + step * d[0], x[1] + step * d[1], x[2] + step * d[2]};
-        /* slide over the shell around the head */
-        float rs = hr_posed_surface_radius(tp, xn);
-        float rad[3] = {xn[0] - C[0], xn[1] - C[1], xn[2] - C[2]};
-        float lr = norm3(rad);
-        float want = rs + shell * smooth01(s * len / 0.03f) + 0.0005f;
-        if (rs > 0.f && lr < want) {
-            for (int k = 0; k < 3; k++) xn[k] = C[k] + rad[k] * want;
-            float dr = dot3(d, rad);
-            if (dr < 0.f) for (int k = 0; k < 3; k++) d[k] -= dr * rad[k];
-            norm3(d);
-        }
-        /* keep hair that is not a fringe out of the face: a box in front of it (template metres) */
-        if (!fringe && xn[2] > 0.01f && xn[1] < 0.085f && xn[1] > -0.13f && fabsf(xn[0]) < 0.072f) {
-            float sx = xn[0] >= 0.f ? 1.f : -1.f;
-            xn[0] = sx * 0.072f;
-            if (d[0] * sx < 0.f) d[0] = 0.f;
-            norm3(d);
-        }
+        guide_steer(r, &W, x, i, seed, d);
+        float xn[3] = {x[0] + W.step * d[0], x[1] + W.step * d[1], x[2] + W.step * d[2]};
+        guide_collide(tp, &W, s, xn, d);
         if (r->s.cut_y > -0.99f && xn[1] < r->s.cut_y && i > 3) break;
         memcpy(x, xn, sizeof x);
         memcpy(grown + np * 3, x, sizeof x);
         np++;
     }
     hr_resample_polyline(grown, np, pts);
-    if (r->wave_amp > 0.f && r->wave_freq > 0.f) {
-        float ph = 6.2832f * hash01(seed, 13, (uint64_t)(u * 4096) * 4099u + (uint64_t)(v * 4096));
-        float side[3];
-        float dd[3] = {pts[(HR_NPTS - 1) * 3] - pts[0], pts[(HR_NPTS - 1) * 3 + 1] - pts[1], pts[(HR_NPTS - 1) * 3 + 2] - pts[2]};
-        cross3(dd, n, side);
-        norm3(side);
-        for (int j = 0; j < HR_NPTS; j++) {
-            float s = (float)j / (HR_NPTS - 1);
-            float a = r->wave_amp * smooth01(s * 4.f) * (sinf(ph + 6.2832f * r->wave_freq * s) - sinf(ph));
-            for (int k = 0; k < 3; k++) pts[j * 3 + k] += a * side[k];
-        }
-    }
+    guide_wave(r, u, v, n, seed, pts);
 }
 
 int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, int res, hr_style *out, sp_err *err)
@@ -381,9 +431,9 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     float pts[HR_NPTS * 3], tbn[HR_NPTS * 3];
     for (int j = 0; j < GUIDE_RES; j++)
         for (int i = 0; i < GUIDE_RES; i++) {
-            float u = (i + 0.5f) / GUIDE_RES, v = (j + 0.5f) / GUIDE_RES, bary[3], x0[3], t[3], b[3], n[3];
+            float u = ((float)i + 0.5f) / GUIDE_RES, v = ((float)j + 0.5f) / GUIDE_RES, bary[3], x0[3], t[3], b[3], n[3];
             int tri;
-            size_t tx = (size_t)j * GUIDE_RES + i;
+            size_t tx = (size_t)j * GUIDE_RES + (size_t)i;
             float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
             if (fx * fx + fy * fy > 1.1f) continue;
             float uc = u, vc = v, rr = sqrtf(fx * fx + fy * fy);
@@ -408,20 +458,20 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     for (int round = 0; round < 3; round++)
         for (int j = 0; j < GUIDE_RES; j++)
             for (int i = 0; i < GUIDE_RES; i++) {
-                size_t tx = (size_t)j * GUIDE_RES + i;
+                size_t tx = (size_t)j * GUIDE_RES + (size_t)i;
                 if (g.density[tx] > 0.f) continue;
                 float acc[HR_NCOEF] = {0};
                 int cnt = 0;
                 for (int q = 0; q < 4; q++) {
                     int a = i + (q == 0) - (q == 1), bb = j + (q == 2) - (q == 3);
                     if (a < 0 || bb < 0 || a >= GUIDE_RES || bb >= GUIDE_RES) continue;
-                    size_t nx = (size_t)bb * GUIDE_RES + a;
+                    size_t nx = (size_t)bb * GUIDE_RES + (size_t)a;
                     if (g.density[nx] != 1.f) continue;
-                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += g.coef[nx * HR_NCOEF + k];
+                    for (int k = 0; k < HR_NCOEF; k++) acc[k] += g.coef[nx * HR_NCOEF + (size_t)k];
                     cnt++;
                 }
                 if (!cnt) continue;
-                for (int k = 0; k < HR_NCOEF; k++) g.coef[tx * HR_NCOEF + k] = acc[k] / cnt;
+                for (int k = 0; k < HR_NCOEF; k++) g.coef[tx * HR_NCOEF + (size_t)k] = acc[k] / (float)cnt;
                 g.density[tx] = 0.5f; /* marks filled (not a source for the next texels this round) */
             }
     hr_posed_free(tp);
@@ -433,8 +483,8 @@ int hr_style_generate(const hr_params *p, const hr_scalp *s, const hr_mesh *m, i
     float dens = p->style == HR_STYLE_BALD ? 0.f : 1.f;
     for (int j = 0; j < res; j++)
         for (int i = 0; i < res; i++)
-            out->density[(size_t)j * res + i] =
-                dens * density_at((i + 0.5f) / res, (j + 0.5f) / res, r.recession, r.s.crown_thin);
+            out->density[(size_t)j * (size_t)res + (size_t)i] =
+                dens * density_at(((float)i + 0.5f) / (float)res, ((float)j + 0.5f) / (float)res, r.recession, r.s.crown_thin);
     return 0;
 }
 
@@ -457,13 +507,13 @@ static int reserve(hr_strands *s, long nstr, long npts, sp_err *err)
     if (s->nstrands + nstr > s->cap_strands) {
         long cap = s->cap_strands ? s->cap_strands : 1024;
         while (cap < s->nstrands + nstr) cap *= 2;
-        int *c = realloc(s->count, sizeof(int) * cap);
+        int *c = realloc(s->count, sizeof(int) * (size_t)cap);
         if (c) s->count = c;
-        long *f = realloc(s->first, sizeof(long) * cap);
+        long *f = realloc(s->first, sizeof(long) * (size_t)cap);
         if (f) s->first = f;
-        unsigned char *l = realloc(s->label, cap);
+        unsigned char *l = realloc(s->label, (size_t)cap);
         if (l) s->label = l;
-        float *m = realloc(s->melanin, sizeof(float) * 2 * cap);
+        float *m = realloc(s->melanin, sizeof(float) * 2 * (size_t)cap);
         if (m) s->melanin = m;
         if (!c || !f || !l || !m) return sp_err_set(err, "hair: out of memory for %ld strands", cap);
         s->cap_strands = cap;
@@ -471,9 +521,9 @@ static int reserve(hr_strands *s, long nstr, long npts, sp_err *err)
     if (s->npoints + npts > s->cap_points) {
         long cap = s->cap_points ? s->cap_points : 16384;
         while (cap < s->npoints + npts) cap *= 2;
-        float *x = realloc(s->xyz, sizeof(float) * 3 * cap);
+        float *x = realloc(s->xyz, sizeof(float) * 3 * (size_t)cap);
         if (x) s->xyz = x;
-        float *r = realloc(s->radius, sizeof(float) * cap);
+        float *r = realloc(s->radius, sizeof(float) * (size_t)cap);
         if (r) s->radius = r;
         if (!x || !r) return sp_err_set(err, "hair: out of memory for %ld points", cap);
         s->cap_points = cap;
@@ -491,7 +541,7 @@ static void push_strand(hr_strands *s, const float *pts, int k, float r0, int la
     s->melanin[i * 2] = eu;
     s->melanin[i * 2 + 1] = ph;
     for (int j = 0; j < k; j++) {
-        float f = k > 1 ? (float)j / (k - 1) : 0.f;
+        float f = k > 1 ? (float)j / (float)(k - 1) : 0.f;
         memcpy(s->xyz + (s->npoints + j) * 3, pts + j * 3, sizeof(float) * 3);
         s->radius[s->npoints + j] = r0 * (1.f - 0.7f * f * f);
     }
@@ -540,6 +590,56 @@ static int eval_at(const evalctx *e, float u, float v, float *pts, float *n_out)
 
 #define CLUMP_RES 40
 
+/* curl: a helix of amplitude curl and `turns` per metre of arc about the evaluated strand */
+static void strand_curl(float *pts, int k, const float n[3], float curl, float turns, uint64_t seed, uint64_t cell)
+{
+    float ph = 6.2832f * hash01(seed, 6, cell), arc = 0.f;
+    float tang[3], prev[3];
+    memcpy(prev, pts, sizeof prev);
+    float base[HR_NPTS * 3];
+    memcpy(base, pts, sizeof(float) * 3 * (size_t)k);
+    for (int q = 1; q < k; q++) {
+        int qa = q - 1, qb = q + 1 < k ? q + 1 : q;
+        for (int c = 0; c < 3; c++) tang[c] = base[qb * 3 + c] - base[qa * 3 + c];
+        norm3(tang);
+        float seg[3] = {base[q * 3] - prev[0], base[q * 3 + 1] - prev[1], base[q * 3 + 2] - prev[2]};
+        arc += sqrtf(dot3(seg, seg));
+        memcpy(prev, base + q * 3, sizeof prev);
+        float e1[3], e2[3];
+        cross3(tang, n, e1);
+        if (norm3(e1) < 1e-6f) { e1[0] = 1.f; e1[1] = e1[2] = 0.f; }
+        cross3(tang, e1, e2);
+        float a = 6.2832f * turns * arc + ph, amp = curl * smooth01(arc / 0.015f);
+        for (int c = 0; c < 3; c++) pts[q * 3 + c] += amp * (cosf(a) * e1[c] + sinf(a) * e2[c] - cosf(ph) * e1[c] * 0.f);
+    }
+}
+
+/* frizz: hashed uniform jitter growing towards the tip */
+static void strand_frizz(float *pts, int k, float frizz, uint64_t seed, uint64_t cell)
+{
+    for (int q = 1; q < k; q++) {
+        float f = (float)q / (float)(k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
+        uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
+        for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
+            pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
+    }
+}
+
+/* scalp hair stays out of the face below the brows (bangs end above them): the series smooths
+ * the guides' own face avoidance, so enforce it on the result; and out of the head */
+static void strand_keep_out(const hr_posed *posed, float *pts, int k, float radius_m)
+{
+    for (int q = 1; q < k; q++) {
+        float l[3];
+        hr_posed_to_local(posed, pts + q * 3, l);
+        if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
+            l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
+            hr_posed_to_world(posed, l, pts + q * 3);
+        }
+        hr_posed_push_out(posed, pts + q * 3, 0.0008f + radius_m);
+    }
+}
+
 int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s, const hr_posed *posed,
                       hr_strands *out, sp_err *err)
 {
@@ -574,16 +674,16 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
     for (int j = 0; j < gres && !rc; j++)
         for (int i = 0; i < gres; i++) {
             uint64_t cell = (uint64_t)j * 65536u + (uint64_t)i;
-            float u = (i + hash01(seed, 1, cell)) / gres, v = (j + hash01(seed, 2, cell)) / gres;
+            float u = ((float)i + hash01(seed, 1, cell)) / (float)gres, v = ((float)j + hash01(seed, 2, cell)) / (float)gres;
             float fx = 2.f * (u - 0.5f), fy = 2.f * (v - 0.5f);
             if (fx * fx + fy * fy >= 1.f) continue;
             float dens;
             hr_style_sample(st, u, v, NULL, &dens);
             /* density from the texel containing the root (the hairline stays as sharp as the texture) */
-            int ti = (int)(u * st->res), tj = (int)(v * st->res);
+            int ti = (int)(u * (float)st->res), tj = (int)(v * (float)st->res);
             ti = ti >= st->res ? st->res - 1 : ti;
             tj = tj >= st->res ? st->res - 1 : tj;
-            dens = st->density[(size_t)tj * st->res + ti];
+            dens = st->density[(size_t)tj * (size_t)st->res + (size_t)ti];
             if (hash01(seed, 3, cell) >= dens) continue;
             float n[3];
             if (eval_at(&e, u, v, pts, n)) continue;
@@ -592,58 +692,22 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
                 int ci = (int)(u * CLUMP_RES), cj = (int)(v * CLUMP_RES);
                 ci = ci >= CLUMP_RES ? CLUMP_RES - 1 : ci;
                 cj = cj >= CLUMP_RES ? CLUMP_RES - 1 : cj;
-                size_t cc = (size_t)cj * CLUMP_RES + ci;
+                size_t cc = (size_t)cj * CLUMP_RES + (size_t)ci;
                 float *g = clump + cc * 3 * (size_t)k;
                 if (!cstate[cc]) {
-                    float cu = (ci + 0.2f + 0.6f * hash01(seed, 4, cc)) / CLUMP_RES, cv = (cj + 0.2f + 0.6f * hash01(seed, 5, cc)) / CLUMP_RES;
+                    float cu = ((float)ci + 0.2f + 0.6f * hash01(seed, 4, cc)) / CLUMP_RES, cv = ((float)cj + 0.2f + 0.6f * hash01(seed, 5, cc)) / CLUMP_RES;
                     cstate[cc] = eval_at(&e, cu, cv, g, NULL) ? 2 : 1;
                 }
                 if (cstate[cc] == 1)
                     for (int q = 1; q < k; q++) {
-                        float f = (float)q / (k - 1), a = clumping * f * sqrtf(f);
+                        float f = (float)q / (float)(k - 1), a = clumping * f * sqrtf(f);
                         for (int c = 0; c < 3; c++) pts[q * 3 + c] += a * (g[q * 3 + c] - pts[q * 3 + c]);
                     }
             }
             /* curl: a helix about the strand, after evaluation */
-            if (curl > 0.f) {
-                float ph = 6.2832f * hash01(seed, 6, cell), arc = 0.f;
-                float tang[3], prev[3];
-                memcpy(prev, pts, sizeof prev);
-                float base[HR_NPTS * 3];
-                memcpy(base, pts, sizeof(float) * 3 * (size_t)k);
-                for (int q = 1; q < k; q++) {
-                    int qa = q - 1, qb = q + 1 < k ? q + 1 : q;
-                    for (int c = 0; c < 3; c++) tang[c] = base[qb * 3 + c] - base[qa * 3 + c];
-                    norm3(tang);
-                    float seg[3] = {base[q * 3] - prev[0], base[q * 3 + 1] - prev[1], base[q * 3 + 2] - prev[2]};
-                    arc += sqrtf(dot3(seg, seg));
-                    memcpy(prev, base + q * 3, sizeof prev);
-                    float e1[3], e2[3];
-                    cross3(tang, n, e1);
-                    if (norm3(e1) < 1e-6f) { e1[0] = 1.f; e1[1] = e1[2] = 0.f; }
-                    cross3(tang, e1, e2);
-                    float a = 6.2832f * turns * arc + ph, amp = curl * smooth01(arc / 0.015f);
-                    for (int c = 0; c < 3; c++) pts[q * 3 + c] += amp * (cosf(a) * e1[c] + sinf(a) * e2[c] - cosf(ph) * e1[c] * 0.f);
-                }
-            }
-            if (frizz > 0.f)
-                for (int q = 1; q < k; q++) {
-                    float f = (float)q / (k - 1), a = frizz * 0.004f * f * f * 1.7320508f;
-                    uint64_t hh = sp_hash3(seed, cell, (uint64_t)q);
-                    for (int c = 0; c < 3; c++) /* uniform, unit variance, 21 bits each */
-                        pts[q * 3 + c] += a * ((float)((hh >> (21 * c)) & 0x1fffff) * (2.f / 2097151.f) - 1.f);
-                }
-            for (int q = 1; q < k; q++) {
-                /* scalp hair stays out of the face below the brows (bangs end above them): the
-                 * series smooths the guides' own face avoidance, so enforce it on the result */
-                float l[3];
-                hr_posed_to_local(posed, pts + q * 3, l);
-                if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
-                    l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
-                    hr_posed_to_world(posed, l, pts + q * 3);
-                }
-                hr_posed_push_out(posed, pts + q * 3, 0.0008f + p->radius_m);
-            }
+            if (curl > 0.f) strand_curl(pts, k, n, curl, turns, seed, cell);
+            if (frizz > 0.f) strand_frizz(pts, k, frizz, seed, cell);
+            strand_keep_out(posed, pts, k, p->radius_m);
             if (reserve(out, 1, k, err)) { rc = -1; break; }
             float eu, ph;
             strand_colour(p, cell, &eu, &ph);
@@ -930,7 +994,7 @@ static int sample_lash(const hr_mesh *m, const unsigned char *outer, const float
         total += sqrtf(dot3(d, d));
     }
     for (int q = 0; q < want && nc > 0; q++) {
-        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / want; /* few lashes at the inner corner */
+        float frac = 0.12f + 0.84f * ((float)q + hash01(seed, 1, (uint64_t)q)) / (float)want; /* few lashes at the inner corner */
         /* point at arc fraction frac */
         double target = frac * total, acc = 0;
         float p[3] = {pl_m[0], pl_m[1], pl_m[2]}, tan[3] = {1, 0, 0};
@@ -1017,9 +1081,9 @@ int hr_face_build(const hr_mesh *m, const hr_face_marks *marks, hr_face **out, s
             if (!pl[q]) { rc = -1; break; }
             for (int i = 0; i < 3 * np[q]; i++) pl[q][i] = src[q][i] * m->unit_m;
         }
-        if (!rc) rc = sample_brow(m, outer, pl[0], np[0], 260, sp_hash2(seed, 10 + side), &f->g[G_BROW_R + side]);
-        if (!rc) rc = sample_lash(m, outer, pl[1], np[1], 90, 1, sp_hash2(seed, 20 + side), &f->g[G_LASH_UR + side]);
-        if (!rc) rc = sample_lash(m, outer, pl[2], np[2], 45, 0, sp_hash2(seed, 30 + side), &f->g[G_LASH_LR + side]);
+        if (!rc) rc = sample_brow(m, outer, pl[0], np[0], 260, sp_hash2(seed, 10 + (uint64_t)side), &f->g[G_BROW_R + side]);
+        if (!rc) rc = sample_lash(m, outer, pl[1], np[1], 90, 1, sp_hash2(seed, 20 + (uint64_t)side), &f->g[G_LASH_UR + side]);
+        if (!rc) rc = sample_lash(m, outer, pl[2], np[2], 45, 0, sp_hash2(seed, 30 + (uint64_t)side), &f->g[G_LASH_LR + side]);
         for (int q = 0; q < 3; q++) free(pl[q]);
     }
     if (!rc) rc = sample_region(m, outer, in_beard, 16000, sp_hash2(seed, 40), 0, &f->g[G_BEARD]);
@@ -1042,7 +1106,7 @@ static void grow_short(const hr_posed *posed, const float *root, const float *n,
     float dir[3];
     for (int c = 0; c < 3; c++) dir[c] = d[c] * cosf(lift0) + n[c] * sinf(lift0);
     memcpy(pts, root, sizeof(float) * 3);
-    float step = len / (k - 1);
+    float step = len / (float)(k - 1);
     for (int j = 1; j < k; j++) {
         for (int c = 0; c < 3; c++) pts[j * 3 + c] = pts[(j - 1) * 3 + c] + step * dir[c];
         /* rotate dir in the (d, n) plane by -bend per step (towards the skin when bend > 0) */
@@ -1110,7 +1174,7 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             } else if (gi == G_BROW_R || gi == G_BROW_L) {
                 l *= 0.7f + 0.5f * (1.f - g->s[i]);
             }
-            grow_short(posed, root, n, t, l, lift, bend / (k - 1) * 5.f, k, pts, push);
+            grow_short(posed, root, n, t, l, lift, bend / (float)(k - 1) * 5.f, k, pts, push);
             float e = eu, q = ph;
             if (gi != G_BROW_R && gi != G_BROW_L && !(gi >= G_LASH_UR && gi <= G_LASH_LL)) strand_colour(p, (uint64_t)i * 31u + (uint64_t)gi, &e, &q);
             push_strand(out, pts, k, r0, label, e, q);

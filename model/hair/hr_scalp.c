@@ -143,32 +143,9 @@ static int bad_vertex_err(const char *what, const float *x, long nv, long i, sp_
                         what, i, (double)HR_MAX_COORD_M, (double)x[3 * i], (double)x[3 * i + 1], (double)x[3 * i + 2]);
 }
 
-int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
+/* scalp UV, radius from C and polar angle of every template vertex */
+static void scalp_vertices(const hr_mesh *m, hr_scalp *s, float *vth)
 {
-    *out = NULL;
-    if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
-        return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
-    long bad = bad_vertex(m->tmpl, m->nverts, m->unit_m, NULL, NULL);
-    if (bad >= 0) return bad_vertex_err("template head", m->tmpl, m->nverts, bad, err);
-    hr_scalp *s = calloc(1, sizeof *s);
-    if (!s) return sp_err_set(err, "hair scalp: out of memory");
-    s->nverts = m->nverts;
-    s->ntris = m->ntris;
-    s->vuv = malloc(sizeof(float) * 2 * (size_t)m->nverts);
-    s->vrad = malloc(sizeof(float) * (size_t)m->nverts);
-    s->tris_copy = malloc(sizeof(int) * 3 * (size_t)m->ntris);
-    s->outer = calloc((size_t)m->ntris, 1);
-    s->cell_start = calloc(GRID * GRID + 1, sizeof(int));
-    unsigned char *cand = calloc((size_t)m->ntris, 1);
-    float *vth = malloc(sizeof(float) * (size_t)m->nverts);
-    if (!s->vuv || !s->vrad || !s->tris_copy || !s->outer || !s->cell_start || !cand || !vth) {
-        free(cand);
-        free(vth);
-        hr_scalp_free(s);
-        return sp_err_set(err, "hair scalp: out of memory");
-    }
-    memcpy(s->tris_copy, m->tris, sizeof(int) * 3 * (size_t)m->ntris);
-    s->tris = s->tris_copy;
     for (int i = 0; i < m->nverts; i++) {
         float p[3] = {m->tmpl[i * 3] * m->unit_m, m->tmpl[i * 3 + 1] * m->unit_m, m->tmpl[i * 3 + 2] * m->unit_m};
         float rho = hr_scalp_uv_of(p, &s->vuv[i * 2], &s->vuv[i * 2 + 1]);
@@ -177,33 +154,41 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         float sn = rho * sinf(0.5f * THETA_MAX);
         vth[i] = sn >= 1.f ? PI_F : 2.f * asinf(sn);
     }
-    /* winding: majority vote of outward-facing over the cap */
+}
+
+/* outer-skin class of triangle t: 0 not outer skin, 1 outer skin, 2 ear */
+static unsigned char scalp_tri_outer(const hr_mesh *m, int t)
+{
+    const int *v = m->tris + t * 3;
+    unsigned char o = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
+    if (m->tri_outer) o = m->tri_outer[t] > 2 ? 1 : m->tri_outer[t];
+    if (o && !m->tri_outer) { /* ears: by label, or by the ICT template's ear box */
+        int ear;
+        if (m->tri_label) {
+            ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
+        } else {
+            float cx = 0, cy = 0, cz = 0;
+            for (int k = 0; k < 3; k++) {
+                cx += m->tmpl[v[k] * 3] * m->unit_m / 3.f;
+                cy += m->tmpl[v[k] * 3 + 1] * m->unit_m / 3.f;
+                cz += m->tmpl[v[k] * 3 + 2] * m->unit_m / 3.f;
+            }
+            ear = fabsf(cx) > 0.066f && cy > -0.025f && cy < 0.075f && cz > -0.035f && cz < 0.03f;
+        }
+        if (ear) o = 2;
+    }
+    return o;
+}
+
+/* outer flags of every triangle, and the winding: majority vote of outward-facing over the cap */
+static int scalp_outer_winding(const hr_mesh *m, hr_scalp *s, const float *vth, sp_err *err)
+{
     long pos = 0, neg = 0;
     for (int t = 0; t < m->ntris; t++) {
         const int *v = m->tris + t * 3;
-        if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= m->nverts || v[1] >= m->nverts || v[2] >= m->nverts) {
-            free(cand);
-            free(vth);
-            hr_scalp_free(s);
+        if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= m->nverts || v[1] >= m->nverts || v[2] >= m->nverts)
             return sp_err_set(err, "hair scalp: triangle %d has a vertex index out of range", t);
-        }
-        s->outer[t] = m->tri_label ? (unsigned char)hr_label_is_outer(m->tri_label[t]) : 1;
-        if (m->tri_outer) s->outer[t] = m->tri_outer[t] > 2 ? 1 : m->tri_outer[t];
-        if (s->outer[t] && !m->tri_outer) { /* ears: by label, or by the ICT template's ear box */
-            int ear;
-            if (m->tri_label) {
-                ear = m->tri_label[t] == SP_LABEL_EAR_LEFT || m->tri_label[t] == SP_LABEL_EAR_RIGHT;
-            } else {
-                float cx = 0, cy = 0, cz = 0;
-                for (int k = 0; k < 3; k++) {
-                    cx += m->tmpl[v[k] * 3] * m->unit_m / 3.f;
-                    cy += m->tmpl[v[k] * 3 + 1] * m->unit_m / 3.f;
-                    cz += m->tmpl[v[k] * 3 + 2] * m->unit_m / 3.f;
-                }
-                ear = fabsf(cx) > 0.066f && cy > -0.025f && cy < 0.075f && cz > -0.035f && cz < 0.03f;
-            }
-            if (ear) s->outer[t] = 2;
-        }
+        s->outer[t] = scalp_tri_outer(m, t);
         if (!s->outer[t]) continue;
         const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
         float n[3], c[3];
@@ -214,15 +199,12 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         if (vth[v[0]] < lim && vth[v[1]] < lim && vth[v[2]] < lim) { if (d > 0) pos++; else neg++; }
     }
     s->flip = neg > pos;
-    /* template vertex normals: the scalp excludes triangles where any of them faces inwards
-     * (ear folds), so the interpolated root normal always points away from C */
-    float *vn = calloc(3 * (size_t)m->nverts, sizeof(float));
-    if (!vn) {
-        free(cand);
-        free(vth);
-        hr_scalp_free(s);
-        return sp_err_set(err, "hair scalp: out of memory");
-    }
+    return 0;
+}
+
+/* template vertex normals (unnormalised sums) over the outer triangles, outwards */
+static void scalp_vertex_normals(const hr_mesh *m, const hr_scalp *s, float *vn)
+{
     for (int t = 0; t < m->ntris; t++) {
         if (!s->outer[t]) continue;
         const int *v = m->tris + t * 3;
@@ -232,29 +214,44 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         for (int c = 0; c < 3; c++)
             for (int k = 0; k < 3; k++) vn[v[c] * 3 + k] += n[k];
     }
+}
+
+/* Is outer triangle v a scalp triangle: facing away from C, and no vertex normal facing
+ * inwards (ear folds), so the interpolated root normal always points away from C? */
+static int scalp_is_candidate(const hr_mesh *m, const hr_scalp *s, const float *vn, const int *v)
+{
+    const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
+    float n[3], c[3];
+    tri_normal(p0, p1, p2, n);
+    if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+    for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
+    float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), lc = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    if (!(ln > 0.f) || (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) < 0.1f * ln * lc) return 0;
+    for (int k = 0; k < 3; k++) {
+        const float *q = m->tmpl + v[k] * 3, *qn = vn + v[k] * 3;
+        float d = (q[0] * m->unit_m - C_M[0]) * qn[0] + (q[1] * m->unit_m - C_M[1]) * qn[1] +
+                  (q[2] * m->unit_m - C_M[2]) * qn[2];
+        if (!(d > 0.f)) return 0;
+    }
+    return 1;
+}
+
+/* The scalp triangles binned into the GRID x GRID cells of scalp UV their bounding boxes
+ * touch: pass 0 picks the candidates and counts, pass 1 fills (cell_start, cell_tris). */
+static int scalp_cells(const hr_mesh *m, hr_scalp *s, const float *vth, const float *vn, unsigned char *cand,
+                       sp_err *err)
+{
     float lim = THETA_MAX + 5.f * PI_F / 180.f;
     long total = 0;
     for (int pass = 0; pass < 2; pass++) {
+        int *fill = NULL;
         if (pass == 1) {
             for (int c = 0; c < GRID * GRID; c++) s->cell_start[c + 1] += s->cell_start[c];
             total = s->cell_start[GRID * GRID];
             s->cell_tris = malloc(sizeof(int) * (size_t)(total > 0 ? total : 1));
-            if (!s->cell_tris) {
-                free(vn);
-                free(cand);
-                free(vth);
-                hr_scalp_free(s);
-                return sp_err_set(err, "hair scalp: out of memory");
-            }
-        }
-        int *fill = NULL;
-        if (pass == 1) {
             fill = malloc(sizeof(int) * GRID * GRID);
-            if (!fill) {
-                free(vn);
-                free(cand);
-                free(vth);
-                hr_scalp_free(s);
+            if (!s->cell_tris || !fill) {
+                free(fill);
                 return sp_err_set(err, "hair scalp: out of memory");
             }
             memcpy(fill, s->cell_start, sizeof(int) * GRID * GRID);
@@ -264,21 +261,7 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
             if (!s->outer[t]) continue;
             if (!(vth[v[0]] <= lim && vth[v[1]] <= lim && vth[v[2]] <= lim)) continue;
             if (pass == 0) {
-                const float *p0 = m->tmpl + v[0] * 3, *p1 = m->tmpl + v[1] * 3, *p2 = m->tmpl + v[2] * 3;
-                float n[3], c[3];
-                tri_normal(p0, p1, p2, n);
-                if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
-                for (int k = 0; k < 3; k++) c[k] = (p0[k] + p1[k] + p2[k]) / 3.f * m->unit_m - C_M[k];
-                float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), lc = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-                if (!(ln > 0.f) || (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) < 0.1f * ln * lc) continue;
-                int inward = 0;
-                for (int k = 0; k < 3; k++) {
-                    const float *q = m->tmpl + v[k] * 3, *qn = vn + v[k] * 3;
-                    float d = (q[0] * m->unit_m - C_M[0]) * qn[0] + (q[1] * m->unit_m - C_M[1]) * qn[1] +
-                              (q[2] * m->unit_m - C_M[2]) * qn[2];
-                    inward |= !(d > 0.f);
-                }
-                if (inward) continue;
+                if (!scalp_is_candidate(m, s, vn, v)) continue;
                 cand[t] = 1;
             } else if (!cand[t]) {
                 continue;
@@ -301,11 +284,47 @@ int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
         }
         free(fill);
     }
+    return 0;
+}
+
+int hr_scalp_build(const hr_mesh *m, hr_scalp **out, sp_err *err)
+{
+    *out = NULL;
+    if (!m || !m->tmpl || !m->tris || m->nverts <= 0 || m->ntris <= 0 || !(m->unit_m > 0.f))
+        return sp_err_set(err, "hair scalp: empty or invalid head mesh view");
+    long bad = bad_vertex(m->tmpl, m->nverts, m->unit_m, NULL, NULL);
+    if (bad >= 0) return bad_vertex_err("template head", m->tmpl, m->nverts, bad, err);
+    hr_scalp *s = calloc(1, sizeof *s);
+    if (!s) return sp_err_set(err, "hair scalp: out of memory");
+    s->nverts = m->nverts;
+    s->ntris = m->ntris;
+    s->vuv = malloc(sizeof(float) * 2 * (size_t)m->nverts);
+    s->vrad = malloc(sizeof(float) * (size_t)m->nverts);
+    s->tris_copy = malloc(sizeof(int) * 3 * (size_t)m->ntris);
+    s->outer = calloc((size_t)m->ntris, 1);
+    s->cell_start = calloc(GRID * GRID + 1, sizeof(int));
+    unsigned char *cand = calloc((size_t)m->ntris, 1);
+    float *vth = malloc(sizeof(float) * (size_t)m->nverts);
+    float *vn = calloc(3 * (size_t)m->nverts, sizeof(float));
+    int rc = -1;
+    if (!s->vuv || !s->vrad || !s->tris_copy || !s->outer || !s->cell_start || !cand || !vth || !vn) {
+        sp_err_set(err, "hair scalp: out of memory");
+        goto done;
+    }
+    memcpy(s->tris_copy, m->tris, sizeof(int) * 3 * (size_t)m->ntris);
+    s->tris = s->tris_copy;
+    scalp_vertices(m, s, vth);
+    if (scalp_outer_winding(m, s, vth, err)) goto done;
+    scalp_vertex_normals(m, s, vn);
+    if (scalp_cells(m, s, vth, vn, cand, err)) goto done;
+    rc = 0;
+done:
     free(vn);
     free(cand);
     free(vth);
-    *out = s;
-    return 0;
+    if (rc) hr_scalp_free(s);
+    else *out = s;
+    return rc;
 }
 
 void hr_scalp_free(hr_scalp *s)
@@ -398,7 +417,7 @@ static void build_dirs(void)
     for (int it = 0; it < OBS_NT; it++)
         for (int ip = 0; ip < OBS_NP; ip++) cell_dir(it, ip, g_sph_dir[it * OBS_NP + ip]);
     for (int c = 0; c < CYL_NP; c++) {
-        float a = -PI_F + (c + 0.5f) * 2.f * PI_F / CYL_NP;
+        float a = -PI_F + ((float)c + 0.5f) * 2.f * PI_F / CYL_NP;
         g_cyl_sc[c][0] = sinf(a);
         g_cyl_sc[c][1] = cosf(a);
     }
@@ -406,7 +425,7 @@ static void build_dirs(void)
 
 static void cell_dir(int it, int ip, float d[3])
 {
-    float al = (it + 0.5f) * PI_F / OBS_NT, be = -PI_F + (ip + 0.5f) * 2.f * PI_F / OBS_NP;
+    float al = ((float)it + 0.5f) * PI_F / OBS_NT, be = -PI_F + ((float)ip + 0.5f) * 2.f * PI_F / OBS_NP;
     d[0] = sinf(al) * sinf(be);
     d[1] = cosf(al);
     d[2] = sinf(al) * cosf(be);
@@ -465,7 +484,7 @@ static void rasterise_cyl(hr_posed *p, const float *p0, const float *p1, const f
     for (int row = r0; row <= r1; row++)
         for (int cw = c0; cw <= c1; cw++) {
             int cc = cw & (CYL_NP - 1); /* CYL_NP is a power of two */
-            float o[3] = {p->c[0], p->c[1] + CYL_Y0 + (row + 0.5f) * CYL_DY, p->c[2]};
+            float o[3] = {p->c[0], p->c[1] + CYL_Y0 + ((float)row + 0.5f) * CYL_DY, p->c[2]};
             float d[3] = {g_cyl_sc[cc][0], 0.f, g_cyl_sc[cc][1]};
             float t = ray_tri(o, d, p0, p1, p2);
             if (t <= 0.f) continue;
@@ -488,7 +507,7 @@ static void fill_holes(float *map, int rows, int cols)
     float *row = malloc(sizeof(float) * (size_t)cols);
     if (!row) return;
     for (int r = 0; r < rows; r++) {
-        float *m = map + (size_t)r * cols;
+        float *m = map + (size_t)r * (size_t)cols;
         memcpy(row, m, sizeof(float) * (size_t)cols);
         for (int c = 0; c < cols; c++) {
             if (row[c] > 0.f) continue;
@@ -503,6 +522,113 @@ static void fill_holes(float *map, int rows, int cols)
         }
     }
     free(row);
+}
+
+/* pose R, t (metres), head-frame positions loc = R^T (pos - t), and the centre, which follows
+ * the mean displacement of the cap vertices */
+static void posed_frame(const hr_scalp *s, const hr_mesh *m, hr_posed *p)
+{
+    size_t nv = (size_t)m->nverts;
+    for (int k = 0; k < 9; k++) p->R[k] = m->pose_R ? m->pose_R[k] : (k % 4 == 0 ? 1.f : 0.f);
+    for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
+    for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
+        float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
+        for (int k = 0; k < 3; k++) p->loc[i * 3 + (size_t)k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
+    }
+    double disp[3] = {0, 0, 0};
+    long ncap = 0;
+    for (size_t i = 0; i < nv; i++) {
+        float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
+        if (x * x + y * y > 0.6f) continue;
+        if (s->vrad[i] > 0.15f) continue;
+        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + (size_t)k] - m->tmpl[i * 3 + (size_t)k] * m->unit_m;
+        ncap++;
+    }
+    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / (double)ncap) : 0.f);
+}
+
+/* the triangle's normal and scalp-v gradient added to its vertices' sums */
+static void posed_tri_frame(const hr_scalp *s, hr_posed *p, const int *v)
+{
+    const float *p0 = p->pos + v[0] * 3, *p1 = p->pos + v[1] * 3, *p2 = p->pos + v[2] * 3;
+    float n[3];
+    tri_normal(p0, p1, p2, n);
+    if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
+    /* gradient of v on the triangle: T_v = (e2 du1 - e1 du2) / (du1 dv2 - du2 dv1) */
+    float du1 = s->vuv[v[1] * 2] - s->vuv[v[0] * 2], dv1 = s->vuv[v[1] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+    float du2 = s->vuv[v[2] * 2] - s->vuv[v[0] * 2], dv2 = s->vuv[v[2] * 2 + 1] - s->vuv[v[0] * 2 + 1];
+    float det = du1 * dv2 - du2 * dv1;
+    float tv[3] = {0, 0, 0};
+    if (fabsf(det) > 1e-12f) {
+        for (int k = 0; k < 3; k++) tv[k] = ((p2[k] - p0[k]) * du1 - (p1[k] - p0[k]) * du2) / det;
+        float l = sqrtf(tv[0] * tv[0] + tv[1] * tv[1] + tv[2] * tv[2]);
+        if (l > 0.f) for (int k = 0; k < 3; k++) tv[k] /= l;
+    }
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < 3; k++) {
+            p->nrm[v[c] * 3 + k] += n[k];
+            p->tan[v[c] * 3 + k] += tv[k];
+        }
+}
+
+/* rasterise a triangle (head frame) into the spherical obstacle map: the nearest hit along each
+ * direction from the centre whose cell its angular bounds touch */
+static void posed_tri_sphere(hr_posed *p, const float *l0, const float *l1, const float *l2)
+{
+    const float *q3[3] = {l0, l1, l2};
+    float al[3], be[3];
+    for (int c = 0; c < 3; c++) {
+        const float *q = q3[c];
+        float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
+        float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (l <= 0.f) l = 1.f;
+        for (int k = 0; k < 3; k++) d[k] /= l;
+        dir_angles(d, &al[c], &be[c]);
+    }
+    float amin = fminf(al[0], fminf(al[1], al[2])), amax = fmaxf(al[0], fmaxf(al[1], al[2]));
+    float bmin = fminf(be[0], fminf(be[1], be[2])), bmax = fmaxf(be[0], fmaxf(be[1], be[2]));
+    int wrap = bmax - bmin > PI_F;
+    if (wrap) {
+        bmin = FLT_MAX; bmax = -FLT_MAX;
+        for (int c = 0; c < 3; c++) {
+            float b = be[c] < 0.f ? be[c] + 2.f * PI_F : be[c];
+            bmin = fminf(bmin, b); bmax = fmaxf(bmax, b);
+        }
+    }
+    int it0 = (int)floorf(amin / PI_F * OBS_NT) - 1, it1 = (int)floorf(amax / PI_F * OBS_NT) + 1;
+    int ip0 = (int)floorf((bmin + PI_F) / (2.f * PI_F) * OBS_NP) - 1, ip1 = (int)floorf((bmax + PI_F) / (2.f * PI_F) * OBS_NP) + 1;
+    if (it0 < 0) it0 = 0;
+    if (it1 >= OBS_NT) it1 = OBS_NT - 1;
+    if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
+    for (int it = it0; it <= it1; it++)
+        for (int ipw = ip0; ipw <= ip1; ipw++) {
+            int ip = ipw & (OBS_NP - 1);
+            const float *d = g_sph_dir[it * OBS_NP + ip];
+            float tt = ray_tri(p->c, d, l0, l1, l2);
+            if (tt > 0.f) {
+                float *r = &p->rad[it * OBS_NP + ip];
+                if (*r == 0.f || tt < *r) *r = tt;
+            }
+        }
+}
+
+/* after rasterising: ears into the cylinder map, holes filled, maxima, unit normals */
+static void posed_finish(hr_posed *p, size_t nv)
+{
+    for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
+    fill_holes(p->rad, OBS_NT, OBS_NP);
+    fill_holes(p->cyl, CYL_NY, CYL_NP);
+    p->sph_max = 0.f;
+    for (int c = 0; c < OBS_NT * OBS_NP; c++) p->sph_max = fmaxf(p->sph_max, p->rad[c]);
+    for (int r = 0; r < CYL_NY; r++) {
+        p->cyl_rowmax[r] = 0.f;
+        for (int c = 0; c < CYL_NP; c++) p->cyl_rowmax[r] = fmaxf(p->cyl_rowmax[r], p->cyl[r * CYL_NP + c]);
+    }
+    for (size_t i = 0; i < nv; i++) {
+        float *n = p->nrm + i * 3;
+        float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
+    }
 }
 
 int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *err)
@@ -525,107 +651,23 @@ int hr_posed_build(const hr_scalp *s, const hr_mesh *m, hr_posed **out, sp_err *
     p->rad = calloc(OBS_NT * OBS_NP, sizeof(float));
     p->cyl = calloc(CYL_NY * CYL_NP, sizeof(float));
     p->cyl_ear = calloc(CYL_NY * CYL_NP, sizeof(float));
-    if (!p->pos || !p->nrm || !p->tan || !p->rad || !p->cyl || !p->cyl_ear) {
+    p->loc = malloc(sizeof(float) * 3 * nv);
+    if (!p->pos || !p->nrm || !p->tan || !p->rad || !p->cyl || !p->cyl_ear || !p->loc) {
         hr_posed_free(p);
         return sp_err_set(err, "hair: out of memory");
     }
     for (size_t i = 0; i < 3 * nv; i++) p->pos[i] = m->pos[i] * m->unit_m;
-    p->loc = malloc(sizeof(float) * 3 * nv);
-    if (!p->loc) {
-        hr_posed_free(p);
-        return sp_err_set(err, "hair: out of memory");
-    }
-    for (int k = 0; k < 9; k++) p->R[k] = m->pose_R ? m->pose_R[k] : (k % 4 == 0 ? 1.f : 0.f);
-    for (int k = 0; k < 3; k++) p->t[k] = m->pose_R && m->pose_t ? m->pose_t[k] * m->unit_m : 0.f;
-    for (size_t i = 0; i < nv; i++) { /* loc = R^T (pos - t) */
-        float d[3] = {p->pos[i * 3] - p->t[0], p->pos[i * 3 + 1] - p->t[1], p->pos[i * 3 + 2] - p->t[2]};
-        for (int k = 0; k < 3; k++) p->loc[i * 3 + k] = p->R[k] * d[0] + p->R[3 + k] * d[1] + p->R[6 + k] * d[2];
-    }
-    /* centre follows the mean displacement of the cap vertices */
-    double disp[3] = {0, 0, 0};
-    long ncap = 0;
-    for (size_t i = 0; i < nv; i++) {
-        float x = 2.f * (s->vuv[i * 2] - 0.5f), y = 2.f * (s->vuv[i * 2 + 1] - 0.5f);
-        if (x * x + y * y > 0.6f) continue;
-        if (s->vrad[i] > 0.15f) continue;
-        for (int k = 0; k < 3; k++) disp[k] += p->loc[i * 3 + k] - m->tmpl[i * 3 + k] * m->unit_m;
-        ncap++;
-    }
-    for (int k = 0; k < 3; k++) p->c[k] = C_M[k] + (ncap ? (float)(disp[k] / ncap) : 0.f);
+    posed_frame(s, m, p);
     for (int t = 0; t < m->ntris; t++) {
         if (!s->outer[t]) continue;
         const int *v = s->tris + t * 3;
-        const float *p0 = p->pos + v[0] * 3, *p1 = p->pos + v[1] * 3, *p2 = p->pos + v[2] * 3;
-        float n[3];
-        tri_normal(p0, p1, p2, n);
-        if (s->flip) for (int k = 0; k < 3; k++) n[k] = -n[k];
-        /* gradient of v on the triangle: T_v = (e2 du1 - e1 du2) / (du1 dv2 - du2 dv1) */
-        float du1 = s->vuv[v[1] * 2] - s->vuv[v[0] * 2], dv1 = s->vuv[v[1] * 2 + 1] - s->vuv[v[0] * 2 + 1];
-        float du2 = s->vuv[v[2] * 2] - s->vuv[v[0] * 2], dv2 = s->vuv[v[2] * 2 + 1] - s->vuv[v[0] * 2 + 1];
-        float det = du1 * dv2 - du2 * dv1;
-        float tv[3] = {0, 0, 0};
-        if (fabsf(det) > 1e-12f) {
-            for (int k = 0; k < 3; k++) tv[k] = ((p2[k] - p0[k]) * du1 - (p1[k] - p0[k]) * du2) / det;
-            float l = sqrtf(tv[0] * tv[0] + tv[1] * tv[1] + tv[2] * tv[2]);
-            if (l > 0.f) for (int k = 0; k < 3; k++) tv[k] /= l;
-        }
-        for (int c = 0; c < 3; c++)
-            for (int k = 0; k < 3; k++) {
-                p->nrm[v[c] * 3 + k] += n[k];
-                p->tan[v[c] * 3 + k] += tv[k];
-            }
+        posed_tri_frame(s, p, v);
         /* rasterise into the obstacle maps (unposed frame) */
         const float *l0 = p->loc + v[0] * 3, *l1 = p->loc + v[1] * 3, *l2 = p->loc + v[2] * 3;
-        float al[3], be[3];
-        for (int c = 0; c < 3; c++) {
-            const float *q = p->loc + v[c] * 3;
-            float d[3] = {q[0] - p->c[0], q[1] - p->c[1], q[2] - p->c[2]};
-            float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            if (l <= 0.f) l = 1.f;
-            for (int k = 0; k < 3; k++) d[k] /= l;
-            dir_angles(d, &al[c], &be[c]);
-        }
-        float amin = fminf(al[0], fminf(al[1], al[2])), amax = fmaxf(al[0], fmaxf(al[1], al[2]));
-        float bmin = fminf(be[0], fminf(be[1], be[2])), bmax = fmaxf(be[0], fmaxf(be[1], be[2]));
-        int wrap = bmax - bmin > PI_F;
-        if (wrap) {
-            bmin = FLT_MAX; bmax = -FLT_MAX;
-            for (int c = 0; c < 3; c++) {
-                float b = be[c] < 0.f ? be[c] + 2.f * PI_F : be[c];
-                bmin = fminf(bmin, b); bmax = fmaxf(bmax, b);
-            }
-        }
-        int it0 = (int)floorf(amin / PI_F * OBS_NT) - 1, it1 = (int)floorf(amax / PI_F * OBS_NT) + 1;
-        int ip0 = (int)floorf((bmin + PI_F) / (2.f * PI_F) * OBS_NP) - 1, ip1 = (int)floorf((bmax + PI_F) / (2.f * PI_F) * OBS_NP) + 1;
-        if (it0 < 0) it0 = 0;
-        if (it1 >= OBS_NT) it1 = OBS_NT - 1;
-        if (it0 <= 1 || it1 >= OBS_NT - 2) { ip0 = 0; ip1 = OBS_NP - 1; } /* near a pole */
-        for (int it = it0; it <= it1; it++)
-            for (int ipw = ip0; ipw <= ip1; ipw++) {
-                int ip = ipw & (OBS_NP - 1);
-                const float *d = g_sph_dir[it * OBS_NP + ip];
-                float tt = ray_tri(p->c, d, l0, l1, l2);
-                if (tt > 0.f) {
-                    float *r = &p->rad[it * OBS_NP + ip];
-                    if (*r == 0.f || tt < *r) *r = tt;
-                }
-            }
+        posed_tri_sphere(p, l0, l1, l2);
         rasterise_cyl(p, l0, l1, l2, s->outer[t] == 2);
     }
-    for (int c = 0; c < CYL_NY * CYL_NP; c++) p->cyl[c] = fmaxf(p->cyl[c], p->cyl_ear[c]);
-    fill_holes(p->rad, OBS_NT, OBS_NP);
-    fill_holes(p->cyl, CYL_NY, CYL_NP);
-    p->sph_max = 0.f;
-    for (int c = 0; c < OBS_NT * OBS_NP; c++) p->sph_max = fmaxf(p->sph_max, p->rad[c]);
-    for (int r = 0; r < CYL_NY; r++) {
-        p->cyl_rowmax[r] = 0.f;
-        for (int c = 0; c < CYL_NP; c++) p->cyl_rowmax[r] = fmaxf(p->cyl_rowmax[r], p->cyl[r * CYL_NP + c]);
-    }
-    for (size_t i = 0; i < nv; i++) {
-        float *n = p->nrm + i * 3;
-        float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (l > 0.f) for (int k = 0; k < 3; k++) n[k] /= l;
-    }
+    posed_finish(p, nv);
     *out = p;
     return 0;
 }

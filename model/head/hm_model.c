@@ -75,8 +75,8 @@ int hm_model_write(const hm_model *m, const char *path, int deltas_f16, const ch
     hm_st_init(&w);
     int rc = -1;
     uint16_t *h16 = NULL;
-    size_t n_id = (size_t)HM_N_IDENTITY * 3 * m->nv0, n_ex = (size_t)HM_N_EXPRESSION * 3 * m->nv0,
-           n_pu = (size_t)HM_N_PUPIL * 3 * m->nv0;
+    size_t n_id = (size_t)HM_N_IDENTITY * 3 * (size_t)m->nv0, n_ex = (size_t)HM_N_EXPRESSION * 3 * (size_t)m->nv0,
+           n_pu = (size_t)HM_N_PUPIL * 3 * (size_t)m->nv0;
     int32_t eye_range[4], part_ranges[2 * HM_PART_COUNT];
     float eye_off[6], eye_axis[6], eye_look[8], neck[5];
     for (int e = 0; e < 2; e++) {
@@ -208,7 +208,7 @@ static int get_deltas(const hm_st_file *f, const char *name, int f16, int n, int
     hm_st_tensor t;
     int64_t s[3] = {n, nv0, 3};
     if (hm_st_get(f, name, f16 ? "F16" : "F32", 3, s, &t, err)) return -1;
-    size_t cnt = (size_t)n * nv0 * 3;
+    size_t cnt = (size_t)n * (size_t)nv0 * 3;
     *dst = malloc(cnt * sizeof(float) + 1);
     if (!*dst) return sp_err_set(err, "%s: out of memory", f->path);
     if (f16) {
@@ -229,51 +229,47 @@ static void nonzero_range(const float *d, int nv0, int *lo, int *hi)
     *hi = b;
 }
 
-/* Everything after the container: format version, checksums, tensors, value checks. */
-static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
+/* format version, checksums, delta type, expression names */
+static int load_header(hm_st_file *f, hm_model *m, sp_err *err)
 {
     const char *path = f->path;
-    hm_model *m = calloc(1, sizeof *m);
-    if (!m) return sp_err_set(err, "out of memory");
-    hm_st_tensor t;
     const char *fv = hm_st_meta_get(f, "format_version");
-    if (!fv || atoi(fv) != HM_FORMAT_VERSION) {
-        sp_err_input(err, "%s: model format version %s, this build reads version %d%s (rebuild it with "
-                     "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION,
-                     fv && atoi(fv) < HM_FORMAT_VERSION ? "; older files carry no checksums" : "", path);
-        goto fail;
-    }
-    if (!f->header_crc) {
-        sp_err_input(err, "%s: model file is corrupt (its header checksum is missing); rebuild it with 'sphear-gen model build'", path);
-        goto fail;
-    }
-    if (hm_st_verify(f, err)) goto fail;
+    if (!fv || atoi(fv) != HM_FORMAT_VERSION)
+        return sp_err_input(err, "%s: model format version %s, this build reads version %d%s (rebuild it with "
+                            "`sphear-gen model build -o %s`)", path, fv ? fv : "(none)", HM_FORMAT_VERSION,
+                            fv && atoi(fv) < HM_FORMAT_VERSION ? "; older files carry no checksums" : "", path);
+    if (!f->header_crc)
+        return sp_err_input(err, "%s: model file is corrupt (its header checksum is missing); rebuild it with 'sphear-gen model build'", path);
+    if (hm_st_verify(f, err)) return -1;
     const char *dd = hm_st_meta_get(f, "deltas_dtype");
     m->deltas_f16 = dd && strcmp(dd, "F16") == 0;
     const char *names = hm_st_meta_get(f, "expression_names");
-    {
-        cJSON *a = names ? cJSON_Parse(names) : NULL;
-        int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
-        for (int i = 0; ok && i < HM_N_EXPRESSION; i++) {
-            cJSON *s = cJSON_GetArrayItem(a, i);
-            ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
-        }
-        cJSON_Delete(a);
-        if (!ok) { sp_err_input(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path); goto fail; }
+    cJSON *a = names ? cJSON_Parse(names) : NULL;
+    int ok = cJSON_IsArray(a) && cJSON_GetArraySize(a) == HM_N_EXPRESSION;
+    for (int i = 0; ok && i < HM_N_EXPRESSION; i++) {
+        cJSON *s = cJSON_GetArrayItem(a, i);
+        ok = cJSON_IsString(s) && strcmp(s->valuestring, hm_expression_name(i)) == 0;
     }
-    if (hm_st_get(f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    cJSON_Delete(a);
+    if (!ok) return sp_err_input(err, "%s: expression_names metadata missing or not ICT's 53 names in order", path);
+    return 0;
+}
+
+/* the sizes and the large tensors (copied, value-checked) */
+static int load_arrays(hm_st_file *f, hm_model *m, sp_err *err)
+{
+    hm_st_tensor t;
+    if (hm_st_get(f, "template", "F32", 2, (int64_t[]){-1, 3}, &t, err)) return -1;
     m->nv0 = (int)t.shape[0];
-    if (hm_st_get(f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) goto fail;
+    if (hm_st_get(f, "vertex_source", "I32", 1, (int64_t[]){-1}, &t, err)) return -1;
     m->nv = (int)t.shape[0];
-    if (hm_st_get(f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) goto fail;
+    if (hm_st_get(f, "triangles", "I32", 2, (int64_t[]){-1, 3}, &t, err)) return -1;
     m->nt = (int)t.shape[0];
-    if (m->nv0 < 3 || m->nv < 3 || m->nt < 1) {
-        sp_err_input(err, "%s: model file is corrupt: %d welded vertices, %d vertices, %d triangles (expected at least "
-                     "3, 3 and 1)", path, m->nv0, m->nv, m->nt);
-        goto fail;
-    }
+    if (m->nv0 < 3 || m->nv < 3 || m->nt < 1)
+        return sp_err_input(err, "%s: model file is corrupt: %d welded vertices, %d vertices, %d triangles (expected at least "
+                            "3, 3 and 1)", f->path, m->nv0, m->nv, m->nt);
     int64_t s_v0[2] = {m->nv0, 3}, s_v[1] = {m->nv}, s_uv[2] = {m->nv, 2}, s_t[2] = {m->nt, 3},
-            s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3}, s_pr[2] = {HM_PART_COUNT, 2};
+            s_t1[1] = {m->nt}, s_lm[2] = {HM_N_LANDMARKS, 3};
     if (get_floats(f, "template", 2, s_v0, -HM_MAX_COORD_M, HM_MAX_COORD_M, &m->tmpl0, &t, err) ||
         get_copy(f, "vertex_source", "I32", 1, s_v, (void **)&m->out_src, &t, err) ||
         get_floats(f, "uv", 2, s_uv, -1000.f, 1000.f, &m->uv, &t, err) ||
@@ -286,80 +282,90 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
         get_deltas(f, "identity_deltas", m->deltas_f16, HM_N_IDENTITY, m->nv0, &m->id_d, err) ||
         get_deltas(f, "expression_deltas", m->deltas_f16, HM_N_EXPRESSION, m->nv0, &m->ex_d, err) ||
         get_deltas(f, "pupil_deltas", m->deltas_f16, HM_N_PUPIL, m->nv0, &m->pu_d, err))
-        goto fail;
-    {
-        int32_t pr[2 * HM_PART_COUNT], er[4];
-        float eo[6], ea[6], el[8], nk[5];
-        if (hm_st_get(f, "part_ranges", "I32", 2, s_pr, &t, err)) goto fail;
-        memcpy(pr, t.data, sizeof pr);
-        if (hm_st_get(f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) goto fail;
-        memcpy(er, t.data, sizeof er);
-        if (get_small(f, "eye_centre_offset", 2, (int64_t[]){2, 3}, -1.f, 1.f, eo, 6, err) ||
-            get_small(f, "eye_axis", 2, (int64_t[]){2, 3}, -1.01f, 1.01f, ea, 6, err) ||
-            get_small(f, "eye_look_deg", 2, (int64_t[]){2, 4}, -360.f, 360.f, el, 8, err) ||
-            get_small(f, "neck_pivot_blend", 1, (int64_t[]){5}, -HM_MAX_COORD_M, HM_MAX_COORD_M, nk, 5, err))
-            goto fail;
-        if (!(nk[4] > nk[3])) {
-            sp_err_input(err, "%s: model file is corrupt: neck blend starts at y = %g m and ends at y = %g m (expected "
-                         "start < end)", path, (double)nk[3], (double)nk[4]);
-            goto fail;
-        }
-        if (hm_st_get(f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) goto fail;
-        memcpy(m->ict68, t.data, sizeof m->ict68);
-        for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
-        for (int e = 0; e < 2; e++) {
-            m->eye[e].rot_lo = er[2 * e];
-            m->eye[e].rot_hi = er[2 * e + 1];
-            for (int k = 0; k < 3; k++) { m->eye[e].centre_off[k] = eo[3 * e + k]; m->eye[e].axis[k] = ea[3 * e + k]; }
-            for (int k = 0; k < 4; k++) m->eye[e].look_deg[k] = el[4 * e + k];
-        }
-        for (int k = 0; k < 3; k++) m->neck_pivot[k] = nk[k];
-        m->neck_y0 = nk[3];
-        m->neck_y1 = nk[4];
-        for (int e = 0; e < 2; e++)
-            for (int k = 0; k < 2; k++) {
-                if (get_copy(f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) goto fail;
-                m->lid_n[e][k] = (int)t.shape[0];
-            }
+        return -1;
+    return 0;
+}
+
+/* part ranges, eyes, neck, ICT's 68 points, lid margins */
+static int load_small_tensors(hm_st_file *f, hm_model *m, sp_err *err)
+{
+    hm_st_tensor t;
+    int64_t s_pr[2] = {HM_PART_COUNT, 2};
+    int32_t pr[2 * HM_PART_COUNT], er[4];
+    float eo[6], ea[6], el[8], nk[5];
+    if (hm_st_get(f, "part_ranges", "I32", 2, s_pr, &t, err)) return -1;
+    memcpy(pr, t.data, sizeof pr);
+    if (hm_st_get(f, "eye_rotated_range", "I32", 2, (int64_t[]){2, 2}, &t, err)) return -1;
+    memcpy(er, t.data, sizeof er);
+    if (get_small(f, "eye_centre_offset", 2, (int64_t[]){2, 3}, -1.f, 1.f, eo, 6, err) ||
+        get_small(f, "eye_axis", 2, (int64_t[]){2, 3}, -1.01f, 1.01f, ea, 6, err) ||
+        get_small(f, "eye_look_deg", 2, (int64_t[]){2, 4}, -360.f, 360.f, el, 8, err) ||
+        get_small(f, "neck_pivot_blend", 1, (int64_t[]){5}, -HM_MAX_COORD_M, HM_MAX_COORD_M, nk, 5, err))
+        return -1;
+    if (!(nk[4] > nk[3]))
+        return sp_err_input(err, "%s: model file is corrupt: neck blend starts at y = %g m and ends at y = %g m (expected "
+                            "start < end)", f->path, (double)nk[3], (double)nk[4]);
+    if (hm_st_get(f, "ict68_vertices", "I32", 1, (int64_t[]){68}, &t, err)) return -1;
+    memcpy(m->ict68, t.data, sizeof m->ict68);
+    for (int p = 0; p < HM_PART_COUNT; p++) { m->part_first[p] = pr[2 * p]; m->part_count[p] = pr[2 * p + 1]; }
+    for (int e = 0; e < 2; e++) {
+        m->eye[e].rot_lo = er[2 * e];
+        m->eye[e].rot_hi = er[2 * e + 1];
+        for (int k = 0; k < 3; k++) { m->eye[e].centre_off[k] = eo[3 * e + k]; m->eye[e].axis[k] = ea[3 * e + k]; }
+        for (int k = 0; k < 4; k++) m->eye[e].look_deg[k] = el[4 * e + k];
     }
-    /* validate indices: a corrupt file must give an error, not a crash */
+    for (int k = 0; k < 3; k++) m->neck_pivot[k] = nk[k];
+    m->neck_y0 = nk[3];
+    m->neck_y1 = nk[4];
+    for (int e = 0; e < 2; e++)
+        for (int k = 0; k < 2; k++) {
+            if (get_copy(f, lid_tensor[e][k], "I32", 1, (int64_t[]){-1}, (void **)&m->lid[e][k], &t, err)) return -1;
+            m->lid_n[e][k] = (int)t.shape[0];
+        }
+    return 0;
+}
+
+/* validate indices: a corrupt file must give an error, not a crash */
+static int load_validate(const hm_model *m, const char *path, sp_err *err)
+{
     for (int i = 0; i < m->nv; i++)
-        if (m->out_src[i] >= (uint32_t)m->nv0) { sp_err_input(err, "%s: model file is corrupt: vertex_source[%d] = %u, expected < %d", path, i, m->out_src[i], m->nv0); goto fail; }
+        if (m->out_src[i] >= (uint32_t)m->nv0) return sp_err_input(err, "%s: model file is corrupt: vertex_source[%d] = %u, expected < %d", path, i, m->out_src[i], m->nv0);
     for (int i = 0; i < 3 * m->nt; i++)
-        if (m->tris[i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: triangles[%d] has vertex %u, expected < %d", path, i / 3, m->tris[i], m->nv); goto fail; }
+        if (m->tris[i] >= (uint32_t)m->nv) return sp_err_input(err, "%s: model file is corrupt: triangles[%d] has vertex %u, expected < %d", path, i / 3, m->tris[i], m->nv);
     for (int i = 0; i < m->nt; i++)
-        if (m->tri_part[i] >= HM_PART_COUNT) { sp_err_input(err, "%s: model file is corrupt: triangle_part[%d] = %d, expected < %d", path, i, m->tri_part[i], HM_PART_COUNT); goto fail; }
+        if (m->tri_part[i] >= HM_PART_COUNT) return sp_err_input(err, "%s: model file is corrupt: triangle_part[%d] = %d, expected < %d", path, i, m->tri_part[i], HM_PART_COUNT);
     for (int l = 0; l < HM_N_LANDMARKS; l++) {
         /* a landmark is three vertices, or (iris centres) none */
         const int32_t *v = m->lm_vid + 3 * l;
         int none = v[0] == -1 && v[1] == -1 && v[2] == -1, centre = l == 468 || l == 473;
         int ok = (none && centre) || (v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < m->nv0 && v[1] < m->nv0 && v[2] < m->nv0);
-        if (!ok) { sp_err_input(err, "%s: model file is corrupt: landmark_vertices[%d] = (%d, %d, %d) out of range", path, l, v[0], v[1], v[2]); goto fail; }
+        if (!ok) return sp_err_input(err, "%s: model file is corrupt: landmark_vertices[%d] = (%d, %d, %d) out of range", path, l, v[0], v[1], v[2]);
     }
     for (int p = 0; p < HM_PART_COUNT; p++)
-        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] > m->nt - m->part_count[p]) {
-            sp_err_input(err, "%s: model file is corrupt: part_ranges[%d] = (%d, %d) outside the %d triangles", path, p,
-                         m->part_first[p], m->part_count[p], m->nt);
-            goto fail;
-        }
+        if (m->part_first[p] < 0 || m->part_count[p] < 0 || m->part_first[p] > m->nt - m->part_count[p])
+            return sp_err_input(err, "%s: model file is corrupt: part_ranges[%d] = (%d, %d) outside the %d triangles", path, p,
+                                m->part_first[p], m->part_count[p], m->nt);
     for (int e = 0; e < 2; e++) {
-        if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi) {
-            sp_err_input(err, "%s: model file is corrupt: eye_rotated_range[%d] = [%d, %d) outside the %d welded vertices", path, e,
-                         m->eye[e].rot_lo, m->eye[e].rot_hi, m->nv0);
-            goto fail;
-        }
+        if (m->eye[e].rot_lo < 0 || m->eye[e].rot_hi > m->nv0 || m->eye[e].rot_lo >= m->eye[e].rot_hi)
+            return sp_err_input(err, "%s: model file is corrupt: eye_rotated_range[%d] = [%d, %d) outside the %d welded vertices", path, e,
+                                m->eye[e].rot_lo, m->eye[e].rot_hi, m->nv0);
         for (int k = 0; k < 2; k++)
             for (int i = 0; i < m->lid_n[e][k]; i++)
-                if (m->lid[e][k][i] >= (uint32_t)m->nv) { sp_err_input(err, "%s: model file is corrupt: %s[%d] out of range", path, lid_tensor[e][k], i); goto fail; }
+                if (m->lid[e][k][i] >= (uint32_t)m->nv) return sp_err_input(err, "%s: model file is corrupt: %s[%d] out of range", path, lid_tensor[e][k], i);
     }
     for (int i = 0; i < 68; i++)
-        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) { sp_err_input(err, "%s: model file is corrupt: ict68_vertices[%d] out of range", path, i); goto fail; }
-    /* derived arrays */
+        if (m->ict68[i] < 0 || m->ict68[i] >= HM_ICT_NV) return sp_err_input(err, "%s: model file is corrupt: ict68_vertices[%d] out of range", path, i);
+    return 0;
+}
+
+/* derived arrays: template per output vertex, welded triangles, ICT -> output ids, delta ranges */
+static int load_derive(hm_model *m, sp_err *err)
+{
     m->tmpl = malloc(sizeof(float) * 3 * (size_t)m->nv);
     m->wtris = malloc(sizeof(uint32_t) * 3 * (size_t)m->nt);
-    if (!m->tmpl || !m->wtris) { sp_err_set(err, "out of memory"); goto fail; }
+    if (!m->tmpl || !m->wtris) return sp_err_set(err, "out of memory");
     for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + k];
+        for (int k = 0; k < 3; k++) m->tmpl[3 * i + k] = m->tmpl0[3 * m->out_src[i] + (uint32_t)k];
     for (int i = 0; i < 3 * m->nt; i++) m->wtris[i] = m->out_src[m->tris[i]];
     for (int i = 0; i < HM_ICT_NV; i++) m->ict_to_out[i] = -1;
     for (int i = m->nv - 1; i >= 0; i--) {
@@ -367,13 +373,23 @@ static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
         int ict = w < 24999 ? w : w + (25350 - 24999 + 1);
         if (ict < HM_ICT_NV) m->ict_to_out[ict] = i;
     }
-    for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
-    for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
+    for (int e = 0; e < HM_N_EXPRESSION; e++) nonzero_range(m->ex_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->ex_lo[e], &m->ex_hi[e]);
+    for (int e = 0; e < HM_N_PUPIL; e++) nonzero_range(m->pu_d + (size_t)e * 3 * (size_t)m->nv0, m->nv0, &m->pu_lo[e], &m->pu_hi[e]);
+    return 0;
+}
+
+/* Everything after the container: format version, checksums, tensors, value checks. */
+static int load_model(hm_st_file *f, hm_model **out, sp_err *err)
+{
+    hm_model *m = calloc(1, sizeof *m);
+    if (!m) return sp_err_set(err, "out of memory");
+    if (load_header(f, m, err) || load_arrays(f, m, err) || load_small_tensors(f, m, err) ||
+        load_validate(m, f->path, err) || load_derive(m, err)) {
+        hm_model_free(m);
+        return -1;
+    }
     *out = m;
     return 0;
-fail:
-    hm_model_free(m);
-    return -1;
 }
 
 int hm_model_load(const char *path, hm_model **out, sp_err *err)
@@ -494,29 +510,26 @@ static int eval_fail(const hm_model *m, int w, const float *v, sp_err *err)
                         sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]), pn, o, (double)HM_EVAL_MAX_M);
 }
 
-int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
+/* 1. identity: base = template + identity deltas (cached per identity) */
+static void eval_identity(const hm_model *m, const hm_params *p, struct hm_head_cache *c)
 {
-    struct hm_head_cache *c = h->cache;
     const size_t n3 = 3 * (size_t)m->nv0;
-    for (int i = 0; i < HM_N_IDENTITY; i++)
-        if (!isfinite(p->identity[i])) return sp_err_set(err, "identity[%d] is not finite", i);
-    double t0 = now_s(), t1;
-    /* 1. identity (cached) */
-    if (!c->valid || memcmp(c->identity, p->identity, sizeof c->identity) != 0) {
-        memcpy(c->base, m->tmpl0, n3 * sizeof(float));
-        for (int i = 0; i < HM_N_IDENTITY; i++) {
-            float w = p->identity[i];
-            if (w == 0.0f) continue;
-            const float *d = m->id_d + (size_t)i * n3;
-            float *b = c->base;
-            for (size_t k = 0; k < n3; k++) b[k] += w * d[k];
-        }
-        memcpy(c->identity, p->identity, sizeof c->identity);
-        c->valid = 1;
+    if (c->valid && memcmp(c->identity, p->identity, sizeof c->identity) == 0) return;
+    memcpy(c->base, m->tmpl0, n3 * sizeof(float));
+    for (int i = 0; i < HM_N_IDENTITY; i++) {
+        float w = p->identity[i];
+        if (w == 0.0f) continue;
+        const float *d = m->id_d + (size_t)i * n3;
+        float *b = c->base;
+        for (size_t k = 0; k < n3; k++) b[k] += w * d[k];
     }
-    t1 = now_s(); c->t[0] += t1 - t0; t0 = t1;
-    /* 2. expression weights: user's, plus blink and the gaze-driven lid shapes */
-    float w[HM_N_EXPRESSION];
+    memcpy(c->identity, p->identity, sizeof c->identity);
+    c->valid = 1;
+}
+
+/* 2a. expression weights: user's, plus blink and the gaze-driven lid shapes */
+static int eval_weights(const hm_model *m, const hm_params *p, float w[HM_N_EXPRESSION], sp_err *err)
+{
     for (int e = 0; e < HM_N_EXPRESSION; e++) {
         if (!isfinite(p->expression[e])) return sp_err_set(err, "expression[%d] is not finite", e);
         w[e] = clamp01(p->expression[e]);
@@ -526,36 +539,41 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         return sp_err_set(err, "pose/gaze/blink/pupil parameters must be finite");
     w[HM_EXPR_EYE_BLINK_L] = clamp01(w[HM_EXPR_EYE_BLINK_L] + p->blink);
     w[HM_EXPR_EYE_BLINK_R] = clamp01(w[HM_EXPR_EYE_BLINK_R] + p->blink);
-    {
-        /* look_deg order: up, down, in, out. Yaw > 0 looks towards +x: the left eye (at +x)
-         * looks out, the right eye in. */
-        float yaw = p->gaze_yaw_deg, pitch = p->gaze_pitch_deg;
-        const hm_eye *L = &m->eye[HM_EYE_LEFT], *R = &m->eye[HM_EYE_RIGHT];
+    /* look_deg order: up, down, in, out. Yaw > 0 looks towards +x: the left eye (at +x)
+     * looks out, the right eye in. */
+    float yaw = p->gaze_yaw_deg, pitch = p->gaze_pitch_deg;
+    const hm_eye *L = &m->eye[HM_EYE_LEFT], *R = &m->eye[HM_EYE_RIGHT];
 #define ADDW(e, a, deg) w[e] = clamp01(w[e] + ((deg) > 0 ? (a) / (deg) : 0))
-        if (pitch > 0) { ADDW(HM_EXPR_EYE_LOOK_UP_L, pitch, L->look_deg[0]); ADDW(HM_EXPR_EYE_LOOK_UP_R, pitch, R->look_deg[0]); }
-        if (pitch < 0) { ADDW(HM_EXPR_EYE_LOOK_DOWN_L, -pitch, L->look_deg[1]); ADDW(HM_EXPR_EYE_LOOK_DOWN_R, -pitch, R->look_deg[1]); }
-        if (yaw > 0) { ADDW(HM_EXPR_EYE_LOOK_OUT_L, yaw, L->look_deg[3]); ADDW(HM_EXPR_EYE_LOOK_IN_R, yaw, R->look_deg[2]); }
-        if (yaw < 0) { ADDW(HM_EXPR_EYE_LOOK_IN_L, -yaw, L->look_deg[2]); ADDW(HM_EXPR_EYE_LOOK_OUT_R, -yaw, R->look_deg[3]); }
+    if (pitch > 0) { ADDW(HM_EXPR_EYE_LOOK_UP_L, pitch, L->look_deg[0]); ADDW(HM_EXPR_EYE_LOOK_UP_R, pitch, R->look_deg[0]); }
+    if (pitch < 0) { ADDW(HM_EXPR_EYE_LOOK_DOWN_L, -pitch, L->look_deg[1]); ADDW(HM_EXPR_EYE_LOOK_DOWN_R, -pitch, R->look_deg[1]); }
+    if (yaw > 0) { ADDW(HM_EXPR_EYE_LOOK_OUT_L, yaw, L->look_deg[3]); ADDW(HM_EXPR_EYE_LOOK_IN_R, yaw, R->look_deg[2]); }
+    if (yaw < 0) { ADDW(HM_EXPR_EYE_LOOK_IN_L, -yaw, L->look_deg[2]); ADDW(HM_EXPR_EYE_LOOK_OUT_R, -yaw, R->look_deg[3]); }
 #undef ADDW
-    }
-    float *x = c->x;
-    memcpy(x, c->base, n3 * sizeof(float));
+    return 0;
+}
+
+/* 2b. x = base + expression and pupil deltas */
+static void eval_expression(const hm_model *m, const hm_params *p, const float w[HM_N_EXPRESSION],
+                            const float *base, float *x)
+{
+    const size_t n3 = 3 * (size_t)m->nv0;
+    memcpy(x, base, n3 * sizeof(float));
     for (int e = 0; e < HM_N_EXPRESSION; e++) {
         if (w[e] == 0.0f) continue;
         const float *d = m->ex_d + (size_t)e * n3;
         for (size_t k = 3 * (size_t)m->ex_lo[e]; k < 3 * (size_t)m->ex_hi[e]; k++) x[k] += w[e] * d[k];
     }
-    {
-        float pu = p->pupil < -1 ? -1 : (p->pupil > 1 ? 1 : p->pupil);
-        for (int e = 0; pu != 0.0f && e < HM_N_PUPIL; e++) {
-            const float *d = m->pu_d + (size_t)e * n3;
-            for (size_t k = 3 * (size_t)m->pu_lo[e]; k < 3 * (size_t)m->pu_hi[e]; k++) x[k] += pu * d[k];
-        }
+    float pu = p->pupil < -1 ? -1 : (p->pupil > 1 ? 1 : p->pupil);
+    for (int e = 0; pu != 0.0f && e < HM_N_PUPIL; e++) {
+        const float *d = m->pu_d + (size_t)e * n3;
+        for (size_t k = 3 * (size_t)m->pu_lo[e]; k < 3 * (size_t)m->pu_hi[e]; k++) x[k] += pu * d[k];
     }
-    t1 = now_s(); c->t[1] += t1 - t0; t0 = t1;
-    /* 3. gaze: rotate each eye's shells about its centre */
+}
+
+/* 3. gaze: rotate each eye's shells about its centre; the (unposed) centres and gaze rays */
+static void eval_gaze(const hm_model *m, const hm_params *p, float *x, sp_v3 centre[2], sp_v3 dir[2])
+{
     sp_m3 G = gaze_rot(p->gaze_yaw_deg, p->gaze_pitch_deg);
-    sp_v3 centre[2], dir[2];
     for (int e = 0; e < 2; e++) {
         const hm_eye *E = &m->eye[e];
         double s[3] = {0, 0, 0};
@@ -576,8 +594,12 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
             x[3 * i] = q.x; x[3 * i + 1] = q.y; x[3 * i + 2] = q.z;
         }
     }
-    t1 = now_s(); c->t[2] += t1 - t0; t0 = t1;
-    /* 4. pose about the neck pivot, blended down the neck */
+}
+
+/* 4. pose about the neck pivot, blended down the neck; the head's pose, eye centres and rays */
+static void eval_pose(const hm_model *m, const hm_params *p, const float *wblend, float *x,
+                      const sp_v3 centre[2], const sp_v3 dir[2], hm_head *h)
+{
     sp_m3 R = sp_m3_mul(sp_m3_rot_y(p->head_yaw_deg * SP_DEG2RAD),
                         sp_m3_mul(sp_m3_rot_x(p->head_pitch_deg * SP_DEG2RAD), sp_m3_rot_z(p->head_roll_deg * SP_DEG2RAD)));
     sp_v3 piv = sp_v3_make(m->neck_pivot[0], m->neck_pivot[1], m->neck_pivot[2]);
@@ -587,7 +609,7 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         for (int i = 0; i < m->nv0; i++) {
             sp_v3 q = sp_v3_make(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
             sp_v3 r = sp_v3_add(sp_m3_apply(R, q), t);
-            float b = c->wblend[i];
+            float b = wblend[i];
             x[3 * i] = q.x + b * (r.x - q.x);
             x[3 * i + 1] = q.y + b * (r.y - q.y);
             x[3 * i + 2] = q.z + b * (r.z - q.z);
@@ -601,17 +623,19 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         for (int k = 0; k < 3; k++) h->head_R[3 * r + k] = R.m[r][k];
     h->head_t[0] = t.x; h->head_t[1] = t.y; h->head_t[2] = t.z;
     for (int k = 0; k < 3; k++) h->neck_pivot[k] = m->neck_pivot[k];
-    t1 = now_s(); c->t[3] += t1 - t0; t0 = t1;
-    /* 5. normals (area-weighted), gather to output vertices, landmarks */
-    float *nn = c->n;
-    memset(nn, 0, n3 * sizeof(float));
+}
+
+/* 5a. area-weighted vertex normals of the welded positions */
+static void eval_normals(const hm_model *m, const float *x, float *nn)
+{
+    memset(nn, 0, 3 * (size_t)m->nv0 * sizeof(float));
     for (int i = 0; i < m->nt; i++) {
         const uint32_t *tv = m->wtris + 3 * i;
         const float *a = x + 3 * tv[0], *b = x + 3 * tv[1], *d = x + 3 * tv[2];
         float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
         float cr[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
         for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) nn[3 * tv[k] + j] += cr[j];
+            for (int j = 0; j < 3; j++) nn[3 * tv[k] + (uint32_t)j] += cr[j];
     }
     for (int i = 0; i < m->nv0; i++) {
         float *v = nn + 3 * i;
@@ -619,18 +643,14 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
         if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
         else { v[0] = 0; v[1] = 0; v[2] = 1; }
     }
-    /* Nothing non-finite or absurd leaves the evaluator: it would reach Embree (whose ray
-     * validity assertion aborts the process) and the annotations. Bounded positions imply
-     * finite normals, landmarks (weights checked at load) and eye centres, so one pass over
-     * the welded positions suffices (~0.05 ms); it runs before the head's arrays are written. */
-    for (int i = 0; i < m->nv0; i++) {
-        const float *v = x + 3 * i;
-        if (!(fabsf(v[0]) <= HM_EVAL_MAX_M && fabsf(v[1]) <= HM_EVAL_MAX_M && fabsf(v[2]) <= HM_EVAL_MAX_M))
-            return eval_fail(m, i, v, err);
-    }
+}
+
+/* 5b. gather to output vertices, landmarks */
+static void eval_output(const hm_model *m, const float *x, const float *nn, hm_head *h)
+{
     for (int i = 0; i < m->nv; i++) {
         const uint32_t s = m->out_src[i];
-        for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + k]; h->nrm[3 * i + k] = nn[3 * s + k]; }
+        for (int k = 0; k < 3; k++) { h->pos[3 * i + k] = x[3 * s + (uint32_t)k]; h->nrm[3 * i + k] = nn[3 * s + (uint32_t)k]; }
     }
     for (int l = 0; l < HM_N_LANDMARKS; l++) {
         const int32_t *vid = m->lm_vid + 3 * l;
@@ -651,6 +671,37 @@ int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
             h->lm3d[3 * c0 + k] = 0.25f * s;
         }
     }
+}
+
+int hm_eval(const hm_model *m, const hm_params *p, hm_head *h, sp_err *err)
+{
+    struct hm_head_cache *c = h->cache;
+    for (int i = 0; i < HM_N_IDENTITY; i++)
+        if (!isfinite(p->identity[i])) return sp_err_set(err, "identity[%d] is not finite", i);
+    double t0 = now_s(), t1;
+    eval_identity(m, p, c);
+    t1 = now_s(); c->t[0] += t1 - t0; t0 = t1;
+    float w[HM_N_EXPRESSION];
+    if (eval_weights(m, p, w, err)) return -1;
+    float *x = c->x;
+    eval_expression(m, p, w, c->base, x);
+    t1 = now_s(); c->t[1] += t1 - t0; t0 = t1;
+    sp_v3 centre[2], dir[2];
+    eval_gaze(m, p, x, centre, dir);
+    t1 = now_s(); c->t[2] += t1 - t0; t0 = t1;
+    eval_pose(m, p, c->wblend, x, centre, dir, h);
+    t1 = now_s(); c->t[3] += t1 - t0; t0 = t1;
+    eval_normals(m, x, c->n);
+    /* Nothing non-finite or absurd leaves the evaluator: it would reach Embree (whose ray
+     * validity assertion aborts the process) and the annotations. Bounded positions imply
+     * finite normals, landmarks (weights checked at load) and eye centres, so one pass over
+     * the welded positions suffices (~0.05 ms); it runs before the head's arrays are written. */
+    for (int i = 0; i < m->nv0; i++) {
+        const float *v = x + 3 * i;
+        if (!(fabsf(v[0]) <= HM_EVAL_MAX_M && fabsf(v[1]) <= HM_EVAL_MAX_M && fabsf(v[2]) <= HM_EVAL_MAX_M))
+            return eval_fail(m, i, v, err);
+    }
+    eval_output(m, x, c->n, h);
     c->t[4] += now_s() - t0;
     return 0;
 }

@@ -25,6 +25,7 @@
 #include "sc_camera.h"
 #include "sc_hair.h"
 #include "sc_head.h"
+#include "sc_surface.h"
 #include "sp_file.h"
 #include "sp_labels.h"
 #include "sp_test.h"
@@ -236,7 +237,7 @@ int main(void)
     hm_params_neutral(&hp);
     REQUIRE(hm_eval(w.model, &hp, w.h0, &err) == 0, "%s", err.msg);
     ap_surface surf;
-    ap_surface_from_head(w.h0, &surf);
+    sc_ap_surface(w.h0, &surf);
     REQUIRE(ap_surface_raster(&surf, 128, &w.raster, &err) == 0, "%s", err.msg);
     float ex[HM_N_EXPRESSION];
     REQUIRE(hm_expression_preset("laugh", 1.0f, ex, &err) == 0, "%s", err.msg);
