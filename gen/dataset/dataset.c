@@ -1419,7 +1419,8 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
     int64_t per = wds ? rcp_int(r, "dataset.shard_size") : 1;
     const char *fmt = rcp_string(r, "image.format");
     const char *ext = !strcmp(fmt, "jpeg") ? "jpg" : fmt;
-    expect x = {hash, seed, ext, rcp_bool(r, "outputs.masks"), rcp_bool(r, "outputs.label_png"), wds};
+    expect x = {hash, seed, ext, rcp_bool(r, "outputs.rgb"), rcp_bool(r, "outputs.masks"),
+                rcp_bool(r, "outputs.label_png"), wds};
     int64_t nunits = (count + per - 1) / per, shown = 0;
     /* the commands that make the missing samples: one per shard that owns some */
     char (*cmds)[2048] = NULL;
