@@ -82,7 +82,7 @@ int cmd_finalize(int argc, char **argv)
     int64_t missing = 0;
     if (ds_finalize(dir, count, stdout, &missing, &err)) {
         fprintf(stderr, "sphear-gen finalize: %s\n", err.msg);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     return missing ? CMD_EXIT_INCOMPLETE : CMD_EXIT_OK;
 }
@@ -96,7 +96,7 @@ int cmd_status(int argc, char **argv)
     sp_err err;
     if (cl_status_print(dir, stdout, &err)) {
         fprintf(stderr, "sphear-gen status: %s\n", err.msg);
-        return err.kind == SP_ERR_INPUT ? CMD_EXIT_INPUT : CMD_EXIT_FAIL;
+        return cmd_exit_code(&err);
     }
     return CMD_EXIT_OK;
 }
