@@ -242,8 +242,9 @@ static void test_splits(void)
     const char *S = "--set image.width=32 --set image.height=32 --set image.spp=1 --set hair.style=bald "
                     "--set dataset.split_val=0.3 --set dataset.split_test=0.3";
     REQUIRE(gu_run(NULL, "%s %s -n 20 -o %s %s 2>/dev/null", bin, recipe, a, S) == 0, "run");
-    REQUIRE(gu_run(NULL, "%s %s -n 20 -o %s %s --shard 0/2 2>/dev/null && %s %s -n 20 -o %s %s --shard 1/2 2>/dev/null",
-                   bin, recipe, b, S, bin, recipe, b, S) == 0, "sharded run");
+    /* shards leave the splits to finalize */
+    REQUIRE(gu_run(NULL, "%s %s -n 20 -o %s %s --shard 0/2 2>/dev/null && %s %s -n 20 -o %s %s --shard 1/2 2>/dev/null"
+                   " && %s finalize %s >/dev/null", bin, recipe, b, S, bin, recipe, b, S, bin, b) == 0, "sharded run");
     int seen[20] = {0}, sizes[3] = {0, 0, 0};
     static const char *const names[3] = {"train", "val", "test"};
     for (int q = 0; q < 3; q++) {
