@@ -9,7 +9,9 @@ enum {
     CMD_EXIT_OK = 0,
     CMD_EXIT_FAIL = 1,  /* runtime failure: a render, a write, memory */
     CMD_EXIT_USAGE = 2, /* bad command line */
-    CMD_EXIT_INPUT = 3  /* bad input: recipe, model file, HDRI, sources */
+    CMD_EXIT_INPUT = 3, /* bad input: recipe, model file, HDRI, sources */
+    CMD_EXIT_UNAVAILABLE = 4, /* a tool the command needs is not there (submit: sbatch) */
+    CMD_EXIT_INCOMPLETE = 5   /* finalize: samples are missing (listed, with commands) */
 };
 
 /* The exit code of a failed command from its error: CMD_EXIT_INPUT for an error of kind
@@ -25,6 +27,9 @@ int cmd_preview(int argc, char **argv);     /* gen/cmd_run.c:  preview RECIPE -n
 int cmd_view(int argc, char **argv);        /* gen/cmd_view.c: view DIR -o sheet.png | --html */
 int cmd_hair(int argc, char **argv);        /* gen/cmd_hair.c: hair styles / import */
 int cmd_appearance(int argc, char **argv);  /* gen/cmd_appearance.c: appearance contact sheet */
+int cmd_submit(int argc, char **argv);      /* gen/cmd_submit.c: Slurm array job + finalize job */
+int cmd_finalize(int argc, char **argv);    /* gen/cmd_finalize.c: check all samples, dataset files */
+int cmd_status(int argc, char **argv);      /* gen/cmd_finalize.c: progress from the files */
 int cmd_render(int argc, char **argv);      /* gen/cmd_render.c: render --params ANNOTATION -o OUT */
 
 #endif

@@ -105,13 +105,21 @@ void smp_free(smp_sample *s)
 
 /* ---- drawing --------------------------------------------------------------------------- */
 
-static int draw_head(smp_sample *s, sp_err *err)
+static int draw_head(smp_sample *s, uint64_t recipe_seed, sp_err *err)
 {
     hm_params *p = &s->head;
     hm_params_neutral(p);
     int modes = (int)rcp_int(s->recipe, "head.identity_modes");
     double scale = f_of(s, "head.identity_scale");
     sp_rng id = stream(s, "head.identity");
+    int64_t pool = rcp_int(s->recipe, "head.identity_pool");
+    if (pool > 0) { /* the identity's own draws, shared by every sample showing it */
+        uint64_t is = smp_identity_seed(recipe_seed, s->index % (uint64_t)pool);
+        sp_rng sr = sp_rng_make(is, sp_hash_str("head.identity_scale"));
+        scale = rcp_dist_sample(rcp_dist_get(s->recipe, "head.identity_scale"), &sr);
+        s->draws[row_of("head.identity_scale")].value = scale; /* the params record it */
+        id = sp_rng_make(is, sp_hash_str("head.identity"));
+    }
     for (int k = 0; k < HM_N_IDENTITY; k++) {
         double z = sp_rng_normal(&id); /* always drawn, so modes does not shift the stream */
         p->identity[k] = k < modes ? (float)(z * scale) : 0.0f;
@@ -289,7 +297,7 @@ int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err)
         }
         d->drawn = 1;
     }
-    if (draw_head(s, err)) return -1;
+    if (draw_head(s, recipe_seed, err)) return -1;
     draw_camera(s);
     if (draw_appearance(s, err) || draw_hair(s, err)) return -1;
     draw_lighting(s);
@@ -487,6 +495,11 @@ void smp_write_json(const smp_sample *s, jw *w)
     write_section(w, s, "background", f_background);
     jw_obj_end(w);
     jw_obj_end(w);
+}
+
+uint64_t smp_identity_seed(uint64_t recipe_seed, uint64_t id)
+{
+    return sp_hash2(recipe_seed ^ 0x6964656e74697479ull, id); /* "identity" */
 }
 
 /* ---- JSON: reading --------------------------------------------------------------------- */

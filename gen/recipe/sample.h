@@ -114,6 +114,10 @@ void smp_free(smp_sample *s);
  * HDRI name found in no folder of lighting.search_path leaves lighting.hdri_path "". */
 int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err);
 
+/* The seed of identity id of a run (head.identity_pool > 0): what the head's identity is drawn
+ * from, and what the dataset's splits are drawn from, so an identity is in one split. */
+uint64_t smp_identity_seed(uint64_t recipe_seed, uint64_t id);
+
 /* Writes the sample as one object: "key.path": raw draw for every drawn schema row (as the
  * annotation always had them), "head.identity" (100 numbers), "head.expression_weights" (by ICT
  * name), and the typed parameters actually used: "sample", "image", "camera",
