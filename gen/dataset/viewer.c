@@ -686,7 +686,7 @@ static void draw_sample(canvas *c, const vw_sheet_layout *l, int k, const vw_sam
                     uint8_t lc[3];
                     vw_label_colour((int)s->label[p], lc);
                     for (int q = 0; q < 3; q++)
-                        col[q] = s->label[p] ? (uint8_t)((im[q] * 2 + lc[q] * 5) / 7) : (uint8_t)(im[q] / 3);
+                        col[q] = (uint8_t)(s->label[p] ? (im[q] * 2 + lc[q] * 5) / 7 : im[q] / 3);
                 } else {
                     if (has_tmpl(s, p)) vw_tmpl_colour(s->tmpl + 3 * p, col);
                     else col[0] = col[1] = col[2] = 0;

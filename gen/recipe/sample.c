@@ -617,7 +617,7 @@ static int read_appearance(const cJSON *obj, ap_params *ap, sp_err *err)
 static int read_hair(const cJSON *root, smp_sample *s, sp_err *err)
 {
     static const char *const extra[] = {"style", "facial", NULL};
-    const cJSON *obj;
+    const cJSON *obj = NULL;
     if (read_section(root, s, "hair", f_hair, extra, &obj, err)) return -1;
     const cJSON *st = cJSON_GetObjectItemCaseSensitive(obj, "style");
     const cJSON *fa = cJSON_GetObjectItemCaseSensitive(obj, "facial");

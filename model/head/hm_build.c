@@ -113,8 +113,8 @@ static int read_obj(const char *dir, const char *name, int vertices_only, hm_obj
 {
     char p[4096];
     if (ict_path(dir, name, p, sizeof p, err)) return -1;
-    char *text;
-    size_t len;
+    char *text = NULL;
+    size_t len = 0;
     if ((vertices_only ? read_vertex_block(p, &text, &len, err) : sp_file_read_all(p, &text, &len, err))) return -1;
     int rc = hm_obj_parse(p, text, len, vertices_only, o, err);
     free(text);

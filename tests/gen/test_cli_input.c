@@ -293,7 +293,11 @@ static void exr(const char *path, int w, int h, int c, float v, size_t bad_i, fl
 static int check_one(const char *path, sp_err *err)
 {
     char set[PATH_MAX + 32];
-    snprintf(set, sizeof set, "lighting.hdri=\"%s\"", path);
+    REQUIRE(strlen(path) + 20 < sizeof set, "path too long: %s", path);
+    memcpy(set, "lighting.hdri=\"", 15);
+    memcpy(set + 15, path, strlen(path));
+    set[15 + strlen(path)] = '"';
+    set[16 + strlen(path)] = '\0';
     const char *sets[] = {set};
     rcp_recipe *r;
     REQUIRE(rcp_load_string("", 0, "t.toml", NULL, sets, 1, &r, err) == 0, "%s", err->msg);
