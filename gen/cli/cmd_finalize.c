@@ -16,12 +16,16 @@ static const char finalize_usage[] =
     "Checks that every sample 0..N-1 of the dataset in DIR is complete (its record, its files\n"
     "and their CRC-32s; N is the -n the runs recorded in DIR/status/, else the recipe's\n"
     "dataset.count), then writes the dataset-level files from the samples' records:\n"
-    "manifest.jsonl, splits/{train,val,test}.txt, metadata.jsonl (files layout), README.md,\n"
+    "manifest.jsonl, splits/{train,val,test}.txt, metadata.jsonl (files layout),\n"
+    "shards/{train,val,test}.txt (webdataset layout: the shards of each split), README.md,\n"
     "coco_keypoints.json (outputs.coco) and view/. A sample's own files are never changed.\n"
+    "Every shard manifest (manifest.shard-K-of-N.jsonl) is cross-checked line by line against\n"
+    "the records it was merged from.\n"
     "Missing or damaged samples are listed with the commands that make them (each resumes\n"
-    "its shard: it makes exactly what is missing); then nothing is written.\n"
+    "its shard: it makes exactly what is missing), as are shard manifest lines that disagree\n"
+    "with the records; then nothing is written.\n"
     "Exit codes: 0 complete and written, 1 runtime failure, 2 bad command line, 3 DIR holds\n"
-    "no dataset (or a damaged lock), 5 samples missing.\n";
+    "no dataset (or a damaged lock), 5 samples missing or shard manifests inconsistent.\n";
 
 static const char status_usage[] =
     "usage: sphear-gen status DIR\n"

@@ -502,15 +502,20 @@ static const char *split_of(uint64_t sample_seed, double val, double test)
     return u < val ? "val" : u < val + test ? "test" : "train";
 }
 
+/* Webdataset layout without an identity pool: the split is drawn per shard (from the run seed
+ * and the shard's number), so every shard holds one split and a loader reads only its split's
+ * shards (shards/train.txt ...); the fractions then hold over shards, not samples. With a pool,
+ * the identity decides (as for the files layout) and shards mix splits. */
 static const char *split_of_sample(uint64_t run_seed, int64_t pool, int64_t index,
-                                   uint64_t sample_seed, double val, double test)
+                                   uint64_t sample_seed, int64_t shard_size, double val, double test)
 {
-    if (pool <= 0) return split_of(sample_seed, val, test);
-    return split_of(smp_identity_seed(run_seed, (uint64_t)(index % pool)), val, test);
+    if (pool > 0) return split_of(smp_identity_seed(run_seed, (uint64_t)(index % pool)), val, test);
+    if (shard_size > 0) return split_of(sp_hash2(run_seed ^ 0x7368617264ull, (uint64_t)(index / shard_size)), val, test);
+    return split_of(sample_seed, val, test);
 }
 
 static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, int64_t count,
-                       int64_t n_split[3], hist *hs, int nh)
+                       int64_t n_split[3], int64_t n_shards[3], hist *hs, int nh)
 {
     fprintf(f, "# %s\n\n", rcp_string(r, "dataset.name"));
     fprintf(f, "A synthetic face dataset made by sphear-gen %s from the recipe `%s` (resolved in "
@@ -535,9 +540,29 @@ static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, i
     fprintf(f, "- `records/`, `manifest.jsonl`: every sample's files and CRC-32s\n"
             "- `labels.json`: segmentation ids, names and colours, landmark groups, visibility "
             "codes, flip permutations (`flip_478`, `flip_68`, `flip_segmentation`)\n"
-            "- `splits/train.txt`, `val.txt`, `test.txt`: %lld / %lld / %lld sample ids\n%s\n",
+            "- `splits/train.txt`, `val.txt`, `test.txt`: %lld / %lld / %lld sample ids\n%s",
             (long long)n_split[0], (long long)n_split[1], (long long)n_split[2],
             rcp_bool(r, "outputs.coco") ? "- `coco_keypoints.json`: COCO keypoints (478 points)\n" : "");
+    int64_t pool = rcp_int(r, "head.identity_pool");
+    if (wds)
+        fprintf(f, "- `shards/train.txt`, `val.txt`, `test.txt`: the shards that hold each split "
+                "(%lld / %lld / %lld shards)%s\n", (long long)n_shards[0], (long long)n_shards[1],
+                (long long)n_shards[2], pool > 0 ? "; with an identity pool a shard can hold "
+                "samples of several splits, so filter by `splits/`" : "; every shard holds one split");
+    fprintf(f, "\n## Identities and splits\n\n");
+    if (pool > 0)
+        fprintf(f, "An identity pool of **%lld identities**: sample i shows identity i %% %lld "
+                "(shape and appearance from the identity; expression, pose, hair, light and camera "
+                "drawn per sample), so each identity appears in about %.1f samples. Splits are drawn "
+                "per identity: every identity is in exactly one of train, val and test (fractions "
+                "%.3g / %.3g / %.3g of identities).\n\n", (long long)pool, (long long)pool,
+                (double)count / (double)pool, 1.0 - rcp_float(r, "dataset.split_val") - rcp_float(r, "dataset.split_test"),
+                rcp_float(r, "dataset.split_val"), rcp_float(r, "dataset.split_test"));
+    else
+        fprintf(f, "Every sample is a new identity (no identity pool, `head.identity_pool = 0`). "
+                "Splits are drawn per %s (fractions %.3g / %.3g / %.3g).\n\n", wds ? "shard" : "sample",
+                1.0 - rcp_float(r, "dataset.split_val") - rcp_float(r, "dataset.split_test"),
+                rcp_float(r, "dataset.split_val"), rcp_float(r, "dataset.split_test"));
     fprintf(f, "Every field is described in sphear-gen's `docs/dataset.md`.\n\n");
     fprintf(f, "## What was drawn\n\nHead pose relative to the camera (degrees; yaw > 0 turns the "
             "face towards image right), and the sampled categories:\n\n");
@@ -583,6 +608,13 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
                    open_memstream(&sp[2], &splen[2])};
     static const char *const split_names[3] = {"train", "val", "test"};
     int64_t n_split[3] = {0, 0, 0};
+    /* webdataset: shards/train.txt, val.txt, test.txt list the shards holding each split */
+    int64_t shard_size = wds ? rcp_int(r, "dataset.shard_size") : 0, last_shard[3] = {-1, -1, -1};
+    int64_t n_shards[3] = {0, 0, 0};
+    char *shl[3] = {NULL, NULL, NULL};
+    size_t shlen[3] = {0, 0, 0};
+    FILE *fsh[3] = {NULL, NULL, NULL};
+    for (int q = 0; q < 3 && wds; q++) fsh[q] = open_memstream(&shl[q], &shlen[q]);
     hist hs[6];
     memset(hs, 0, sizeof hs);
     hs[0].title = "Head yaw";
@@ -594,7 +626,8 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
     double val = rcp_float(r, "dataset.split_val"), test = rcp_float(r, "dataset.split_test");
     *count = 0;
     int rc = 0;
-    if (!fm || !fmeta || !fs[0] || !fs[1] || !fs[2]) rc = sp_err_set(err, "out of memory");
+    if (!fm || !fmeta || !fs[0] || !fs[1] || !fs[2] || (wds && (!fsh[0] || !fsh[1] || !fsh[2])))
+        rc = sp_err_set(err, "out of memory");
     for (size_t k = 0; k < n && !rc; k++) {
         char path[4096], *rec = NULL;
         size_t rl = 0;
@@ -613,10 +646,18 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         (*count)++;
         int si = 0;
         const char *sn = split_of_sample(run_seed, pool, idx[k], strtoull(seed->valuestring, NULL, 16),
-                                         val, test);
+                                         shard_size, val, test);
         while (strcmp(split_names[si], sn)) si++;
         fprintf(fs[si], "%06lld\n", (long long)idx[k]);
         n_split[si]++;
+        if (wds) { /* the shard's name in its split's list, once (records come in index order) */
+            int64_t sh = idx[k] / shard_size;
+            if (last_shard[si] != sh) {
+                fprintf(fsh[si], "shard-%06lld.tar\n", (long long)sh);
+                last_shard[si] = sh;
+                n_shards[si]++;
+            }
+        }
         if (!wds && rcp_bool(r, "outputs.rgb")) /* no images: no image metadata */
             fprintf(fmeta, "{\"file_name\": \"images/%06lld.%s\", \"id\": \"%06lld\", \"annotation\": "
                     "\"annotations/%06lld.json\", \"split\": \"%s\"}\n", (long long)idx[k], ext,
@@ -636,8 +677,10 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
     int bad = 0;
     if (fm) bad |= fclose(fm) != 0;
     if (fmeta) bad |= fclose(fmeta) != 0;
-    for (int q = 0; q < 3; q++)
+    for (int q = 0; q < 3; q++) {
         if (fs[q]) bad |= fclose(fs[q]) != 0;
+        if (fsh[q]) bad |= fclose(fsh[q]) != 0;
+    }
     if (!rc && bad) rc = sp_err_set(err, "out of memory");
     char path[4096];
     if (!rc) {
@@ -652,6 +695,10 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         sp_pathf(path, sizeof path, "%s/splits/%s.txt", dir, split_names[q]);
         rc = sp_file_write_atomic(path, sp[q] ? sp[q] : "", splen[q], err);
     }
+    for (int q = 0; q < 3 && !rc && wds; q++) {
+        sp_pathf(path, sizeof path, "%s/shards/%s.txt", dir, split_names[q]);
+        rc = sp_file_write_atomic(path, shl[q] ? shl[q] : "", shlen[q], err);
+    }
     if (!rc && !wds) {
         sp_pathf(path, sizeof path, "%s/metadata.jsonl", dir);
         rc = sp_file_write_atomic(path, meta ? meta : "", metalen, err);
@@ -663,7 +710,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         if (!fc) {
             rc = sp_err_set(err, "out of memory");
         } else {
-            write_card(fc, r, dir, wds, *count, n_split, hs, 6);
+            write_card(fc, r, dir, wds, *count, n_split, n_shards, hs, 6);
             rc = fclose(fc) != 0 ? sp_err_set(err, "out of memory") : 0;
             sp_pathf(path, sizeof path, "%s/README.md", dir);
             if (!rc) rc = sp_file_write_atomic(path, card, cardlen, err);
@@ -672,7 +719,10 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
     }
     free(man);
     free(meta);
-    for (int q = 0; q < 3; q++) free(sp[q]);
+    for (int q = 0; q < 3; q++) {
+        free(sp[q]);
+        free(shl[q]);
+    }
     if (rc) sp_err_prefix(err, "dataset files not written (every sample is kept in records/; the "
                           "next run rebuilds manifest.jsonl, splits/ and README.md from them)");
     return rc;
@@ -1386,6 +1436,59 @@ int ds_run(const rcp_recipe *r, const ds_opts *o, sp_err *err)
 
 /* ---- finalize ------------------------------------------------------------------------- */
 
+/* Cross-checks every manifest.shard-K-of-N.jsonl against the verified records: each line must be
+ * its sample's record byte for byte (a shard writes its manifest from the records at its end).
+ * Reports each disagreement (at most 20 lines) on rep; *lines gets the lines checked, *files the
+ * manifests read. Returns the number of disagreeing lines, or -1 with err filled. */
+static int64_t check_shard_manifests(const char *dir, int64_t count, FILE *rep, int64_t *lines,
+                                     int *files, sp_err *err)
+{
+    *lines = 0;
+    *files = 0;
+    DIR *dh = opendir(dir);
+    if (!dh) return sp_err_set(err, "%s: cannot open (%s)", dir, strerror(errno));
+    int64_t bad = 0;
+    struct dirent *e;
+    while ((e = readdir(dh)) && bad >= 0) {
+        int k, n, used = 0;
+        if (sscanf(e->d_name, "manifest.shard-%d-of-%d.jsonl%n", &k, &n, &used) != 2 || e->d_name[used]) continue;
+        char path[4400], *text = NULL;
+        size_t len = 0;
+        sp_pathf(path, sizeof path, "%s/%s", dir, e->d_name);
+        if (sp_file_read_all(path, &text, &len, err)) { bad = -1; break; }
+        (*files)++;
+        int64_t lineno = 0;
+        for (char *line = text, *end; line < text + len; line = end + 1) {
+            end = memchr(line, '\n', (size_t)(text + len - line));
+            if (!end) end = text + len;
+            lineno++;
+            (*lines)++;
+            const char *why = NULL;
+            char rpath[4096], *rec = NULL;
+            size_t rl = 0;
+            *end = 0;
+            cJSON *j = cJSON_Parse(line);
+            const cJSON *ji = cJSON_GetObjectItemCaseSensitive(j, "index");
+            int64_t idx = cJSON_IsNumber(ji) ? (int64_t)ji->valuedouble : -1;
+            sp_err re;
+            if (idx < 0) why = "not a record";
+            else if (idx >= count) why = "a sample beyond the dataset's count";
+            else if (sp_pathf(rpath, sizeof rpath, "%s/records/%06lld.json", dir, (long long)idx),
+                     sp_file_read_all(rpath, &rec, &rl, &re)) why = "its record is missing";
+            else if (rl != (size_t)(end - line) + 1 || memcmp(rec, line, (size_t)(end - line)))
+                why = "differs from its record (written by another run of the shard?)";
+            if (why && bad++ < 20)
+                fprintf(rep, "manifest: %s line %lld (sample %lld): %s\n", e->d_name, (long long)lineno,
+                        (long long)idx, why);
+            free(rec);
+            cJSON_Delete(j);
+        }
+        free(text);
+    }
+    closedir(dh);
+    return bad;
+}
+
 int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_err *err)
 {
     *missing = 0;
@@ -1466,13 +1569,30 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
                 dir, (long long)*missing, (long long)count);
         for (size_t q = 0; q < ncmds; q++) fprintf(rep, "  %s\n", cmds[q]);
     } else if (!rc) {
-        int64_t listed = 0;
-        rc = write_dataset_level(r, dir, seed, wds, ext, &listed, err);
-        if (!rc)
-            fprintf(rep, "%s: all %lld samples present, every CRC matches; wrote manifest.jsonl "
-                    "(%lld records), splits/, %sREADME.md%s\n", dir, (long long)count,
-                    (long long)listed, wds ? "" : "metadata.jsonl, ",
-                    rcp_bool(r, "outputs.coco") ? ", coco_keypoints.json, view/" : ", view/");
+        int64_t lines = 0, listed = 0;
+        int files = 0;
+        int64_t bad = check_shard_manifests(dir, count, rep, &lines, &files, err);
+        if (bad < 0) {
+            rc = -1;
+        } else if (bad) {
+            /* the records (whose files were just verified) are the truth; a shard manifest
+             * that disagrees was left by another run: the set is not one whole yet */
+            *missing = bad;
+            fprintf(rep, "%s: %lld of %lld lines of the shard manifests disagree with records/ "
+                    "(nothing written); rerun the shards named above with the command that made "
+                    "the set (a complete shard only rewrites its manifest), or delete the stale "
+                    "manifest.shard-*.jsonl of a sharding no longer used, then finalize again\n",
+                    dir, (long long)bad, (long long)lines);
+        } else {
+            rc = write_dataset_level(r, dir, seed, wds, ext, &listed, err);
+            if (!rc)
+                fprintf(rep, "%s: all %lld samples present, every CRC matches; %d shard manifest%s "
+                        "(%lld lines) agree with the records; wrote manifest.jsonl (%lld records), "
+                        "splits/, %s%sREADME.md%s\n", dir, (long long)count, files,
+                        files == 1 ? "" : "s", (long long)lines, (long long)listed,
+                        wds ? "shards/{train,val,test}.txt, " : "", wds ? "" : "metadata.jsonl, ",
+                        rcp_bool(r, "outputs.coco") ? ", coco_keypoints.json, view/" : ", view/");
+        }
     }
     free(cmds);
     rcp_free(r);

@@ -11,6 +11,7 @@
 #include "gen_util.h"
 #include "img.h"
 #include "sp_labels.h"
+#include "sp_paths.h"
 
 static const char *bin, *recipe;
 static char work[4096];
@@ -292,6 +293,93 @@ static void test_webdataset(void)
     cJSON_Delete(y);
 }
 
+/* Webdataset splits: drawn per shard, so every shard holds one split, listed in
+ * shards/{train,val,test}.txt; finalize cross-checks the shard manifests against the records. */
+static void test_wds_splits(void)
+{
+    char d[4200];
+    sp_pathf(d, sizeof d, "%s/wds_splits", work);
+    const char *S = "--set image.width=32 --set image.height=32 --set image.spp=1 --set hair.style=bald "
+                    "--set dataset.split_val=0.3 --set dataset.split_test=0.3 "
+                    "--set dataset.layout=webdataset --set dataset.shard_size=2";
+    REQUIRE(gu_run(NULL, "%s %s -n 24 -o %s %s --shard 0/2 2>/dev/null && %s %s -n 24 -o %s %s --shard 1/2 2>/dev/null"
+                   " && %s finalize %s >/dev/null", bin, recipe, d, S, bin, recipe, d, S, bin, d) == 0,
+            "sharded webdataset run + finalize");
+    static const char *const names[3] = {"train", "val", "test"};
+    int in_list[12] = {0}, nonempty = 0;
+    for (int q = 0; q < 3; q++) {
+        char p[4300];
+        sp_pathf(p, sizeof p, "%s/shards/%s.txt", d, names[q]);
+        char *t = gu_read(p, NULL);
+        REQUIRE(t, "%s missing", p);
+        int lines = 0;
+        for (char *s = t; *s; s++) {
+            int sh = -1;
+            CHECK(sscanf(s, "shard-%06d.tar", &sh) == 1 && sh >= 0 && sh < 12, "%s: bad line '%.20s'", p, s);
+            if (sh >= 0 && sh < 12) {
+                in_list[sh]++;
+                char f[4400];
+                sp_pathf(f, sizeof f, "%s/shards/shard-%06d.tar", d, sh);
+                CHECK(sp_path_exists_file(f), "%s lists %s, which does not exist", p, f);
+            }
+            lines++;
+            s = strchr(s, '\n');
+            if (!s) break;
+        }
+        nonempty += lines > 0;
+        free(t);
+        /* every sample of split q lives in a shard of shards/q.txt */
+        sp_pathf(p, sizeof p, "%s/splits/%s.txt", d, names[q]);
+        char *ids = gu_read(p, NULL), l2[4300];
+        sp_pathf(l2, sizeof l2, "%s/shards/%s.txt", d, names[q]);
+        char *sl = gu_read(l2, NULL);
+        for (char *s = ids; s && *s; s++) {
+            char want[64];
+            snprintf(want, sizeof want, "shard-%06d.tar\n", atoi(s) / 2);
+            CHECK(sl && strstr(sl, want), "sample %d of %s is in %s, not listed in shards/%s.txt", atoi(s),
+                  names[q], want, names[q]);
+            s = strchr(s, '\n');
+            if (!s) break;
+        }
+        free(ids);
+        free(sl);
+    }
+    int once = 1;
+    for (int i = 0; i < 12; i++) once &= in_list[i] == 1;
+    CHECK(once, "every shard in exactly one split's list");
+    CHECK(nonempty >= 2, "12 shards at 40/30/30 %% fall into %d splits (expected >= 2)", nonempty);
+    char p[4300];
+    sp_pathf(p, sizeof p, "%s/README.md", d);
+    char *card = gu_read(p, NULL);
+    CHECK(card && strstr(card, "drawn per shard") && strstr(card, "shards/train.txt"), "the card names the shard lists");
+    free(card);
+
+    /* a shard manifest line that disagrees with its record: finalize exits 5 naming it */
+    sp_pathf(p, sizeof p, "%s/manifest.shard-1-of-2.jsonl", d);
+    size_t len = 0;
+    char *man = gu_read(p, &len);
+    REQUIRE(man && len > 10, "shard manifest");
+    char *crc = strstr(man, "\"crc32\"");
+    REQUIRE(crc, "a crc32 in the shard manifest");
+    char *digit = strpbrk(crc + 8, "0123456789abcdef");
+    REQUIRE(digit, "a crc digit");
+    *digit = *digit == '0' ? '1' : '0';
+    FILE *f = fopen(p, "wb");
+    REQUIRE(f && fwrite(man, 1, len, f) == len && fclose(f) == 0, "rewrite %s", p);
+    char out[4300];
+    sp_pathf(out, sizeof out, "%s/finalize.out", work);
+    int rc = gu_run(NULL, "%s finalize %s >%s 2>&1", bin, d, out);
+    CHECK(rc == 5, "finalize with an inconsistent shard manifest exits %d, expected 5", rc);
+    char *o = gu_read(out, NULL);
+    CHECK(o && strstr(o, "manifest.shard-1-of-2.jsonl line 1") && strstr(o, "differs from its record"),
+          "finalize names the disagreeing manifest line: %s", o ? o : "(no output)");
+    free(o);
+    free(man);
+    /* rerunning the shard (complete: nothing to make) rewrites its manifest; finalize passes */
+    CHECK(gu_run(NULL, "%s %s -n 24 -o %s %s --shard 1/2 2>/dev/null && %s finalize %s >/dev/null", bin,
+                 recipe, d, S, bin, d) == 0, "rerun of the shard, then finalize");
+}
+
 int main(void)
 {
     bin = sp_test_need_env("SPHEAR_BIN");
@@ -307,6 +395,7 @@ int main(void)
     test_files_layout();
     test_splits();
     test_webdataset();
+    test_wds_splits();
     int r = sp_test_result();
     if (r == 0) gu_run(NULL, "rm -rf %s", work);
     return r;
