@@ -330,20 +330,12 @@ typedef struct ctx {
     errs *e;
 } ctx;
 
-static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...)
+/* One error at position p of the file (or of a --set override), "file:line:col: key: msg". */
+static int vverr_pos(const ctx *c, tml_pos p, const char *key, const char *fmt, va_list ap)
 {
     char msg[SP_ERR_MSG];
-    va_list ap;
-    va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
     if (c->is_set) return errs_add(c->e, "--set %s: %s", key, msg);
-    tml_pos p = at != TML_NONE ? tml_node_pos(c->doc, at) : (tml_pos){0, 0};
     return errs_add(c->e, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
 }
 
@@ -354,13 +346,26 @@ static int verr_pos(const ctx *c, tml_pos p, const char *key, const char *fmt, .
     ;
 static int verr_pos(const ctx *c, tml_pos p, const char *key, const char *fmt, ...)
 {
-    char msg[SP_ERR_MSG];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    int rc = vverr_pos(c, p, key, fmt, ap);
     va_end(ap);
-    if (c->is_set) return errs_add(c->e, "--set %s: %s", key, msg);
-    return errs_add(c->e, "%s:%d:%d: %s: %s", c->file, p.line, p.col, key, msg);
+    return rc;
+}
+
+/* The same at a node of the document (TML_NONE: no position, 0:0). */
+static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+static int verr(const ctx *c, tml_node at, const char *key, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int rc = vverr_pos(c, at != TML_NONE ? tml_node_pos(c->doc, at) : (tml_pos){0, 0}, key, fmt, ap);
+    va_end(ap);
+    return rc;
 }
 
 static const char *tname(const ctx *c, tml_node n) { return tml_type_name(tml_node_type(c->doc, n)); }
