@@ -21,8 +21,12 @@
  *   direction, and h = -1 + 2 v with v in [0,1] the position across the width along +y
  *   (wo then has phi_o = pi/2 and h = cos(phi_n), consistent with the definition).
  *
- * The per-fibre terms (variances, logistic scale, tilt) are derived from the parameters on
- * every call; that costs a few dozen flops next to the transcendental work of an evaluation.
+ * Two levels of precomputation keep transcendental functions off the hot path (issue 10):
+ * rt_hair_prep holds what depends on the parameters alone (made once per material), and
+ * rt_hair_point what depends on (h, wo) alone (made once per shading point); the one-shot
+ * rt_hair_eval / _pdf / _sample build both on every call (tests, reference). Mp, Np and the
+ * elementary functions are approximations with stated bounded errors (rt_hairbsdf.c; checked
+ * against exact formulas by tests/render/test_hair_approx.c).
  *
  * Convention: rt_hair_eval returns f(wo, wi) * |cos| already, i.e. sum_p Mp Ap Np per unit
  * solid angle of wi, so the integrator multiplies the incident radiance by it and by no cosine.
@@ -63,6 +67,40 @@ void rt_hair_sample(const rt_hair_params *hp, float h, const float wo[3], const 
 
 /* Solid-angle pdf of rt_hair_sample choosing wi. */
 float rt_hair_pdf(const rt_hair_params *hp, float h, const float wo[3], const float wi[3]);
+
+/* Per-material constants (no pointers: copy freely). */
+typedef struct rt_hair_prep {
+    float sigma_a[3], eta;
+    float v[4], inv_v[4], mp_k[4], e2v[4]; /* variance per lobe, 1/v, 1/(v (1-e^{-2/v})), e^{-2/v} */
+    float s, inv_s, np_k, cdf_lo, cdf_k;   /* logistic scale, 1/(s (cdf(pi)-cdf(-pi))), cdf(-pi), cdf range */
+    float sin2k[3], cos2k[3];              /* sin/cos of 2^k alpha */
+} rt_hair_prep;
+
+/* Per-shading-point state for a given (prep, h, wo). */
+typedef struct rt_hair_point {
+    float sin_o, cos_o, phi_o;
+    float sin_op[4], cos_op[4]; /* theta_o tilted per lobe */
+    float phi_p[3];             /* azimuthal lobe centres */
+    float ap[4][3], ap_pdf[4];
+} rt_hair_point;
+
+void rt_hair_prepare(const rt_hair_params *hp, rt_hair_prep *out);
+void rt_hair_point_setup(const rt_hair_prep *l, float h, const float wo[3], rt_hair_point *out);
+/* f |cos| into f[3] and, if pdf is not NULL, the sampling pdf of wi (one pass for both). */
+void rt_hair_point_eval(const rt_hair_prep *l, const rt_hair_point *g, const float wi[3], float f[3], float *pdf);
+/* As rt_hair_sample, for a prepared point. */
+void rt_hair_point_sample(const rt_hair_prep *l, const rt_hair_point *g, const float u[4], float wi[3],
+                          float weight[3], float *pdf);
+
+/* The approximations, exposed for tests/render/test_hair_approx.c (stated error bounds there and
+ * in rt_hairbsdf.c): Mp for variance v, the trimmed logistic Np(dphi) on [-pi, pi] for scale s,
+ * and the elementary functions (fexp: x in [-87, 88]; flog: normal x > 0; fsincos: |x| < 400). */
+float rt_hair_mp(float cos_i, float cos_o, float sin_i, float sin_o, float v);
+float rt_hair_np(float dphi, float s);
+float rt_hair_fexp(float x);
+float rt_hair_flog(float x);
+float rt_hair_fatan2(float y, float x);
+void rt_hair_fsincos(float x, float *s, float *c);
 
 /* h for a hit on a round fibre: wo and the surface normal n at the hit, both in the local
  * frame above. Returns sin(phi_o - phi_n) clamped to [-1, 1]. */
