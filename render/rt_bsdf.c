@@ -191,8 +191,12 @@ sp_v3 rt_bsdf_eval(const rt_bsdf *b, sp_v3 wo, sp_v3 wi, float *pdf)
     case RT_BSDF_HAIR: {
         sp_v3 lo = to_local(b, wo), li = to_local(b, wi);
         float o[3] = {lo.x, lo.y, lo.z}, i[3] = {li.x, li.y, li.z}, f[3];
-        rt_hair_eval(&b->hp, b->h, o, i, f);
-        *pdf = rt_hair_pdf(&b->hp, b->h, o, i);
+        if (b->hprep) {
+            rt_hair_point_eval(b->hprep, &b->hpt, i, f, pdf);
+        } else {
+            rt_hair_eval(&b->hp, b->h, o, i, f);
+            *pdf = rt_hair_pdf(&b->hp, b->h, o, i);
+        }
         return sp_v3_make(f[0], f[1], f[2]);
     }
     case RT_BSDF_DIELECTRIC: return zero;
@@ -219,7 +223,8 @@ int rt_bsdf_sample(const rt_bsdf *b, sp_v3 wo, const float u[4], sp_v3 *wi, sp_v
     case RT_BSDF_HAIR: {
         sp_v3 lo = to_local(b, wo);
         float o[3] = {lo.x, lo.y, lo.z}, i[3], w[3];
-        rt_hair_sample(&b->hp, b->h, o, u, i, w, pdf);
+        if (b->hprep) rt_hair_point_sample(b->hprep, &b->hpt, u, i, w, pdf);
+        else rt_hair_sample(&b->hp, b->h, o, u, i, w, pdf);
         if (!(*pdf > 0)) return 0;
         *wi = to_world(b, sp_v3_make(i[0], i[1], i[2]));
         *weight = sp_v3_make(w[0], w[1], w[2]);

@@ -41,6 +41,10 @@ typedef struct rt_bsdf {
     /* HAIR (frame: t = x along the fibre, b = y across, n = z) */
     rt_hair_params hp;
     float h;
+    /* HAIR, prepared (rt_hair_prep of hp, and the point for h and the wo given to setup): when
+     * hprep is set, eval and sample use these and assume that same wo. */
+    const rt_hair_prep *hprep;
+    rt_hair_point hpt;
 } rt_bsdf;
 
 /* f |cos| for the pair; *pdf the solid-angle pdf of sampling wi (0 for delta BSDFs). */

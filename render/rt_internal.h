@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "rt.h"
+#include "rt_hairbsdf.h"
 #include "sp_math.h"
 
 /* ---- thread pool ---- */
@@ -64,6 +65,14 @@ typedef struct rt_geom {
     int has_aov_transparent;
 } rt_geom;
 
+/* What rt_scene_add_material derives once per material for the shading hot path. */
+typedef struct rt_mat_cache {
+    rt_hair_params hair_params; /* HAIR: the fibre's parameters */
+    rt_hair_prep hair;          /* HAIR: prepared Chiang constants of them */
+    sp_v3 hair_albedo;          /* HAIR on curves: rt_hair_albedo of hair_params (the AOV) */
+    sp_v3 mesh_albedo;          /* HAIR on meshes: of the melanin at default roughness */
+} rt_mat_cache;
+
 struct rt_scene {
     rt_device *dev;
     RTCScene es;
@@ -72,6 +81,7 @@ struct rt_scene {
     int ngeoms, capgeoms;
     rt_material *mats;
     int nmats, capmats;
+    rt_mat_cache *mcache;   /* capmats, parallel to mats */
     int committed;
 };
 

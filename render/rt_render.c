@@ -204,6 +204,7 @@ typedef struct surf {
     const rt_material *m;
     const rt_geom *g;
     uint16_t label;
+    const rt_mat_cache *mc; /* the material's precomputed shading constants */
 } surf;
 
 static void surf_from_hit(const rt_scene *s, const hit *h, sp_v3 o, sp_v3 d, surf *sf)
@@ -211,6 +212,7 @@ static void surf_from_hit(const rt_scene *s, const hit *h, sp_v3 o, sp_v3 d, sur
     const rt_geom *g = &s->geoms[h->geom];
     sf->g = g;
     sf->m = &s->mats[g->prim_material[h->prim]];
+    sf->mc = &s->mcache[g->prim_material[h->prim]];
     sf->label = g->prim_label[h->prim];
     sf->p = sp_v3_add(o, sp_v3_scale(d, h->t));
     sf->has_uv = 0;
@@ -315,10 +317,8 @@ static sp_v3 setup_bsdf(const surf *sf, sp_v3 wo, rt_bsdf *b, sp_v3 *aov_normal)
             b->kind = RT_BSDF_HAIR;
             b->t = x; b->b = y; b->n = z;
             b->ng = sf->ng;
-            rt_hair_params_from_melanin(m->eumelanin, m->pheomelanin, &b->hp);
-            if (m->hair_roughness > 0) b->hp.beta_m = m->hair_roughness;
-            if (m->hair_azimuthal_roughness > 0) b->hp.beta_n = m->hair_azimuthal_roughness;
-            b->hp.alpha = m->cuticle_tilt_deg;
+            b->hp = sf->mc->hair_params;
+            b->hprep = &sf->mc->hair;
             /* h from the hit's surface normal in the local frame (round curves), or across
              * the ribbon (flat: Embree's normal faces the ray, so h is 0 there: use v). */
             sp_v3 nl = v3(sp_v3_dot(sf->ng, x), sp_v3_dot(sf->ng, y), sp_v3_dot(sf->ng, z));
@@ -330,18 +330,15 @@ static sp_v3 setup_bsdf(const surf *sf, sp_v3 wo, rt_bsdf *b, sp_v3 *aov_normal)
             } else {
                 b->h = rt_hair_h_from_normal(wol, nla);
             }
+            rt_hair_point_setup(b->hprep, b->h, wol, &b->hpt);
             *aov_normal = sf->ng;
-            return rt_hair_albedo(&b->hp);
+            return sf->mc->hair_albedo;
         }
         /* other materials on curves: a diffuse tube */
     }
     float rough;
     sp_v3 alb = surf_albedo(sf, &rough);
-    if (m->type == RT_MAT_HAIR) {
-        rt_hair_params hp;
-        rt_hair_params_from_melanin(m->eumelanin, m->pheomelanin, &hp);
-        alb = rt_hair_albedo(&hp);
-    }
+    if (m->type == RT_MAT_HAIR) alb = sf->mc->mesh_albedo;
     rt_bsdf_layered_from_material(b, m, alb, rough);
     /* two-sided: put both normals on wo's side */
     sp_v3 ng = sf->ng, ns = sf->ns;

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rt_bsdf.h"
 #include "rt_internal.h"
 
 /* ---- textures ---- */
@@ -127,6 +128,9 @@ int rt_scene_add_material(rt_scene *s, const rt_material *mat, sp_err *err)
         rt_material *n = realloc(s->mats, (size_t)cap * sizeof *n);
         if (!n) return sp_err_set(err, "rt_scene_add_material: out of memory");
         s->mats = n;
+        rt_mat_cache *mc = realloc(s->mcache, (size_t)cap * sizeof *mc);
+        if (!mc) return sp_err_set(err, "rt_scene_add_material: out of memory");
+        s->mcache = mc;
         s->capmats = cap;
     }
     rt_material m = *mat;
@@ -134,6 +138,21 @@ int rt_scene_add_material(rt_scene *s, const rt_material *mat, sp_err *err)
     if (m.normal_tex) m.normal_tex->refs++;
     if (m.roughness_tex) m.roughness_tex->refs++;
     s->mats[s->nmats] = m;
+    rt_mat_cache *mc = &s->mcache[s->nmats];
+    memset(mc, 0, sizeof *mc);
+    if (m.type == RT_MAT_HAIR) {
+        rt_hair_params hp;
+        rt_hair_params_from_melanin(m.eumelanin, m.pheomelanin, &hp);
+        sp_v3 mesh_alb = rt_hair_albedo(&hp); /* on meshes: the melanin's default roughness */
+        if (m.hair_roughness > 0) hp.beta_m = m.hair_roughness;
+        if (m.hair_azimuthal_roughness > 0) hp.beta_n = m.hair_azimuthal_roughness;
+        hp.alpha = m.cuticle_tilt_deg;
+        rt_hair_prepare(&hp, &mc->hair);
+        mc->hair_params = hp;
+        sp_v3 alb = rt_hair_albedo(&hp);
+        mc->hair_albedo = alb;
+        mc->mesh_albedo = mesh_alb;
+    }
     return s->nmats++;
 }
 
@@ -208,6 +227,7 @@ void rt_scene_free(rt_scene *s)
     for (int i = 0; i < s->nmats; i++) mat_release(&s->mats[i]);
     free(s->geoms);
     free(s->mats);
+    free(s->mcache);
     if (s->es) rtcReleaseScene(s->es);
     free(s);
 }
