@@ -240,6 +240,14 @@ typedef struct rt_settings {
         RT_STRATEGY_LIGHT_ONLY = 1, /* env only by light sampling (tests) */
         RT_STRATEGY_BSDF_ONLY = 2   /* env only by BSDF sampling (tests) */
     } strategy;
+    /* Bounded hair-hair multiple scattering (issue 10; docs/render.md "Hair bounces"): from a
+     * path's K-th hair scattering event on, the usual Russian roulette (survival probability
+     * min(max throughput channel, 0.95)) runs at every vertex whatever rr_depth says. A hair
+     * bounce keeps roughly the fibre's attenuation (dark hair ~0.05-0.3), so most paths end
+     * there and the survivors carry a throughput of ~1: unbiased (the same mean image), more
+     * noise only in the multiply-scattered light of dark hair, which is dim.
+     * K = hair_bounces; 0 = RT_HAIR_BOUNCES_DEFAULT, < 0 = off (roulette from rr_depth only). */
+    int hair_bounces;
     /* Optional: called from the render threads after each finished tile with the tiles done
      * so far and the total (for a progress display; must be thread-safe and quick). It never
      * changes what is rendered. */
@@ -250,6 +258,9 @@ typedef struct rt_settings {
 /* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp, no
  * progress callback. */
 rt_settings rt_settings_default(void);
+
+/* rt_settings.hair_bounces = 0 means this K. */
+#define RT_HAIR_BOUNCES_DEFAULT 1
 
 /* Output planes, all width*height (x3 for rgb, normal, tmpl, albedo), row-major.
  * - rgb: scene-linear Rec.709 radiance, box-filtered over the pixel (coverage-weighted).

@@ -417,6 +417,7 @@ typedef struct path {
     float prev_pdf;     /* the BSDF pdf of the last sampled direction */
     int passes;         /* straight crossings on this segment */
     uint64_t rays, shadow;
+    int hair;           /* hair scattering events so far (rt_settings.hair_bounces) */
 } path;
 
 /* Adds beta x to the path's radiance; after the first vertex clamped to clamp_indirect. */
@@ -505,7 +506,11 @@ static int path_continue(const render_ctx *c, path *pt, const surf *sf, const rt
     pt->prev_pdf = pdf;
     if (!delta) pt->nonspec = 1;
     pt->depth++;
-    if (pt->depth >= c->st->rr_depth) {
+    int kmax = c->st->hair_bounces == 0 ? RT_HAIR_BOUNCES_DEFAULT : c->st->hair_bounces;
+    int rr = pt->depth >= c->st->rr_depth;
+    /* from the K-th hair bounce on, roulette whatever the depth (rt.h, hair_bounces) */
+    if (b->kind == RT_BSDF_HAIR && kmax > 0 && ++pt->hair >= kmax) rr = 1;
+    if (rr) {
         float q = max3(pt->beta);
         q = q > 0.95f ? 0.95f : q;
         if (sp_rng_f01(&smp->rng) >= q) return 0;
