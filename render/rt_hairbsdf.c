@@ -24,7 +24,8 @@
  * - exp, log, sin/cos, atan2 and asin are inline polynomial approximations (below) with stated
  *   relative/absolute errors of ~1e-6 or better; tests/render/test_hair_approx.c checks Mp, Np
  *   and the whole f against double-precision exact formulas over a grid of angles and
- *   roughnesses (Mp, Np within 2e-5 relative, f within 1e-4 relative). */
+ *   roughnesses (Mp within 1e-3 and Np within 1e-4 relative, both dominated by float rounding
+ *   of the exponent at the lowest roughness; f within 2e-4 of its largest channel). */
 #include "rt_hairbsdf.h"
 
 #include <math.h>
