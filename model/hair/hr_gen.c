@@ -625,19 +625,58 @@ static void strand_frizz(float *pts, int k, float frizz, uint64_t seed, uint64_t
     }
 }
 
-/* scalp hair stays out of the face below the brows (bangs end above them): the series smooths
- * the guides' own face avoidance, so enforce it on the result; and out of the head */
-static void strand_keep_out(const hr_posed *posed, float *pts, int k, float radius_m)
+/* Scalp hair stays out of the face between the brows and the chin (bangs end above the brows):
+ * the series smooths the guides' own face avoidance, so it is enforced on every strand, and on
+ * every clump guide before strands are pulled towards it. The rule is per strand, not per point:
+ * a strand keeps one side (the side its points in front of the face lean to, else its root's),
+ * so a wavy strand near the midline cannot zig-zag from cheek to cheek (a point-wise nearest side
+ * made long segments across the forehead, nose and cheeks: the "wire cage"). A point is moved
+ * out to a half-width that grows with how deep it was (order is kept, so the hair beside the face
+ * is a layer, not a sheet), weighted by a smooth fade in height and depth: the old hard clamp to
+ * the planes |x| = 7.5 cm between two straight height bounds stacked every such strand into one
+ * plane, the faint translucent rectangular panel in front of the cheeks, chin and neck. */
+#define FACE_HALF_W 0.075f /* template metres */
+static float face_weight(const float l[3])
 {
+    return smooth01((0.062f - l[1]) / 0.008f) * smooth01((l[1] + 0.13f) / 0.03f) * smooth01(l[2] / 0.015f) *
+           smooth01((FACE_HALF_W + 0.05f - fabsf(l[0])) / 0.03f);
+}
+
+static void strand_keep_out(const hr_posed *posed, float *pts, int k, float radius_m, uint64_t key)
+{
+    float loc[HR_NPTS * 3], lean = 0.f;
+    int any = 0;
+    hr_posed_to_local(posed, pts, loc);
     for (int q = 1; q < k; q++) {
-        float l[3];
-        hr_posed_to_local(posed, pts + q * 3, l);
-        if (l[1] < 0.04f && l[1] > -0.10f && l[2] > 0.f && fabsf(l[0]) < 0.075f) {
-            l[0] = l[0] >= 0.f ? 0.075f : -0.075f;
-            hr_posed_to_world(posed, l, pts + q * 3);
-        }
-        hr_posed_push_out(posed, pts + q * 3, 0.0008f + radius_m);
+        hr_posed_to_local(posed, pts + q * 3, loc + q * 3);
+        float w = face_weight(loc + q * 3);
+        lean += w * loc[q * 3];
+        any |= w > 0.f;
     }
+    if (any) {
+        float side;
+        if (fabsf(lean) > 1e-4f) side = lean > 0.f ? 1.f : -1.f;
+        else if (fabsf(loc[0]) > 1e-4f) side = loc[0] > 0.f ? 1.f : -1.f;
+        else side = (key & 1u) ? 1.f : -1.f;
+        for (int q = 1; q < k; q++) {
+            float *l = loc + q * 3, w = face_weight(l), pen = FACE_HALF_W - side * l[0];
+            if (w <= 0.f || pen <= 0.f || side * l[0] < -FACE_HALF_W) continue; /* beside the face on the far side */
+            l[0] += w * side * 1.3f * pen;
+        }
+        /* a long strand has few points (12 for 50 cm): a segment between two points beside the
+         * face can still cross it, so the segments' midpoints are pushed too (both ends) */
+        for (int pass = 0; pass < 2; pass++)
+            for (int q = 1; q < k; q++) {
+                float *a = loc + (q - 1) * 3, *b = loc + q * 3;
+                float mid[3] = {0.5f * (a[0] + b[0]), 0.5f * (a[1] + b[1]), 0.5f * (a[2] + b[2])};
+                float w = face_weight(mid), pen = FACE_HALF_W - side * mid[0];
+                if (w <= 0.f || pen <= 0.f) continue;
+                if (q > 1) a[0] += w * side * 1.3f * pen;
+                b[0] += w * side * 1.3f * pen * (q > 1 ? 1.f : 2.f);
+            }
+        for (int q = 1; q < k; q++) hr_posed_to_world(posed, loc + q * 3, pts + q * 3);
+    }
+    for (int q = 1; q < k; q++) hr_posed_push_out(posed, pts + q * 3, 0.0008f + radius_m);
 }
 
 int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s, const hr_posed *posed,
@@ -697,6 +736,7 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
                 if (!cstate[cc]) {
                     float cu = ((float)ci + 0.2f + 0.6f * hash01(seed, 4, cc)) / CLUMP_RES, cv = ((float)cj + 0.2f + 0.6f * hash01(seed, 5, cc)) / CLUMP_RES;
                     cstate[cc] = eval_at(&e, cu, cv, g, NULL) ? 2 : 1;
+                    if (cstate[cc] == 1) strand_keep_out(posed, g, k, 0.f, cc);
                 }
                 if (cstate[cc] == 1)
                     for (int q = 1; q < k; q++) {
@@ -707,7 +747,7 @@ int hr_style_evaluate(const hr_style *st, const hr_params *p, const hr_scalp *s,
             /* curl: a helix about the strand, after evaluation */
             if (curl > 0.f) strand_curl(pts, k, n, curl, turns, seed, cell);
             if (frizz > 0.f) strand_frizz(pts, k, frizz, seed, cell);
-            strand_keep_out(posed, pts, k, p->radius_m);
+            strand_keep_out(posed, pts, k, p->radius_m, cell);
             if (reserve(out, 1, k, err)) { rc = -1; break; }
             float eu, ph;
             strand_colour(p, cell, &eu, &ph);
