@@ -32,9 +32,17 @@ long sc_hair_lod_budget(float face_px)
     return budget < 2000 ? 2000 : budget;
 }
 
+/* Coverage-preserving level of detail: the kept strands are widened by n / kept, which keeps the
+ * mean coverage (count x width x length), but few wide strands leave the same mean with more
+ * variance: at 256^2 a 33k-strand style cut to ~10k strands widened 3.3x (on top of sc_hair_widen)
+ * read as a sparse mesh with see-through gaps over the scalp. So the LOD never widens by more than
+ * SC_HAIR_LOD_MAX_WIDEN: it keeps max(budget, n / SC_HAIR_LOD_MAX_WIDEN) strands. */
 int sc_hair_lod(const hr_strands *src, float face_px, uint64_t seed, hr_strands *dst, sp_err *err)
 {
-    return hr_strands_lod(src, sc_hair_lod_budget(face_px), seed, dst, err);
+    long nh = 0;
+    for (int i = 0; i < src->nstrands; i++) nh += src->label[i] == SP_LABEL_HAIR;
+    long budget = sc_hair_lod_budget(face_px), floor_n = (long)ceilf((float)nh / SC_HAIR_LOD_MAX_WIDEN);
+    return hr_strands_lod(src, budget > floor_n ? budget : floor_n, seed, dst, err);
 }
 
 typedef struct bin_table {

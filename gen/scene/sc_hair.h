@@ -4,7 +4,9 @@
  * - Widening: the styles grow ~20-30k scalp strands, a real head has ~100k; every scalp
  *   strand is widened (at most 4x) to the coverage of a full head.
  * - Level of detail: strands in proportion to the head's area on screen (a 140-pixel face keeps
- *   ~10k scalp strands; at least 2000), each widened so coverage is kept (hr_strands_lod).
+ *   ~10k scalp strands; at least 2000), each widened so coverage is kept (hr_strands_lod), but
+ *   never by more than SC_HAIR_LOD_MAX_WIDEN: at least n / SC_HAIR_LOD_MAX_WIDEN strands stay, so
+ *   the scalp reads as a mass and not a sparse mesh of a few wide strands (see sc_hair_lod).
  * - Colour: one HAIR material per melanin bin (log-spaced eumelanin, linear pheomelanin, 1/6
  *   steps), so the strands of one head share a handful of materials while per-strand colour
  *   variation and grey strands survive. There are as many bins as distinct bins occur: none
@@ -24,6 +26,7 @@
 
 #define SC_HAIR_BASIS RT_CURVE_LINEAR
 #define SC_HAIR_FULL_HEAD 100000 /* scalp strands of a real head */
+#define SC_HAIR_LOD_MAX_WIDEN 2.f /* the level of detail widens the kept strands by at most this */
 
 /* Widens the scalp strands (label SP_LABEL_HAIR) of s in place to full-head coverage; returns
  * the factor applied (1 when there are none or enough). */
