@@ -108,6 +108,13 @@ void col_display_apply_dither(const col_display *d, const float *rgb_linear,
 /* Display value (in [0,1], before quantisation) of one linear RGB triple; for tests. */
 void col_display_apply1(const col_display *d, const float rgb_linear[3], float out[3]);
 
+/* The inverse of the view: npix display-referred RGB triples in [0,1] (interleaved) to
+ * scene-linear Rec.709 (rgb_linear may equal display). For values the forward transform
+ * produces, col_display_apply of the result gives them back (up to float rounding; "aces":
+ * OCIO's inverse of the output transform). 0, or -1 with err filled when OCIO has no inverse. */
+int col_display_unapply(const col_display *d, const float *display, int npix, float *rgb_linear,
+                        sp_err *err);
+
 #ifdef __cplusplus
 }
 #endif

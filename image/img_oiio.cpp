@@ -376,6 +376,7 @@ struct col_display {
     std::string view;
     bool raw = false;
     OCIO::ConstCPUProcessorRcPtr cpu;
+    OCIO::ConstCPUProcessorRcPtr inv; /* display -> linear (col_display_unapply); null if none */
 };
 
 namespace {
@@ -527,6 +528,14 @@ extern "C" col_display *col_display_new(const char *view, sp_err *err)
                 cfg->getProcessor("lin_rec709", "sRGB", view, OCIO::TRANSFORM_DIR_FORWARD);
             d->cpu = proc->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32,
                                                     OCIO::OPTIMIZATION_LOSSLESS);
+            try {
+                OCIO::ConstProcessorRcPtr ip =
+                    cfg->getProcessor("lin_rec709", "sRGB", view, OCIO::TRANSFORM_DIR_INVERSE);
+                d->inv = ip->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32,
+                                                      OCIO::OPTIMIZATION_LOSSLESS);
+            } catch (const std::exception &) {
+                d->inv = nullptr; /* col_display_unapply reports it */
+            }
         }
         return d;
     } catch (const std::exception &e) {
@@ -561,4 +570,26 @@ extern "C" void col_display_apply1(const col_display *d, const float rgb_linear[
         }
     }
     for (int c = 0; c < 3; c++) out[c] = std::min(1.0f, std::max(0.0f, b[c]));
+}
+
+extern "C" int col_display_unapply(const col_display *d, const float *display, int npix, float *rgb_linear,
+                                   sp_err *err)
+{
+    if (d->raw) {
+        std::memmove(rgb_linear, display, sizeof(float) * 3 * (size_t)npix);
+        return 0;
+    }
+    if (!d->inv) return sp_err_set(err, "display view '%s' has no inverse in OpenColorIO", d->view.c_str());
+    if (rgb_linear != display) std::memmove(rgb_linear, display, sizeof(float) * 3 * (size_t)npix);
+    try {
+        const int CH = 4096;
+        for (int p0 = 0; p0 < npix; p0 += CH) {
+            int n = std::min(CH, npix - p0);
+            OCIO::PackedImageDesc desc(rgb_linear + 3 * (size_t)p0, n, 1, 3);
+            d->inv->apply(desc);
+        }
+    } catch (const std::exception &e) {
+        return sp_err_set(err, "display view '%s': inverse: OpenColorIO: %s", d->view.c_str(), e.what());
+    }
+    return 0;
 }

@@ -214,6 +214,26 @@ typedef struct rt_camera {
     float fx, fy, cx, cy; /* pixels */
     float R[3][3];        /* world -> camera rotation, row-major */
     float t[3];           /* x_c = R x_w + t */
+    /* Thin lens (defocus). Zero (a memset camera) is the pinhole. With aperture_radius > 0 and
+     * focus_distance > 0, every path sample leaves a point of the lens disc of that radius
+     * (scene units, in the camera's x-y plane about the centre; one sampler pair per sample,
+     * deterministic like the rest) towards the point where the pinhole ray through its pixel
+     * position meets the plane z_c = focus_distance (scene units). Points on that plane stay
+     * sharp; a point at depth z is blurred into a disc of diameter
+     * 2 aperture_radius fx |1/z - 1/focus_distance| pixels (the circle of confusion; the image
+     * scale stays the pinhole's fx). aperture_radius > 0 with focus_distance <= 0 is a
+     * pinhole. */
+    float aperture_radius, focus_distance;
+    /* Camera shake over the shutter (motion blur). Zero is a still camera. A rotation vector in
+     * camera space (axis times angle, radians) swept over the shutter: the sample at shutter
+     * time tau in [-1/2, 1/2) (one more sampler value) sees the camera turned by the rotation
+     * tau * motion_rot about its centre, i.e. world -> camera exp(tau [w])^T R. A small
+     * rotation about the camera y axis streaks the image by about fx |w| pixels along x.
+     * The exact planes (depth, tmpl, label), rt_camera_project and rt_visibility use the
+     * pinhole ray through the lens centre at the shutter centre (tau = 0), so labels and
+     * landmarks are those of the sharp pinhole camera: exact for geometry at the focus plane,
+     * while the RGB, alpha, albedo and normal planes show the defocus and motion. */
+    float motion_rot[3];
 } rt_camera;
 
 enum rt_background {

@@ -122,6 +122,63 @@ static sp_v3 cam_dir(const rt_camera *c, float u, float v)
               c->R[0][2] * x + c->R[1][2] * y + c->R[2][2]);
 }
 
+/* Does the camera have a thin lens or motion (rt.h)? Zero: the pinhole, today's rays. */
+static int cam_lens_on(const rt_camera *c) { return c->aperture_radius > 0 && c->focus_distance > 0; }
+static int cam_motion_on(const rt_camera *c)
+{
+    return c->motion_rot[0] != 0 || c->motion_rot[1] != 0 || c->motion_rot[2] != 0;
+}
+
+/* v rotated about axis w by |w| radians (Rodrigues). */
+static sp_v3 rot_vec(sp_v3 w, sp_v3 v)
+{
+    float th = sp_v3_len(w);
+    if (!(th > 0)) return v;
+    sp_v3 k = sp_v3_scale(w, 1.0f / th);
+    float cs = cosf(th), sn = sinf(th);
+    return sp_v3_add(sp_v3_add(sp_v3_scale(v, cs), sp_v3_scale(sp_v3_cross(k, v), sn)),
+                     sp_v3_scale(k, sp_v3_dot(k, v) * (1.0f - cs)));
+}
+
+/* Primary ray through continuous pixel (u, v) of a camera with a thin lens and/or motion
+ * (rt.h): the lens point from one sampler pair (concentric disc mapping, Shirley-Chiu), the
+ * shutter time from the next (first value); both are drawn only when the effect is on. In
+ * camera space the ray leaves lens point L = (a dx, a dy, 0) towards the point of the pinhole
+ * ray at z = focus_distance, then the shutter's rotation exp(tau w), tau in [-1/2, 1/2),
+ * turns both about the camera centre. d is normalised. */
+static void cam_ray(const rt_camera *c, sp_v3 center, float u, float v, rt_sampler *smp, sp_v3 *o, sp_v3 *d)
+{
+    sp_v3 p = v3((u - c->cx) / c->fx, (v - c->cy) / c->fy, 1.0f), l = v3(0, 0, 0);
+    if (cam_lens_on(c)) {
+        float a, b;
+        rt_sampler_2d(smp, &a, &b);
+        a = 2.0f * a - 1.0f;
+        b = 2.0f * b - 1.0f;
+        float r = 0, phi = 0;
+        if (a != 0 || b != 0) {
+            if (fabsf(a) > fabsf(b)) { r = a; phi = (float)SP_PI * 0.25f * (b / a); }
+            else { r = b; phi = (float)SP_PI * 0.5f - (float)SP_PI * 0.25f * (a / b); }
+        }
+        l = v3(c->aperture_radius * r * cosf(phi), c->aperture_radius * r * sinf(phi), 0);
+        p = sp_v3_sub(sp_v3_scale(p, c->focus_distance), l);
+    }
+    if (cam_motion_on(c)) {
+        float t, unused;
+        rt_sampler_2d(smp, &t, &unused);
+        sp_v3 w = sp_v3_scale(v3(c->motion_rot[0], c->motion_rot[1], c->motion_rot[2]), t - 0.5f);
+        p = rot_vec(w, p);
+        l = rot_vec(w, l);
+    }
+    /* camera -> world: R^T */
+    sp_v3 lw = v3(c->R[0][0] * l.x + c->R[1][0] * l.y + c->R[2][0] * l.z,
+                  c->R[0][1] * l.x + c->R[1][1] * l.y + c->R[2][1] * l.z,
+                  c->R[0][2] * l.x + c->R[1][2] * l.y + c->R[2][2] * l.z);
+    *o = sp_v3_add(center, lw);
+    *d = sp_v3_norm(v3(c->R[0][0] * p.x + c->R[1][0] * p.y + c->R[2][0] * p.z,
+                       c->R[0][1] * p.x + c->R[1][1] * p.y + c->R[2][1] * p.z,
+                       c->R[0][2] * p.x + c->R[1][2] * p.y + c->R[2][2] * p.z));
+}
+
 /* ---- rays ---- */
 
 static inline float int_as_float(int32_t i) { float f; memcpy(&f, &i, 4); return f; }
@@ -538,6 +595,8 @@ static void trace_sample(const render_ctx *c, int px, int py, size_t pix, int k,
     memset(&pt, 0, sizeof pt);
     pt.o = c->cam_o;
     pt.d = sp_v3_norm(cam_dir(c->cam, (float)px + jx, (float)py + jy));
+    if (cam_lens_on(c->cam) || cam_motion_on(c->cam))
+        cam_ray(c->cam, c->cam_o, (float)px + jx, (float)py + jy, &smp, &pt.o, &pt.d);
     pt.L = v3(0, 0, 0);
     pt.beta = v3(1, 1, 1);
     pt.prev_delta = 1;

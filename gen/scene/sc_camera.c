@@ -6,6 +6,7 @@
 #include "sc_camera.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "sp_math.h"
 
@@ -28,6 +29,7 @@ void sc_camera_orbit(rt_camera *cam, int width, int height, const sc_orbit *o, f
     sp_v3 xr = sp_v3_add(sp_v3_scale(xc, cosf(roll)), sp_v3_scale(yc, sinf(roll)));
     sp_v3 yr = sp_v3_sub(sp_v3_scale(yc, cosf(roll)), sp_v3_scale(xc, sinf(roll)));
     float fy = sc_camera_focal(height, o->fov_deg);
+    memset(cam, 0, sizeof *cam); /* no lens, no motion (sc_camera_lens adds them) */
     cam->width = width;
     cam->height = height;
     cam->fx = cam->fy = fy;
@@ -72,4 +74,35 @@ float sc_face_pixels(const rt_camera *cam, const hm_head *h)
     rt_camera_project(cam, h->lm3d + 3 * 10, &u0, &v0, &z);
     rt_camera_project(cam, h->lm3d + 3 * 152, &u1, &v1, &z);
     return hypotf(u1 - u0, v1 - v0);
+}
+
+float sc_camera_lens_focal_m(const rt_camera *cam)
+{
+    return SC_SENSOR_HEIGHT_M * cam->fy / (float)cam->height;
+}
+
+void sc_camera_lens(rt_camera *cam, const sc_lens *lens)
+{
+    cam->aperture_radius = 0;
+    cam->focus_distance = 0;
+    cam->motion_rot[0] = cam->motion_rot[1] = cam->motion_rot[2] = 0;
+    if (lens->fstop > 0 && lens->focus_dist > 0) {
+        cam->aperture_radius = 0.5f * sc_camera_lens_focal_m(cam) / lens->fstop;
+        cam->focus_distance = lens->focus_dist;
+    }
+    if (lens->motion_px > 0) {
+        /* a turn about the camera axis perpendicular to the streak: the image centre moves
+         * fx tan(theta) = motion_px pixels along (cos a, sin a) over the shutter */
+        float th = atanf(lens->motion_px / cam->fx), a = lens->motion_angle_deg * SP_DEG2RAD;
+        cam->motion_rot[0] = -th * sinf(a);
+        cam->motion_rot[1] = th * cosf(a);
+        cam->motion_rot[2] = 0;
+    }
+}
+
+float sc_camera_depth(const rt_camera *cam, const float p[3])
+{
+    float u, v, z;
+    rt_camera_project(cam, p, &u, &v, &z);
+    return z;
 }

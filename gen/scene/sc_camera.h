@@ -42,4 +42,29 @@ float sc_face_fill_distance(float face_height, float fy, float fill, int height)
 /* The face's height on screen (point 10 to point 152, pixels): the hair level of detail. */
 float sc_face_pixels(const rt_camera *cam, const hm_head *h);
 
+/* ---- lens and shutter ---- */
+
+/* The nominal sensor the f-number refers to: full-frame 35 mm, 24 mm high. A camera whose
+ * vertical field of view covers SC_SENSOR_HEIGHT_M has the lens focal length
+ * f = SC_SENSOR_HEIGHT_M fy / height (metres; 30 degrees: 44.8 mm). */
+#define SC_SENSOR_HEIGHT_M 0.024f
+
+typedef struct sc_lens {
+    float fstop;            /* f-number N; <= 0: pinhole */
+    float focus_dist;       /* camera-space depth of the plane in focus (world units, metres) */
+    float motion_px;        /* shake over the shutter: the image centre moves this many pixels */
+    float motion_angle_deg; /* direction of that streak in the image (0 = +x, 90 = +y down) */
+} sc_lens;
+
+/* Lens focal length in metres of cam on the nominal sensor. */
+float sc_camera_lens_focal_m(const rt_camera *cam);
+
+/* Sets cam's thin lens (aperture radius f / (2N) in world units, metres as the generator
+ * uses them, focused at lens->focus_dist) and shutter rotation from lens; fields of a
+ * zero sc_lens leave the pinhole. */
+void sc_camera_lens(rt_camera *cam, const sc_lens *lens);
+
+/* Camera-space depth z_c of a world point (negative behind the camera). */
+float sc_camera_depth(const rt_camera *cam, const float p[3]);
+
 #endif
