@@ -58,6 +58,10 @@ int pl_stage_evaluate(pl_pipeline *p, const smp_sample *s, sp_err *err);
 int pl_stage_scene(pl_pipeline *p, const smp_sample *s, sp_err *err);
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err);
 void pl_stage_landmarks(pl_pipeline *p);
+/* pipeline_sensor.c: the thin lens and shutter on res.cam (after the scene, before render);
+ * the sensor's steps on the rendered RGB (after render, before writing). */
+void pl_stage_lens(pl_pipeline *p, const smp_sample *s);
+int pl_stage_sensor(pl_pipeline *p, const smp_sample *s, sp_err *err);
 
 /* The appearance raster at resolution res (rebuilt only when res changes). */
 int pl_raster_ensure(pl_pipeline *p, int res, sp_err *err);

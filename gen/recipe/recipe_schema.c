@@ -33,6 +33,8 @@ static const char *const facial_hair[] = {"none", "stubble", "moustache", "goate
 static const char *const hdris[] = {"city", "courtyard", "forest", "interior", "night",
                                     "studio", "sunrise", "sunset", NULL};
 static const char *const bg_modes[] = {"hdri", "color", "hdri_blur", NULL};
+/* img_sensor's response curves (image/img_sensor.h; the recipe library does not link it) */
+static const char *const responses[] = {"linear", "contrast", "flat", "filmic", NULL};
 
 #define BIG 1e15 /* "no practical bound" for integers (exact in a double) */
 
@@ -48,6 +50,8 @@ const rcp_section rcp_sections[] = {
     {"teeth", "procedural teeth"},
     {"lighting", "HDRI environment and an optional key light"},
     {"background", "what is seen behind the head"},
+    {"sensor", "the camera's processing after the lens: exposure, noise, white balance, tone "
+               "curve, JPEG artefacts (RGB only: labels, masks and landmarks do not change)"},
 };
 const int rcp_sections_len = (int)(sizeof rcp_sections / sizeof rcp_sections[0]);
 
@@ -120,6 +124,18 @@ const rcp_key rcp_schema[] = {
     {"camera.fov_deg", RCP_DIST, "30", 1, 150, NULL, 0, 0, "vertical field of view in degrees"},
     {"camera.principal_jitter_px", RCP_DIST, "0", -4096, 4096, NULL, 0, 0,
      "principal point offset in pixels, drawn independently for x and y"},
+    {"camera.aperture_fstop", RCP_DIST, "0", 0, 1024, NULL, 0, 0,
+     "thin-lens defocus: f-number N of a lens of focal length f = 24 mm x fy / height (the "
+     "field of view on a full-frame sensor 24 mm high; 30 degrees: 44.8 mm), aperture radius "
+     "f / (2N) in metres; 0 = pinhole (sharp everywhere). Labels and landmarks are the pinhole's"},
+    {"camera.focus_offset_m", RCP_DIST, "0", -10, 10, NULL, 0, 0,
+     "focus distance minus the face centre's depth in metres (the lens focuses on the face "
+     "centre at 0; + = behind it)"},
+    {"camera.motion_blur_px", RCP_DIST, "0", 0, 1024, NULL, 0, 0,
+     "camera shake: a rotation over the shutter that moves the image centre this many pixels "
+     "(a streak centred on the sharp image, which labels and landmarks follow); 0 = none"},
+    {"camera.motion_blur_angle_deg", RCP_DIST, "{ uniform = [0, 180] }", -360, 360, NULL, 0, 0,
+     "direction of the camera-shake streak in the image in degrees (0 = along x, 90 = along y)"},
 
     {"head.identity_scale", RCP_DIST, "1.0", 0, 3, NULL, 0, 0,
      "multiplies the N(0,1) identity PCA weights (0 = the mean face)"},
@@ -211,5 +227,28 @@ const rcp_key rcp_schema[] = {
      "\"hdri\": the environment; \"color\": background.color; \"hdri_blur\": a blurred environment"},
     {"background.color", RCP_FLOATS, "[0.5, 0.5, 0.5]", 0, 1, NULL, 3, 0,
      "linear RGB background (mode = \"color\")"},
+
+    {"sensor.exposure_ev", RCP_DIST, "0", -16, 16, NULL, 0, 0,
+     "exposure in stops: linear RGB times 2^ev (first of the sensor steps)"},
+    {"sensor.noise_shot", RCP_DIST, "0", 0, 10, NULL, 0, 0,
+     "shot noise: Poisson-Gaussian sensor noise in linear light (after exposure), variance "
+     "noise_shot * x + noise_read^2 for a linear value x; noise_shot is the linear value of one "
+     "photo-electron (e.g. 0.002); 0 = none"},
+    {"sensor.noise_read", RCP_DIST, "0", 0, 10, NULL, 0, 0,
+     "read noise: its standard deviation in linear units (e.g. 0.002); 0 = none"},
+    {"sensor.white_balance_kelvin", RCP_DIST, "0", 0, 25000, NULL, 0, 0,
+     "white balance: the colour temperature in kelvin the camera assumes the light has (it "
+     "divides by that black body's colour, luminance kept): lower than the light's makes the "
+     "image bluer, higher warmer; 0 = off (1667-25000 used, clamped)"},
+    {"sensor.white_balance_tint", RCP_DIST, "0", -2, 2, NULL, 0, 0,
+     "white balance tint: the assumed illuminant's green times 2^tint (+ = more magenta image, "
+     "- = greener); used with white_balance_kelvin > 0"},
+    {"sensor.response", RCP_CHOICE, "\"linear\"", 0, 0, responses, 0, 0,
+     "camera tone curve in linear light before the display transform: \"linear\" (none), "
+     "\"contrast\" 0.18 (x/0.18)^1.2, \"flat\" 0.18 (x/0.18)^0.8, \"filmic\" "
+     "x (1 + x/16) / (1 + x) (linear 4 reaches white)"},
+    {"sensor.jpeg_quality", RCP_DIST, "0", 0, 100, NULL, 0, 0,
+     "JPEG artefacts: the display-referred image compressed and decompressed at this quality "
+     "(rounded; 1-100) before it is written in image.format; 0 = off"},
 };
 const int rcp_schema_len = (int)(sizeof rcp_schema / sizeof rcp_schema[0]);

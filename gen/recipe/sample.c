@@ -161,6 +161,24 @@ static void draw_camera(smp_sample *s)
     float jx = jit * (2.0f * sp_rng_f01(&jr) - 1.0f), jy = jit * (2.0f * sp_rng_f01(&jr) - 1.0f);
     c->principal_offset_px[0] = jx;
     c->principal_offset_px[1] = jy;
+    c->aperture_fstop = f_of(s, "camera.aperture_fstop");
+    c->focus_offset_m = f_of(s, "camera.focus_offset_m");
+    c->motion_blur_px = f_of(s, "camera.motion_blur_px");
+    c->motion_blur_angle_deg = f_of(s, "camera.motion_blur_angle_deg");
+}
+
+static void draw_sensor(smp_sample *s)
+{
+    smp_sensor *n = &s->sensor;
+    memset(n, 0, sizeof *n);
+    n->exposure_ev = f_of(s, "sensor.exposure_ev");
+    n->noise_shot = f_of(s, "sensor.noise_shot");
+    n->noise_read = f_of(s, "sensor.noise_read");
+    n->noise_seed = sp_hash2(s->seed, sp_hash_str("sensor.noise"));
+    n->white_balance_kelvin = f_of(s, "sensor.white_balance_kelvin");
+    n->white_balance_tint = f_of(s, "sensor.white_balance_tint");
+    copy_str(n->response, sizeof n->response, choice_of(s, "sensor.response"));
+    n->jpeg_quality = (int)lrint(f_of(s, "sensor.jpeg_quality"));
 }
 
 /* The appearance parameters T(beta_t) of a sample: chromophores drawn inside the sampled
@@ -302,6 +320,7 @@ int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err)
     if (draw_appearance(s, err) || draw_hair(s, err)) return -1;
     draw_lighting(s);
     draw_background(s);
+    draw_sensor(s);
     return 0;
 }
 
@@ -342,6 +361,17 @@ static const field f_camera[] = {
     F_DBL(camera.pitch_deg, "pitch_deg", 1), F_DBL(camera.roll_deg, "roll_deg", 1),
     F_DBL(camera.fov_deg, "fov_deg", 1), F_FLT(camera.principal_offset_px, "principal_offset_px", 2),
     F_END};
+/* camera members newer than f_camera: written in "camera" after it, optional on reading */
+static const field f_camera_lens[] = {
+    F_DBL(camera.aperture_fstop, "aperture_fstop", 1), F_DBL(camera.focus_offset_m, "focus_offset_m", 1),
+    F_DBL(camera.motion_blur_px, "motion_blur_px", 1),
+    F_DBL(camera.motion_blur_angle_deg, "motion_blur_angle_deg", 1), F_END};
+static const field f_sensor[] = {
+    F_DBL(sensor.exposure_ev, "exposure_ev", 1), F_DBL(sensor.noise_shot, "noise_shot", 1),
+    F_DBL(sensor.noise_read, "noise_read", 1), F_HEX(sensor.noise_seed, "noise_seed"),
+    F_DBL(sensor.white_balance_kelvin, "white_balance_kelvin", 1),
+    F_DBL(sensor.white_balance_tint, "white_balance_tint", 1), F_STR(sensor.response, "response"),
+    F_INT(sensor.jpeg_quality, "jpeg_quality"), F_END};
 static const field f_head[] = {
     F_STR(expression, "expression"), F_FLT(head.head_yaw_deg, "yaw_deg", 1),
     F_FLT(head.head_pitch_deg, "pitch_deg", 1), F_FLT(head.head_roll_deg, "roll_deg", 1),
@@ -462,6 +492,7 @@ void smp_write_json(const smp_sample *s, jw *w)
     write_section(w, s, "image", f_image);
     jw_obj_end(w);
     write_section(w, s, "camera", f_camera);
+    for (const field *f = f_camera_lens; f->name; f++) write_field(w, (const char *)s, f);
     jw_obj_end(w);
     write_section(w, s, "head", f_head);
     jw_obj_end(w);
@@ -493,6 +524,8 @@ void smp_write_json(const smp_sample *s, jw *w)
     write_section(w, s, "lighting", f_lighting);
     jw_obj_end(w);
     write_section(w, s, "background", f_background);
+    jw_obj_end(w);
+    write_section(w, s, "sensor", f_sensor);
     jw_obj_end(w);
     jw_obj_end(w);
 }
@@ -652,6 +685,39 @@ static int read_head(const cJSON *root, smp_sample *s, sp_err *err)
     return 0;
 }
 
+/* The lens members of "camera" and the "sensor" section, both optional (absent: none). */
+static int read_optional(const cJSON *obj, const char *sec, smp_sample *s, const field *fs, sp_err *err)
+{
+    for (const field *f = fs; f->name; f++)
+        if (cJSON_GetObjectItemCaseSensitive(obj, f->name) && read_field(obj, sec, (char *)s, f, err)) return -1;
+    return 0;
+}
+
+static int read_camera_sensor(const cJSON *root, smp_sample *s, sp_err *err)
+{
+    static const char *const lens_names[] = {"aperture_fstop", "focus_offset_m", "motion_blur_px",
+                                             "motion_blur_angle_deg", NULL}; /* f_camera_lens */
+    const cJSON *cam = NULL;
+    s->camera.aperture_fstop = s->camera.focus_offset_m = 0;
+    s->camera.motion_blur_px = s->camera.motion_blur_angle_deg = 0;
+    if (read_section(root, s, "camera", f_camera, lens_names, &cam, err) ||
+        read_optional(cam, "camera", s, f_camera_lens, err))
+        return -1;
+    memset(&s->sensor, 0, sizeof s->sensor);
+    copy_str(s->sensor.response, sizeof s->sensor.response, "linear");
+    const cJSON *sn = cJSON_GetObjectItemCaseSensitive(root, "sensor");
+    if (!sn) return 0;
+    if (!cJSON_IsObject(sn)) return sp_err_input(err, "params.sensor: expected an object");
+    if (read_optional(sn, "sensor", s, f_sensor, err) || only_known(sn, "sensor", f_sensor, NULL, err)) return -1;
+    static const char *const resp[] = {"linear", "contrast", "flat", "filmic", NULL};
+    int ok = 0;
+    for (int k = 0; resp[k]; k++) ok |= !strcmp(resp[k], s->sensor.response);
+    if (!ok) return sp_err_input(err, "params.sensor.response: \"%s\", expected \"linear\", \"contrast\", \"flat\" or \"filmic\"", s->sensor.response);
+    if (s->sensor.jpeg_quality < 0 || s->sensor.jpeg_quality > 100)
+        return sp_err_input(err, "params.sensor.jpeg_quality: %d, expected 0..100", s->sensor.jpeg_quality);
+    return 0;
+}
+
 static int check_settings(const smp_sample *s, sp_err *err)
 {
     const smp_image *im = &s->image;
@@ -703,7 +769,7 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
     }
     static const char *const sections[] = {"head.identity", "head.expression_weights", "sample", "image",
                                            "camera", "head", "appearance", "hair",
-                                           "lighting", "background", NULL};
+                                           "lighting", "background", "sensor", NULL};
     const cJSON *it;
     if (!rc)
         cJSON_ArrayForEach(it, root) {
@@ -721,7 +787,7 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
     if (!rc)
         rc = read_section(root, s, "sample", f_sample, NULL, NULL, err) ||
              read_section(root, s, "image", f_image, NULL, NULL, err) ||
-             read_section(root, s, "camera", f_camera, NULL, NULL, err) || read_head(root, s, err) ||
+             read_camera_sensor(root, s, err) || read_head(root, s, err) ||
              read_section(root, s, "appearance", f_appearance, ap_extra, &apo, err) ||
              read_appearance(apo, &s->appearance.ap, err) || read_hair(root, s, err) ||
              read_section(root, s, "lighting", f_lighting, NULL, NULL, err) ||

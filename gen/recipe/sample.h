@@ -49,6 +49,11 @@ typedef struct smp_camera {
     double distance_m;            /* from the face centre (distance) */
     double yaw_deg, pitch_deg, roll_deg, fov_deg;
     float principal_offset_px[2]; /* principal point minus the image centre, drawn once */
+    /* lens and shutter (0: the pinhole, still; see gen/scene/sc_camera.h) */
+    double aperture_fstop;        /* f-number on the nominal full-frame sensor; 0 = pinhole */
+    double focus_offset_m;        /* focus distance minus the face centre's depth */
+    double motion_blur_px;        /* shake streak length at the image centre, pixels */
+    double motion_blur_angle_deg; /* its direction in the image */
 } smp_camera;
 
 typedef struct smp_appearance {
@@ -79,6 +84,18 @@ typedef struct smp_background {
     double color[3];              /* linear RGB (mode color) */
 } smp_background;
 
+/* The camera's processing after the lens (image/img_sensor.h, in this order; all 0 /
+ * "linear": none, today's images). */
+typedef struct smp_sensor {
+    double exposure_ev;
+    double noise_shot, noise_read;  /* variance noise_shot x + noise_read^2 (linear) */
+    uint64_t noise_seed;            /* the noise's hash seed (from the sample seed) */
+    double white_balance_kelvin;    /* 0 = off */
+    double white_balance_tint;
+    char response[16];              /* "linear", "contrast", "flat", "filmic" */
+    int jpeg_quality;               /* 0 = off, else 1..100 */
+} smp_sensor;
+
 /* One row's raw draw: a number (distributions, flags 0/1) or a name (choices). */
 typedef struct smp_draw_row {
     int drawn;
@@ -100,6 +117,7 @@ typedef struct smp_sample {
     smp_background background;
     const rcp_recipe *recipe;     /* the recipe drawn from (NULL for a sample read from JSON) */
     smp_draw_row *draws;          /* [rcp_schema_len] */
+    smp_sensor sensor;
 } smp_sample;
 
 /* The settings every sample of r shares. */
@@ -123,12 +141,13 @@ uint64_t smp_identity_seed(uint64_t recipe_seed, uint64_t id);
  * name), and the typed parameters actually used: "sample", "image", "camera",
  * "head", "appearance" (every ap_params field and "teeth_missing", the dropped teeth), "hair"
  * (every hr_params field, "style"/"facial" by name, "code"), "lighting" (incl. "key_dir"),
- * "background". Numbers are exact (they read back to the same bits). */
+ * "background", "sensor". Numbers are exact (they read back to the same bits). */
 void smp_write_json(const smp_sample *s, jw *w);
 
 /* Reads what smp_write_json wrote (text of that object, or of an annotation holding it as
  * "params") into s (smp_init'ed, any recipe). Unknown, missing or ill-typed members are
- * input errors naming the member. The output settings are not part of a sample's parameters
+ * input errors naming the member (the camera's lens members and "sensor", newer than the
+ * rest, may be absent: then no lens and no sensor effects, as such annotations were made). The output settings are not part of a sample's parameters
  * (two datasets of the same samples may write different files): s->outputs is set to the image
  * and the landmarks only. */
 int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err);
