@@ -42,7 +42,7 @@ const rcp_section rcp_sections[] = {
     {"dataset", "what is written and where"},
     {"image", "image size, sampling and file format"},
     {"outputs", "which files and labels each sample gets"},
-    {"camera", "the pinhole camera around the head"},
+    {"camera", "the camera around the head: framing, pose, thin lens and shake"},
     {"head", "identity, expression, head pose and gaze"},
     {"appearance", "skin"},
     {"eyes", "irises and sclera"},
