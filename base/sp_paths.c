@@ -9,6 +9,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <fnmatch.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -132,4 +134,109 @@ int sp_find_hdri(const char *item, const char *const *dirs, int ndirs, char *out
     }
     return sp_err_input(err, "no %s.exr in %s%s", item, ndirs ? list : "(no search folders)",
                         ndirs ? "; is the blender-data package installed?" : "");
+}
+
+/* ---- file sets ------------------------------------------------------------------------- */
+
+static int has_wildcard(const char *s) { return strpbrk(s, "*?[") != NULL; }
+
+int sp_path_is_pattern(const char *item)
+{
+    size_t n = strlen(item);
+    if (!n) return 0;
+    const char *base = strrchr(item, '/');
+    if (has_wildcard(base ? base + 1 : item) || item[n - 1] == '/') return 1;
+    struct stat st;
+    return stat(item, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+static int ext_ok(const char *name, const char *const *exts)
+{
+    size_t n = strlen(name);
+    for (int i = 0; exts && exts[i]; i++) {
+        size_t k = strlen(exts[i]);
+        if (n <= k) continue;
+        int eq = 1;
+        for (size_t j = 0; j < k && eq; j++) {
+            char a = name[n - k + j], b = exts[i][j];
+            if (a >= 'A' && a <= 'Z') a = (char)(a - 'A' + 'a');
+            if (b >= 'A' && b <= 'Z') b = (char)(b - 'A' + 'a');
+            eq = a == b;
+        }
+        if (eq) return 1;
+    }
+    return 0;
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+void sp_glob_free(char **list, int count)
+{
+    for (int i = 0; list && i < count; i++) free(list[i]);
+    free(list);
+}
+
+int sp_glob_files(const char *pattern, const char *const *exts, char ***out, int *count, sp_err *err)
+{
+    *out = NULL;
+    *count = 0;
+    char dir[PATH_MAX];
+    const char *pat = NULL; /* NULL: every file of dir */
+    size_t n = strlen(pattern);
+    if (n >= sizeof dir) return sp_err_input(err, "path too long: %s", pattern);
+    if (!sp_path_is_pattern(pattern)) {
+        char **one = malloc(sizeof *one);
+        if (!one || !(one[0] = malloc(n + 1))) { free(one); return sp_err_set(err, "out of memory"); }
+        memcpy(one[0], pattern, n + 1);
+        *out = one;
+        *count = 1;
+        return 0;
+    }
+    const char *slash = strrchr(pattern, '/');
+    if (slash && !slash[1]) { /* "folder/" */
+        memcpy(dir, pattern, n);
+        dir[n > 1 ? n - 1 : n] = '\0';
+    } else if (slash && has_wildcard(slash + 1)) {
+        size_t dn = (size_t)(slash - pattern);
+        memcpy(dir, pattern, dn ? dn : 1);
+        dir[dn ? dn : 1] = '\0';
+        pat = slash + 1;
+    } else if (!slash && has_wildcard(pattern)) {
+        snprintf(dir, sizeof dir, ".");
+        pat = pattern;
+    } else {
+        memcpy(dir, pattern, n + 1);
+    }
+    DIR *d = opendir(dir);
+    if (!d) return sp_err_input(err, "cannot read folder %s (of %s)", dir, pattern);
+    char **list = NULL;
+    int cnt = 0, cap = 0, rc = 0;
+    struct dirent *de;
+    while ((de = readdir(d))) {
+        const char *name = de->d_name;
+        if (name[0] == '.') continue;
+        if (pat && fnmatch(pat, name, FNM_PERIOD)) continue;
+        if (!ext_ok(name, exts)) continue;
+        char full[PATH_MAX];
+        int sep = dir[strlen(dir) - 1] != '/';
+        if (snprintf(full, sizeof full, "%s%s%s", dir, sep ? "/" : "", name) >= (int)sizeof full) continue;
+        struct stat st;
+        if (stat(full, &st) || !S_ISREG(st.st_mode)) continue;
+        if (cnt == cap) {
+            int nc = cap ? 2 * cap : 16;
+            char **nl = realloc(list, sizeof *nl * (size_t)nc);
+            if (!nl) { rc = sp_err_set(err, "out of memory"); break; }
+            list = nl;
+            cap = nc;
+        }
+        size_t fl = strlen(full);
+        if (!(list[cnt] = malloc(fl + 1))) { rc = sp_err_set(err, "out of memory"); break; }
+        memcpy(list[cnt++], full, fl + 1);
+    }
+    closedir(d);
+    if (rc) { sp_glob_free(list, cnt); return -1; }
+    if (cnt > 1) qsort(list, (size_t)cnt, sizeof *list, cmp_str);
+    *out = list;
+    *count = cnt;
+    return 0;
 }

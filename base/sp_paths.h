@@ -41,4 +41,19 @@ int sp_model_path(const char *explicit_path, char *out, size_t n, const char **s
  * search folders (a recipe's lighting.search_path; else SP_BLENDER_HDRI_DIR). */
 int sp_find_hdri(const char *item, const char *const *dirs, int ndirs, char *out, size_t n, sp_err *err);
 
+/* File sets (lighting.hdri = a folder or a folder and a wildcard name such as "*.exr";
+ * background.images = ["photos/"]): a pattern is an
+ * item whose last component holds a wildcard (*, ? or [...], fnmatch rules; the folder part
+ * has none), or that ends in '/', or that names an existing folder (every file in it). Only
+ * regular files whose name ends in one of exts (case-insensitive, e.g. ".exr") count; hidden
+ * files (leading '.') never do. Matches are sorted by strcmp, so a draw by index is the same
+ * on every machine that holds the same names. */
+int sp_path_is_pattern(const char *item);
+/* The files of pattern (see above; a non-pattern is returned as the one match, unchecked):
+ * *out is a malloc'd array of *count malloc'd full paths (folder part as given), caller frees
+ * with sp_glob_free. Returns 0 (count may be 0), or -1 with err (kind input) if the folder
+ * cannot be read. exts is NULL-terminated. */
+int sp_glob_files(const char *pattern, const char *const *exts, char ***out, int *count, sp_err *err);
+void sp_glob_free(char **list, int count);
+
 #endif

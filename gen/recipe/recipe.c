@@ -528,12 +528,37 @@ static int get_weights(const ctx *c, tml_node wn, const rcp_key *k, rcp_dist *d)
     return 0;
 }
 
+/* A folder or glob item of a RCP_F_PATHS choice (sp_path_is_pattern, relative to the
+ * recipe's folder): its folder part is made absolute, and it must match at least one .exr/.hdr
+ * file. Returns 1 if s is no pattern, else 0 with *out set, or -1 (error naming the pattern). */
+static int resolve_pattern(const ctx *c, tml_node at, const rcp_key *k, const char *s, char **out)
+{
+    static const char *const exts[] = {".exr", ".hdr", NULL};
+    char joined[PATH_MAX];
+    *out = NULL;
+    if (s[0] == '/' || !c->base_dir) snprintf(joined, sizeof joined, "%s", s);
+    else if (snprintf(joined, sizeof joined, "%s/%s", c->base_dir, s) >= (int)sizeof joined)
+        return verr(c, at, k->path, "path too long");
+    if (!sp_path_is_pattern(joined)) return 1;
+    char **list;
+    int cnt;
+    sp_err e = {{0}, 0};
+    if (sp_glob_files(joined, exts, &list, &cnt, &e)) return verr(c, at, k->path, "\"%s\": %s", s, e.msg);
+    sp_glob_free(list, cnt);
+    if (!cnt)
+        return verr(c, at, k->path, "\"%s\" matches no .exr or .hdr file (looked for %s%s)", s, joined,
+                    (s[0] != '/' && c->base_dir) ? "; relative paths are relative to the recipe's folder" : "");
+    *out = xstrdup(joined);
+    return *out ? 0 : verr(c, at, k->path, "out of memory");
+}
+
 /* Resolves a path item of a RCP_F_PATHS choice into an absolute, existing path. */
 static int resolve_path(const ctx *c, tml_node at, const rcp_key *k, const char *s, char **out)
 {
     size_t n = strlen(s);
     int ext = n > 4 && (!strcmp(s + n - 4, ".exr") || !strcmp(s + n - 4, ".hdr") ||
                         !strcmp(s + n - 4, ".EXR") || !strcmp(s + n - 4, ".HDR"));
+    if (resolve_pattern(c, at, k, s, out) != 1) return *out ? 0 : -1; /* a folder or a glob */
     if (!ext)
         return verr(c, at, k->path, "\"%s\" is neither a known name nor a path to an .exr or .hdr file", s);
     char joined[PATH_MAX];

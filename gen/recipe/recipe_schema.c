@@ -32,7 +32,8 @@ static const char *const facial_hair[] = {"none", "stubble", "moustache", "goate
 /* Blender's CC0 studio-light worlds (blender-data), by file stem. */
 static const char *const hdris[] = {"city", "courtyard", "forest", "interior", "night",
                                     "studio", "sunrise", "sunset", NULL};
-static const char *const bg_modes[] = {"hdri", "color", "hdri_blur", NULL};
+static const char *const bg_modes[] = {"hdri", "color", "hdri_blur", "image", "texture", NULL};
+static const char *const bg_textures[] = {"noise", "stripes", "checks", "gradient", NULL};
 
 #define BIG 1e15 /* "no practical bound" for integers (exact in a double) */
 
@@ -196,7 +197,8 @@ const rcp_key rcp_schema[] = {
      "\"sunrise\", \"sunset\"] }",
      0, 0, hdris, 0, RCP_F_PATHS,
      "environment map: a Blender studio-world name (looked up in lighting.search_path) or a "
-     "path to an .exr/.hdr file"},
+     "path to an .exr/.hdr file, or a folder (\"hdris/\") or glob (\"hdris/*.exr\") of them: each "
+     "sample then draws one file uniformly from the sorted matches"},
     {"lighting.search_path", RCP_STRINGS, "[\"" SP_BLENDER_HDRI_DIR "\"]",
      0, 64, NULL, 0, RCP_F_DIRS, "directories where a bare lighting.hdri name NAME is NAME.exr"},
     {"lighting.rotation_deg", RCP_DIST, "{ uniform = [0, 360] }", -360, 360, NULL, 0, 0,
@@ -206,10 +208,32 @@ const rcp_key rcp_schema[] = {
      "probability of an extra area key light"},
     {"lighting.key_intensity", RCP_DIST, "1.0", 0, 100, NULL, 0, 0,
      "key light intensity relative to the environment's mean radiance"},
+    {"lighting.cache_mb", RCP_INT, "512", 1, 1e6, NULL, 0, 0,
+     "memory bound of the decoded-HDRI cache in MB (least recently used maps are dropped; a "
+     "map takes about 24 bytes per texel, 50 MB for 2048x1024)"},
 
-    {"background.mode", RCP_ENUM, "\"hdri\"", 0, 0, bg_modes, 0, 0,
-     "\"hdri\": the environment; \"color\": background.color; \"hdri_blur\": a blurred environment"},
+    {"background.mode", RCP_CHOICE, "\"hdri\"", 0, 0, bg_modes, 0, 0,
+     "\"hdri\": the environment; \"color\": background.color; \"hdri_blur\": a blurred environment; "
+     "\"image\": a random crop of a file of background.images; \"texture\": a procedural texture "
+     "(background.texture); a name or a choice drawn per sample"},
     {"background.color", RCP_FLOATS, "[0.5, 0.5, 0.5]", 0, 1, NULL, 3, 0,
      "linear RGB background (mode = \"color\")"},
+    {"background.color_random", RCP_FLAG, "false", 0, 1, NULL, 0, 0,
+     "probability that the colour (mode color) is drawn per channel in [color_min, color_max] "
+     "instead of background.color"},
+    {"background.color_min", RCP_FLOATS, "[0.0, 0.0, 0.0]", 0, 1, NULL, 3, 0,
+     "linear RGB lower bound of drawn colours (color_random, textures)"},
+    {"background.color_max", RCP_FLOATS, "[1.0, 1.0, 1.0]", 0, 1, NULL, 3, 0,
+     "linear RGB upper bound of drawn colours (color_random, textures)"},
+    {"background.images", RCP_STRINGS, "[]", 0, 64, NULL, 0, RCP_F_DIRS,
+     "files, folders or globs of background photos (.png, .jpg, .jpeg, .exr, .hdr, .tif) for mode "
+     "image; relative to the recipe; one file is drawn uniformly per sample from all matches"},
+    {"background.image_zoom", RCP_DIST, "{ uniform = [1, 2] }", 1, 16, NULL, 0, 0,
+     "mode image: the crop covers 1/zoom of the largest crop of the image's aspect (1: the "
+     "whole height or width); its position is drawn uniformly"},
+    {"background.texture", RCP_CHOICE, "{ choice = [\"noise\", \"stripes\", \"checks\", \"gradient\"] }",
+     0, 0, bg_textures, 0, 0, "mode texture: value-noise fBm, stripes, checks or a linear gradient"},
+    {"background.texture_scale", RCP_DIST, "{ uniform = [2, 12] }", 0.5, 64, NULL, 0, 0,
+     "mode texture: pattern periods across the image height"},
 };
 const int rcp_schema_len = (int)(sizeof rcp_schema / sizeof rcp_schema[0]);

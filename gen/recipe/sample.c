@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "sp_math.h"
+#include "sp_paths.h"
 
 #define SMP_SKIN_RES 512 /* appearance map resolution (see the pipeline's raster) */
 
@@ -243,7 +244,20 @@ static void draw_lighting(smp_sample *s)
     copy_str(l->hdri, sizeof l->hdri, choice_of(s, "lighting.hdri"));
     sp_err e; /* a name that resolves to no file leaves hdri_path "" (the pipeline reports it;
                  a run checks every file up front, pl_check_inputs) */
-    if (rcp_hdri_resolve(s->recipe, l->hdri, l->hdri_path, sizeof l->hdri_path, &e)) l->hdri_path[0] = '\0';
+    if (sp_path_is_pattern(l->hdri)) {
+        /* a folder or glob: one file uniformly from the sorted matches, by the key's own
+         * second stream (a named stream, so no other draw moves) */
+        static const char *const exts[] = {".exr", ".hdr", NULL};
+        char **list;
+        int n;
+        if (!sp_glob_files(l->hdri, exts, &list, &n, &e) && n > 0) {
+            sp_rng fr = stream(s, "lighting.hdri.file");
+            copy_str(l->hdri_path, sizeof l->hdri_path, list[sp_rng_below(&fr, (uint32_t)n)]);
+        }
+        sp_glob_free(list, n);
+    } else if (rcp_hdri_resolve(s->recipe, l->hdri, l->hdri_path, sizeof l->hdri_path, &e)) {
+        l->hdri_path[0] = '\0';
+    }
     l->rotation_deg = f_of(s, "lighting.rotation_deg");
     l->exposure_ev = f_of(s, "lighting.exposure_ev");
     l->key_light = flag_of(s, "lighting.key_light");
@@ -263,14 +277,89 @@ static void draw_lighting(smp_sample *s)
         l->key_dir[2] = dir.z;
         l->key_irradiance = (float)f_of(s, "lighting.key_intensity") * 3.0f;
     }
+    l->cache_mb = (double)rcp_int(s->recipe, "lighting.cache_mb");
+}
+
+static const char *const bg_names[] = {"hdri", "color", "hdri_blur", "image", "texture", NULL};
+static const char *const tex_names[] = {"noise", "stripes", "checks", "gradient", NULL};
+
+static int name_index(const char *const *names, const char *s)
+{
+    for (int i = 0; names[i]; i++)
+        if (!strcmp(names[i], s)) return i;
+    return 0;
+}
+
+int smp_background_images(const rcp_recipe *r, char ***list, int *count, sp_err *err)
+{
+    static const char *const exts[] = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", NULL};
+    *list = NULL;
+    *count = 0;
+    int n = rcp_strings_count(r, "background.images");
+    for (int i = 0; i < n; i++) {
+        char **m;
+        int c;
+        if (sp_glob_files(rcp_strings_item(r, "background.images", i), exts, &m, &c, err)) {
+            sp_glob_free(*list, *count);
+            *list = NULL;
+            *count = 0;
+            return -1;
+        }
+        char **all = realloc(*list, sizeof *all * (size_t)(*count + c + 1));
+        if (!all) {
+            sp_glob_free(m, c);
+            sp_glob_free(*list, *count);
+            *list = NULL;
+            *count = 0;
+            return sp_err_set(err, "out of memory");
+        }
+        memcpy(all + *count, m, sizeof *m * (size_t)c);
+        free(m);
+        *list = all;
+        *count += c;
+    }
+    return 0;
+}
+
+static void draw_color(sp_rng *r, const double lo[3], const double hi[3], double out[3])
+{
+    for (int k = 0; k < 3; k++) out[k] = lo[k] + (hi[k] - lo[k]) * sp_rng_d01(r);
 }
 
 static void draw_background(smp_sample *s)
 {
-    const char *bg = rcp_string(s->recipe, "background.mode");
     smp_background *b = &s->background;
-    b->mode = !strcmp(bg, "color") ? SMP_BG_COLOR : !strcmp(bg, "hdri_blur") ? SMP_BG_HDRI_BLUR : SMP_BG_HDRI;
+    memset(b, 0, sizeof *b);
+    b->mode = name_index(bg_names, choice_of(s, "background.mode"));
     rcp_floats(s->recipe, "background.color", b->color, 3);
+    double lo[3], hi[3];
+    rcp_floats(s->recipe, "background.color_min", lo, 3);
+    rcp_floats(s->recipe, "background.color_max", hi, 3);
+    if (b->mode == SMP_BG_COLOR && flag_of(s, "background.color_random")) {
+        sp_rng r = stream(s, "background.color_draw");
+        draw_color(&r, lo, hi, b->color);
+    } else if (b->mode == SMP_BG_TEXTURE) {
+        sp_rng r = stream(s, "background.texture_draw");
+        draw_color(&r, lo, hi, b->color);
+        draw_color(&r, lo, hi, b->color2);
+        b->angle_deg = 180.0 * sp_rng_d01(&r);
+        b->texture_seed = ((uint64_t)sp_rng_u32(&r) << 32) | sp_rng_u32(&r);
+        b->texture = name_index(tex_names, choice_of(s, "background.texture"));
+        b->scale = f_of(s, "background.texture_scale");
+    } else if (b->mode == SMP_BG_IMAGE) {
+        char **list;
+        int n;
+        sp_err e; /* no file: image "" (pl_check_inputs refuses such a recipe up front) */
+        if (!smp_background_images(s->recipe, &list, &n, &e) && n > 0) {
+            sp_rng r = stream(s, "background.images.file");
+            copy_str(b->image, sizeof b->image, list[sp_rng_below(&r, (uint32_t)n)]);
+        }
+        sp_glob_free(list, n);
+        b->zoom = f_of(s, "background.image_zoom");
+        sp_rng r = stream(s, "background.crop");
+        b->crop_pos[0] = sp_rng_d01(&r);
+        b->crop_pos[1] = sp_rng_d01(&r);
+    }
 }
 
 int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err)
@@ -329,7 +418,6 @@ typedef struct field {
 #define F_END {NULL, T_INT, 0, 0, NULL}
 
 static const char *const framing_names[] = {"face_fill", "distance", NULL};
-static const char *const bg_names[] = {"hdri", "color", "hdri_blur", NULL};
 
 static const field f_sample[] = {{"index", T_U64, SM(index), 1, NULL}, F_HEX(seed, "seed"), F_END};
 static const field f_image[] = {
@@ -368,6 +456,15 @@ static const field f_lighting[] = {
     F_FLT(lighting.key_irradiance, "key_irradiance", 1), F_END};
 static const field f_background[] = {
     F_ENUM(background.mode, "mode", bg_names), F_DBL(background.color, "color", 3), F_END};
+static const field f_bg_image[] = {
+    F_STR(background.image, "image"), F_DBL(background.zoom, "zoom", 1),
+    F_DBL(background.crop_pos, "crop_pos", 2), F_END};
+static const field f_bg_texture[] = {
+    F_ENUM(background.texture, "texture", tex_names), F_DBL(background.color2, "color2", 3),
+    F_DBL(background.scale, "scale", 1), F_DBL(background.angle_deg, "angle_deg", 1),
+    F_HEX(background.texture_seed, "texture_seed"), F_END};
+static const char *const bg_extra[] = {"image", "zoom", "crop_pos", "texture", "color2", "scale",
+                                       "angle_deg", "texture_seed", NULL};
 
 /* ---- JSON: writing --------------------------------------------------------------------- */
 
@@ -493,6 +590,11 @@ void smp_write_json(const smp_sample *s, jw *w)
     write_section(w, s, "lighting", f_lighting);
     jw_obj_end(w);
     write_section(w, s, "background", f_background);
+    /* the modes' own fields only where they apply: the other modes' annotations stay as before */
+    const field *extra = s->background.mode == SMP_BG_IMAGE     ? f_bg_image
+                         : s->background.mode == SMP_BG_TEXTURE ? f_bg_texture
+                                                                : NULL;
+    for (const field *f = extra; f && f->name; f++) write_field(w, (const char *)s, f);
     jw_obj_end(w);
     jw_obj_end(w);
 }
@@ -614,6 +716,19 @@ static int read_appearance(const cJSON *obj, ap_params *ap, sp_err *err)
     return 0;
 }
 
+static int read_background(const cJSON *root, smp_sample *s, sp_err *err)
+{
+    const cJSON *obj = NULL;
+    memset(&s->background, 0, sizeof s->background);
+    if (read_section(root, s, "background", f_background, bg_extra, &obj, err)) return -1;
+    const field *extra = s->background.mode == SMP_BG_IMAGE     ? f_bg_image
+                         : s->background.mode == SMP_BG_TEXTURE ? f_bg_texture
+                                                                : NULL;
+    for (const field *f = extra; f && f->name; f++)
+        if (read_field(obj, "background", (char *)s, f, err)) return -1;
+    return 0;
+}
+
 static int read_hair(const cJSON *root, smp_sample *s, sp_err *err)
 {
     static const char *const extra[] = {"style", "facial", NULL};
@@ -725,7 +840,7 @@ int smp_from_json(smp_sample *s, const char *text, size_t len, sp_err *err)
              read_section(root, s, "appearance", f_appearance, ap_extra, &apo, err) ||
              read_appearance(apo, &s->appearance.ap, err) || read_hair(root, s, err) ||
              read_section(root, s, "lighting", f_lighting, NULL, NULL, err) ||
-             read_section(root, s, "background", f_background, NULL, NULL, err) || check_settings(s, err)
+             read_background(root, s, err) || check_settings(s, err)
                  ? -1
                  : 0;
     cJSON_Delete(doc);

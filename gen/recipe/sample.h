@@ -70,13 +70,28 @@ typedef struct smp_lighting {
     int key_light;                /* 1: the key light is on */
     float key_dir[3];             /* world, towards the light (not normalised; 0 when off) */
     float key_irradiance;         /* per channel */
+    double cache_mb;              /* lighting.cache_mb, a run setting (not in the JSON; 0 read
+                                     back: the pipeline's default) */
 } smp_lighting;
 
-enum smp_bg_mode { SMP_BG_HDRI, SMP_BG_COLOR, SMP_BG_HDRI_BLUR };
+enum smp_bg_mode { SMP_BG_HDRI, SMP_BG_COLOR, SMP_BG_HDRI_BLUR, SMP_BG_IMAGE, SMP_BG_TEXTURE };
+enum smp_bg_texture { SMP_TEX_NOISE, SMP_TEX_STRIPES, SMP_TEX_CHECKS, SMP_TEX_GRADIENT };
 
 typedef struct smp_background {
     int mode;                     /* enum smp_bg_mode */
-    double color[3];              /* linear RGB (mode color) */
+    double color[3];              /* linear RGB (mode color; mode texture: the first colour) */
+    /* mode image (JSON "image", "zoom", "crop_pos"; written only in this mode). The crop:
+     * the largest rectangle of the output's aspect inside the image, shrunk by 1/zoom, its
+     * free range spanned by crop_pos (0: left/top, 1: right/bottom); sc_bg_crop */
+    char image[1024];             /* the file drawn from background.images */
+    double zoom;                  /* >= 1 */
+    double crop_pos[2];           /* in [0, 1] */
+    /* mode texture (JSON "texture", "color2", "scale", "angle_deg", "texture_seed") */
+    int texture;                  /* enum smp_bg_texture */
+    double color2[3];             /* the second colour, linear RGB */
+    double scale;                 /* periods across the image height */
+    double angle_deg;             /* orientation of stripes, checks, gradient */
+    uint64_t texture_seed;        /* noise lattice */
 } smp_background;
 
 /* One row's raw draw: a number (distributions, flags 0/1) or a name (choices). */
@@ -113,6 +128,11 @@ void smp_free(smp_sample *s);
 /* Draws sample index of a run with the given recipe seed. Deterministic. Reads no file: an
  * HDRI name found in no folder of lighting.search_path leaves lighting.hdri_path "". */
 int smp_draw(smp_sample *s, uint64_t recipe_seed, uint64_t index, sp_err *err);
+
+/* Every file background.images matches (each item a file, folder or glob, sp_glob_files; in
+ * item order, each item's matches sorted): what mode image draws from. *list malloc'd, caller
+ * frees with sp_glob_free. -1 with err if a folder cannot be read. */
+int smp_background_images(const rcp_recipe *r, char ***list, int *count, sp_err *err);
 
 /* The seed of identity id of a run (head.identity_pool > 0): what the head's identity is drawn
  * from, and what the dataset's splits are drawn from, so an identity is in one split. */

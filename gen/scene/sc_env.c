@@ -17,9 +17,11 @@
 
 #define BLUR_W 128
 #define BLUR_H 64
+#define RT_ENV_TEXEL_BYTES 24
 
 struct sc_env {
     char path[1024];
+    int w, h; /* texels of the map (0 for a constant environment) */
     rt_env *env;
     float *blur; /* [3*BLUR_W*BLUR_H] or NULL */
 };
@@ -109,6 +111,8 @@ sc_env *sc_env_load(const char *path, unsigned flags, sp_err *err)
     sc_env *e = calloc(1, sizeof *e);
     if (!e) { free(rgb); sp_err_set(err, "%s: out of memory", path); return NULL; }
     snprintf(e->path, sizeof e->path, "%s", path);
+    e->w = w;
+    e->h = h;
     if (flags & SC_ENV_NORMALISE) normalise(rgb, w, h);
     e->env = rt_env_new_image(rgb, w, h, err);
     if (e->env && (flags & SC_ENV_BLUR)) e->blur = blur_env(rgb, w, h);
@@ -186,11 +190,26 @@ void sc_env_composite_blur(const sc_env *e, rt_frame *f, const rt_camera *c, flo
         }
 }
 
+/* The cache is a least-recently-used list bounded by bytes (and by an entry count): each get
+ * moves its entry to the end; a load evicts from the front until the new map fits. The map
+ * just returned is never evicted by its own load, so one map larger than the bound still works
+ * (the bound is then exceeded by that one map alone). A caller holds at most one entry at a
+ * time: the next get may free the previous one. */
 struct sc_env_cache {
-    sc_env **slot;
+    sc_env **slot; /* [cap], least recently used first */
+    size_t *bytes;
     int n, cap;
+    size_t used, budget, peak;
     unsigned flags;
 };
+
+size_t sc_env_bytes(const sc_env *e)
+{
+    size_t b = sizeof *e + (e->blur ? sizeof *e->blur * 3 * BLUR_W * BLUR_H : 0);
+    /* rt_env's own layout (render/rt_env.c): a 16-byte texel record (radiance and
+     * probability) and an 8-byte alias entry per texel, an 8-byte row alias entry per row */
+    return b + (size_t)e->w * (size_t)e->h * RT_ENV_TEXEL_BYTES + (size_t)e->h * 8;
+}
 
 sc_env_cache *sc_env_cache_new(int capacity, unsigned flags)
 {
@@ -198,8 +217,10 @@ sc_env_cache *sc_env_cache_new(int capacity, unsigned flags)
     if (!c) return NULL;
     c->cap = capacity < 1 ? 1 : capacity;
     c->flags = flags;
+    c->budget = SC_ENV_CACHE_DEFAULT_BYTES;
     c->slot = calloc((size_t)c->cap, sizeof *c->slot);
-    if (!c->slot) { free(c); return NULL; }
+    c->bytes = calloc((size_t)c->cap, sizeof *c->bytes);
+    if (!c->slot || !c->bytes) { free(c->slot); free(c->bytes); free(c); return NULL; }
     return c;
 }
 
@@ -208,20 +229,50 @@ void sc_env_cache_free(sc_env_cache *c)
     if (!c) return;
     for (int i = 0; i < c->n; i++) sc_env_free(c->slot[i]);
     free(c->slot);
+    free(c->bytes);
     free(c);
 }
+
+static void evict_front(sc_env_cache *c)
+{
+    sc_env_free(c->slot[0]);
+    c->used -= c->bytes[0];
+    memmove(c->slot, c->slot + 1, sizeof c->slot[0] * (size_t)(c->n - 1));
+    memmove(c->bytes, c->bytes + 1, sizeof c->bytes[0] * (size_t)(c->n - 1));
+    c->n--;
+}
+
+void sc_env_cache_set_budget(sc_env_cache *c, size_t bytes)
+{
+    c->budget = bytes;
+    while (c->n > 1 && c->used > c->budget) evict_front(c);
+}
+
+size_t sc_env_cache_bytes(const sc_env_cache *c) { return c->used; }
+size_t sc_env_cache_peak_bytes(const sc_env_cache *c) { return c->peak; }
+int sc_env_cache_count(const sc_env_cache *c) { return c->n; }
 
 const sc_env *sc_env_cache_get(sc_env_cache *c, const char *path, sp_err *err)
 {
     for (int i = 0; i < c->n; i++)
-        if (!strcmp(c->slot[i]->path, path)) return c->slot[i];
+        if (!strcmp(c->slot[i]->path, path)) { /* hit: now the most recently used */
+            sc_env *e = c->slot[i];
+            size_t b = c->bytes[i];
+            memmove(c->slot + i, c->slot + i + 1, sizeof c->slot[0] * (size_t)(c->n - 1 - i));
+            memmove(c->bytes + i, c->bytes + i + 1, sizeof c->bytes[0] * (size_t)(c->n - 1 - i));
+            c->slot[c->n - 1] = e;
+            c->bytes[c->n - 1] = b;
+            return e;
+        }
+    /* drop the previous entries first when a map is known to be large? its size is unknown
+     * until decoded; evict after loading, before inserting */
     sc_env *e = sc_env_load(path, c->flags, err);
     if (!e) return NULL;
-    if (c->n == c->cap) { /* evict the oldest: a run rarely uses this many */
-        sc_env_free(c->slot[0]);
-        memmove(c->slot, c->slot + 1, sizeof c->slot[0] * (size_t)(c->cap - 1));
-        c->n--;
-    }
-    c->slot[c->n++] = e;
+    size_t b = sc_env_bytes(e);
+    while (c->n > 0 && (c->n == c->cap || c->used + b > c->budget)) evict_front(c);
+    c->slot[c->n] = e;
+    c->bytes[c->n++] = b;
+    c->used += b;
+    if (c->used > c->peak) c->peak = c->used;
     return e;
 }

@@ -10,11 +10,15 @@
  * card's albedo reads true (the appearance sheet); SC_ENV_BLUR keeps a 128x64 box-blurred
  * lat-long copy for compositing. An unreadable or invalid file (negative or non-finite
  * values) is bad input (sp_err kind input); memory is a runtime error.
- * A cache (sc_env_cache) keeps the last few environments by path for runs that switch between
- * a handful of HDRIs per sample.
+ * A cache (sc_env_cache) keeps decoded environments by path, least recently used dropped
+ * first, bounded by bytes (lighting.cache_mb) and by an entry count, so a run drawing from 500
+ * maps holds only as many as fit. A map costs sc_env_bytes: 24 bytes per texel (radiance,
+ * probability and alias table) + 8 per row + 96 KiB for the blurred copy: 50.4 MB
+ * for 2048x1024, 12.7 MB for 1024x512.
  *
  * Ownership: an sc_env owns its rt_env; free with sc_env_free. Cache entries belong to the
- * cache and live until it is freed or they are evicted (at most `capacity` are kept). */
+ * cache and live until it is freed or they are evicted: an entry returned by sc_env_cache_get
+ * stays valid until the next sc_env_cache_get or set_budget on that cache. */
 #ifndef SC_ENV_H
 #define SC_ENV_H
 
@@ -45,10 +49,26 @@ const char *sc_env_path(const sc_env *e); /* "" for a constant environment */
  * copy. */
 void sc_env_composite_blur(const sc_env *e, rt_frame *f, const rt_camera *c, float rot_deg, float ev);
 
+/* Bytes an environment holds (tables, blurred copy, struct). */
+size_t sc_env_bytes(const sc_env *e);
+
+#define SC_ENV_CACHE_DEFAULT_BYTES ((size_t)512 << 20) /* lighting.cache_mb's default */
+
 typedef struct sc_env_cache sc_env_cache;
+/* At most capacity entries and (sc_env_cache_set_budget) bytes; the budget starts at
+ * SC_ENV_CACHE_DEFAULT_BYTES. */
 sc_env_cache *sc_env_cache_new(int capacity, unsigned flags);
 void sc_env_cache_free(sc_env_cache *c);
-/* The environment of path, loaded on first use (oldest evicted when full). */
+/* Sets the byte bound, evicting least recently used entries down to it (one entry is kept
+ * however large it is). */
+void sc_env_cache_set_budget(sc_env_cache *c, size_t bytes);
+/* The environment of path, loaded on first use; least recently used entries are evicted until
+ * the new one fits the count and the byte bound (a map larger than the bound alone is kept
+ * alone). */
 const sc_env *sc_env_cache_get(sc_env_cache *c, const char *path, sp_err *err);
+/* Bytes held now and the most ever held (sc_env_bytes of the entries); entries held. */
+size_t sc_env_cache_bytes(const sc_env_cache *c);
+size_t sc_env_cache_peak_bytes(const sc_env_cache *c);
+int sc_env_cache_count(const sc_env_cache *c);
 
 #endif
