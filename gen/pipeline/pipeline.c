@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "progress.h"
+#include "sc_background.h"
 #include "sc_surface.h"
 
 void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int tiles_total),
@@ -25,6 +26,8 @@ void pl_free(pl_pipeline *p)
 {
     if (!p) return;
     sc_env_cache_free(p->envs);
+    sc_bg_cache_free(p->bgs);
+    free(p->bg);
     sc_builder_free(p->builder);
     col_display_free(p->display);
     rt_frame_free(p->frame);

@@ -19,6 +19,9 @@
 #include <string.h>
 
 #include "img.h"
+#include "sample.h"
+#include "sc_background.h"
+#include "sp_paths.h"
 
 #define HDRI_NEG_TOL 0.1 /* tolerated negative ringing, as a fraction of the image's mean */
 
@@ -60,24 +63,79 @@ static int check_hdri_file(const char *path, sp_err *err)
     return rc;
 }
 
+/* Adds path to the seen list (sorted insertion would be faster; a linear scan over a few
+ * hundred paths is microseconds against a decode). 1 if new, 0 if seen, -1 out of memory. */
+static int see(char ***seen, int *n, int *cap, const char *path)
+{
+    for (int k = 0; k < *n; k++)
+        if (!strcmp((*seen)[k], path)) return 0;
+    if (*n == *cap) {
+        int nc = *cap ? 2 * *cap : 64;
+        char **ns = realloc(*seen, sizeof *ns * (size_t)nc);
+        if (!ns) return -1;
+        *seen = ns;
+        *cap = nc;
+    }
+    size_t l = strlen(path) + 1;
+    if (!((*seen)[*n] = malloc(l))) return -1;
+    memcpy((*seen)[(*n)++], path, l);
+    return 1;
+}
+
+/* The background images, if a draw can use them: every item must match a file, and every file
+ * must decode (one at a time, nothing kept). */
+static int check_backgrounds(const rcp_recipe *r, sp_err *err)
+{
+    const rcp_dist *m = rcp_dist_get(r, "background.mode");
+    int uses = 0;
+    for (int i = 0; i < rcp_dist_choice_count(m) && !uses; i++) uses = !strcmp(rcp_dist_choice_name(m, i), "image");
+    int ni = rcp_strings_count(r, "background.images");
+    if (!uses && !ni) return 0;
+    if (uses && !ni)
+        return sp_err_input(err, "%s: background.mode can be \"image\" but background.images is empty "
+                            "(expected files, folders or globs of photos)", rcp_path(r));
+    static const char *const exts[] = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", NULL};
+    for (int i = 0; i < ni; i++) {
+        const char *item = rcp_strings_item(r, "background.images", i);
+        char **list;
+        int n;
+        if (sp_glob_files(item, exts, &list, &n, err)) return sp_err_prefix(err, "%s: background.images", rcp_path(r));
+        int rc = 0;
+        if (!n) rc = sp_err_input(err, "%s: background.images: \"%s\" matches no image file (.png, .jpg, .jpeg, "
+                                  ".exr, .hdr, .tif)", rcp_path(r), item);
+        for (int k = 0; k < n && !rc; k++) rc = sc_bg_image_check(list[k], err);
+        sp_glob_free(list, n);
+        if (rc) return -1;
+    }
+    return 0;
+}
+
 int pl_check_inputs(const rcp_recipe *r, sp_err *err)
 {
+    static const char *const exts[] = {".exr", ".hdr", NULL};
     int n = rcp_hdri_count(r);
-    char (*seen)[1024] = calloc((size_t)(n > 0 ? n : 1), sizeof *seen);
-    if (!seen) return sp_err_set(err, "out of memory");
-    int nseen = 0, rc = 0;
+    char **seen = NULL;
+    int nseen = 0, cap = 0, rc = 0;
     for (int i = 0; i < n && !rc; i++) {
-        char path[1024];
-        if (rcp_hdri_resolve(r, rcp_hdri_item(r, i), path, sizeof path, err)) {
-            rc = sp_err_mark_input(err);
-            break;
+        const char *item = rcp_hdri_item(r, i);
+        char **list = NULL;
+        int nl = 0;
+        if (sp_path_is_pattern(item)) { /* a folder or glob: every file it matches */
+            if (sp_glob_files(item, exts, &list, &nl, err)) rc = sp_err_prefix(err, "%s: lighting.hdri", rcp_path(r));
+            else if (!nl)
+                rc = sp_err_input(err, "%s: lighting.hdri: \"%s\" matches no .exr or .hdr file", rcp_path(r), item);
+        } else {
+            char path[1024];
+            if (rcp_hdri_resolve(r, item, path, sizeof path, err)) rc = sp_err_mark_input(err);
+            else if (sp_glob_files(path, exts, &list, &nl, err)) rc = -1; /* the one path */
         }
-        int dup = 0;
-        for (int k = 0; k < nseen && !dup; k++) dup = !strcmp(seen[k], path);
-        if (dup) continue;
-        memcpy(seen[nseen++], path, sizeof path);
-        rc = check_hdri_file(path, err);
+        for (int k = 0; k < nl && !rc; k++) {
+            int fresh = see(&seen, &nseen, &cap, list[k]);
+            if (fresh < 0) rc = sp_err_set(err, "out of memory");
+            else if (fresh) rc = check_hdri_file(list[k], err);
+        }
+        sp_glob_free(list, nl);
     }
-    free(seen);
-    return rc;
+    sp_glob_free(seen, nseen);
+    return rc ? rc : check_backgrounds(r, err);
 }

@@ -17,7 +17,33 @@
 #include <string.h>
 
 #include "progress.h"
+#include "sc_background.h"
 #include "sc_env.h"
+
+/* background.mode image / texture behind the transparent frame (sc_background). */
+static int composite_backdrop(pl_pipeline *p, const smp_background *bg, sp_err *err)
+{
+    int w = p->frame->width, h = p->frame->height;
+    if (!p->bg && !(p->bg = malloc(sizeof *p->bg * 3 * (size_t)w * (size_t)h)))
+        return sp_err_set(err, "out of memory (background)");
+    if (bg->mode == SMP_BG_IMAGE) {
+        if (!bg->image[0])
+            return sp_err_input(err, "background.images: no image to draw from (see sphear-gen check)");
+        if (!p->bgs && !(p->bgs = sc_bg_cache_new())) return sp_err_set(err, "out of memory (background)");
+        const sc_bg_image *im = sc_bg_cache_get(p->bgs, bg->image, err);
+        if (!im) return -1;
+        sc_bg_fill_image(im, bg->zoom, bg->crop_pos, p->bg, w, h);
+    } else {
+        sc_bg_texture t = {bg->texture, {0}, {0}, (float)bg->scale, (float)bg->angle_deg, bg->texture_seed};
+        for (int k = 0; k < 3; k++) {
+            t.color[k] = (float)bg->color[k];
+            t.color2[k] = (float)bg->color2[k];
+        }
+        sc_bg_fill_texture(&t, p->bg, w, h);
+    }
+    sc_bg_composite(p->frame, p->bg);
+    return 0;
+}
 
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
@@ -25,6 +51,7 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     const smp_lighting *l = &s->lighting;
     if (!l->hdri_path[0])
         return sp_err_input(err, "lighting.hdri: '%s' is no file in lighting.search_path (see sphear-gen check)", l->hdri);
+    sc_env_cache_set_budget(p->envs, l->cache_mb > 0 ? (size_t)(l->cache_mb * 1048576.0) : SC_ENV_CACHE_DEFAULT_BYTES);
     const sc_env *es = sc_env_cache_get(p->envs, l->hdri_path, err);
     if (!es) return -1;
     res->hdri_path = sc_env_path(es);
@@ -41,7 +68,7 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     if (bg->mode == SMP_BG_COLOR) {
         st.background = RT_BG_COLOR;
         for (int k = 0; k < 3; k++) st.bg_color[k] = (float)bg->color[k]; /* linear, as documented */
-    } else if (bg->mode == SMP_BG_HDRI_BLUR) {
+    } else if (bg->mode == SMP_BG_HDRI_BLUR || bg->mode == SMP_BG_IMAGE || bg->mode == SMP_BG_TEXTURE) {
         st.background = RT_BG_TRANSPARENT;
     } else {
         st.background = RT_BG_ENV;
@@ -58,8 +85,12 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
 
     double t0 = progress_now();
     if (rt_render(p->scene, &res->cam, sc_env_rt(es), &st, p->frame, err)) return -1;
-    if (st.background == RT_BG_TRANSPARENT && res->has_rgb)
-        sc_env_composite_blur(es, p->frame, &res->cam, st.env_rotation_deg, st.env_exposure_ev);
+    if (st.background == RT_BG_TRANSPARENT && res->has_rgb) {
+        if (bg->mode == SMP_BG_HDRI_BLUR)
+            sc_env_composite_blur(es, p->frame, &res->cam, st.env_rotation_deg, st.env_exposure_ev);
+        else if (composite_backdrop(p, bg, err))
+            return -1;
+    }
     if (p->scene_bare) {
         /* labels and template coordinates of the head surface behind the hair: the exact
          * planes come from the pixel-centre ray, so one sample and one bounce suffice */

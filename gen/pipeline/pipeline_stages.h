@@ -31,6 +31,8 @@ struct pl_pipeline {
     rt_frame *frame;
     col_display *display;
     sc_env_cache *envs;      /* by path, with blurred copies */
+    struct sc_bg_cache *bgs; /* background.mode image: the last photo decoded (made on first use) */
+    float *bg;               /* [3*w*h] backdrop of mode image / texture (made on first use) */
     sc_builder *builder;     /* the head's triangle buffers, reused per sample */
     /* hair: the head view, scalp and face roots are built once per model (on the first
      * evaluated head; the view follows later evaluations of the same head) */
