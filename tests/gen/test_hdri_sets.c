@@ -47,14 +47,14 @@ static char *read_text(const char *path)
     return z;
 }
 
-/* The mean RGB of the label-0 pixels with label-0 neighbours of a PNG; also the spread (max - min of the green). */
+/* The mean RGB of the label-0 pixels with label-0 neighbours of a PNG; also the spread (largest max - min of a channel). */
 static int bg_stats(const char *png, const uint32_t *label, int w, int h, double mean[3], double *spread)
 {
     int iw, ih, c;
     float *d;
     sp_err err;
     if (img_read_float(png, &iw, &ih, &c, &d, &err) || iw != w || ih != h) return -1;
-    double lo = 1e9, hi = -1e9;
+    double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
     int n = 0;
     mean[0] = mean[1] = mean[2] = 0;
     for (int i = 0; i < w * h; i++) {
@@ -65,14 +65,17 @@ static int bg_stats(const char *png, const uint32_t *label, int w, int h, double
                 if (xx >= 0 && yy >= 0 && xx < w && yy < h && label[yy * w + xx] != SP_LABEL_BACKGROUND) inner = 0;
             }
         if (!inner) continue;
-        for (int k = 0; k < 3; k++) mean[k] += d[(size_t)i * (size_t)c + (size_t)k];
-        double g = d[(size_t)i * (size_t)c + 1];
-        lo = g < lo ? g : lo;
-        hi = g > hi ? g : hi;
+        for (int k = 0; k < 3; k++) {
+            double v = d[(size_t)i * (size_t)c + (size_t)k];
+            mean[k] += v;
+            lo[k] = v < lo[k] ? v : lo[k];
+            hi[k] = v > hi[k] ? v : hi[k];
+        }
         n++;
     }
     for (int k = 0; k < 3; k++) mean[k] /= n ? n : 1;
-    *spread = hi - lo;
+    *spread = 0;
+    for (int k = 0; k < 3; k++) *spread = hi[k] - lo[k] > *spread ? hi[k] - lo[k] : *spread;
     free(d);
     return n;
 }
@@ -181,21 +184,23 @@ int main(void)
         REQUIRE(exr_read(mp, "label", &w, &h, &ty, &lab, &err) == 0, "%s", err.msg);
         double mean[3] = {0, 0, 0}, spread = 0;
         int nbg = bg_stats(ip, lab, w, h, mean, &spread);
-        printf("mode %-9s: %d background pixels, mean (%.3f %.3f %.3f), green spread %.3f\n", modes[m], nbg, mean[0],
+        printf("mode %-9s: %d background pixels, mean (%.3f %.3f %.3f), spread %.3f\n", modes[m], nbg, mean[0],
                mean[1], mean[2], spread);
         CHECK(nbg > 50, "mode %s: background pixels exist", modes[m]);
         char *t = read_text(ap);
         /* landmarks: the annotation's "landmarks" member onward up to "params" */
         char *lm = t ? strstr(t, "\"landmarks") : NULL;
+        lm = lm ? strdup(lm) : NULL;
         char *pe = lm ? strstr(lm, "\"params\"") : NULL;
         if (pe) *pe = 0;
         if (!m) {
             label0 = lab;
-            lm0 = lm ? strdup(lm) : NULL;
+            lm0 = lm;
         } else {
             CHECK(!memcmp(label0, lab, sizeof(uint32_t) * (size_t)w * (size_t)h), "mode %s: label plane unchanged", modes[m]);
             CHECK(lm && lm0 && !strcmp(lm, lm0), "mode %s: landmarks unchanged", modes[m]);
             free(lab);
+            free(lm);
         }
         /* the displayed colour of a linear value v is about v^(1/2.2) */
         if (!strcmp(modes[m], "color"))
