@@ -17,7 +17,13 @@
 #include "sp_labels.h"
 
 #define N_MAPS 500
-#define MAX_RSS_MB 400 /* the model, the head and a 32x32 frame; 500 maps would add ~0.05 MB each */
+/* the model, the head and a 32x32 frame (240 MB measured); 500 maps would add 0.15 MB each.
+ * ASan's shadow memory and quarantine add about 200 MB. */
+#if defined(__SANITIZE_ADDRESS__)
+#define MAX_RSS_MB 800
+#else
+#define MAX_RSS_MB 400
+#endif
 
 static const char base_recipe[] =
     "[dataset]\nname = \"hs\"\ncount = 3\nseed = 5\n"
