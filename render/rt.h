@@ -288,4 +288,42 @@ enum rt_vis { RT_VISIBLE = 0, RT_OCCLUDED = 1, RT_OUTSIDE_FRAME = 2 };
 enum rt_vis rt_visibility(rt_scene *scene, const rt_camera *cam, const float p[3], float eps,
                           uint16_t *occluder_label);
 
+
+/* ---- lights (render/rt_light.c) -------------------------------------------------------- */
+
+/* Analytic light sources in a scene, besides the environment: sampled by next-event estimation
+ * (one light per vertex, chosen uniformly) with MIS against BSDF sampling, and seen by camera
+ * rays and reflections that hit them. They are not Embree geometry: they do not appear in the
+ * AOVs (label, depth, template coordinates, alpha, albedo, normal) nor in rt_visibility, but
+ * they block shadow rays towards the environment and other lights, and paths end on them
+ * (they emit, they do not reflect). */
+enum rt_light_type {
+    RT_LIGHT_RECT = 0,   /* parallelogram position + a u + b v, a, b in [-1, 1]; emits on the side
+                            of u x v (one-sided) or on both (two_sided) */
+    RT_LIGHT_SPHERE = 1, /* sphere (position, radius), emits outwards */
+    RT_LIGHT_DISTANT = 2 /* a disc at infinity (the sun): direction towards it, angular radius
+                            half_angle_deg (> 0); seen by rays that escape (not by camera rays
+                            when the background is a colour or transparent) */
+};
+
+typedef struct rt_light_desc {
+    enum rt_light_type type;
+    float radiance[3];     /* emitted radiance, linear RGB (all types) */
+    float position[3];     /* RECT: centre; SPHERE: centre */
+    float u[3], v[3];      /* RECT: half-edge vectors (need not be orthogonal, not parallel) */
+    int two_sided;         /* RECT */
+    float radius;          /* SPHERE (> 0) */
+    float direction[3];    /* DISTANT: towards the light (need not be normalised) */
+    float half_angle_deg;  /* DISTANT: angular radius in (0, 30]; the sun: 0.2665 */
+} rt_light_desc;
+
+/* Copies the light into the scene (rt_scene_clear removes it; no commit needed). Returns its
+ * index (>= 0) or -1 and fills err (bad type, degenerate size, negative or non-finite
+ * radiance). A distant disc of radiance L gives the irradiance L pi sin^2(half angle) on a
+ * surface facing it (rt_light_distant_radiance converts). */
+int rt_scene_add_light(rt_scene *scene, const rt_light_desc *light, sp_err *err);
+int rt_scene_light_count(const rt_scene *scene);
+/* The radiance of a distant disc of angular radius half_angle_deg that gives irradiance E. */
+float rt_light_distant_radiance(float irradiance, float half_angle_deg);
+
 #endif

@@ -73,6 +73,8 @@ struct rt_scene {
     rt_material *mats;
     int nmats, capmats;
     int committed;
+    struct rt_light *lights; /* rt_light.h */
+    int nlights, caplights;
 };
 
 /* ---- environment ---- */

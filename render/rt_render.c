@@ -29,6 +29,7 @@
 
 #include "rt_bsdf.h"
 #include "rt_internal.h"
+#include "rt_light.h"
 #include "rt_sampler.h"
 #include "sp_rng.h"
 
@@ -471,7 +472,7 @@ static void path_nee_env(const render_ctx *c, path *pt, const surf *sf, const rt
     float sn;
     spawn(sf, ld, &so, &sn);
     pt->shadow++;
-    if (occluded(c->s, so, ld, sn, INFINITY)) return;
+    if (occluded(c->s, so, ld, sn, INFINITY) || (c->s->nlights && rt_lights_block(c->s, so, ld, sn, INFINITY))) return;
     float w = c->st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
     path_add(c, pt, sp_v3_scale(sp_v3_mul(f, Le), c->env_scale * w / lpdf));
 }
@@ -486,8 +487,71 @@ static void path_nee_key(const render_ctx *c, path *pt, const surf *sf, const rt
     float sn;
     spawn(sf, c->key_dir, &so, &sn);
     pt->shadow++;
-    if (!occluded(c->s, so, c->key_dir, sn, INFINITY))
+    if (!occluded(c->s, so, c->key_dir, sn, INFINITY) && !(c->s->nlights && rt_lights_block(c->s, so, c->key_dir, sn, INFINITY)))
         pt->L = sp_v3_add(pt->L, sp_v3_mul(pt->beta, sp_v3_mul(f, c->key_E)));
+}
+
+/* ---- analytic lights (rt_light.h) ---- */
+
+/* MIS weight of emission found by the path's BSDF-sampled segment whose light pdf is lpdf. */
+static float light_hit_weight(const render_ctx *c, const path *pt, float lpdf)
+{
+    if (pt->prev_delta) return 1.0f;
+    if (c->st->strategy == RT_STRATEGY_LIGHT_ONLY) return 0.0f;
+    if (c->st->strategy == RT_STRATEGY_BSDF_ONLY) return 1.0f;
+    return power_heuristic(pt->prev_pdf, lpdf / (float)c->s->nlights);
+}
+
+/* Emission along the segment about to be shaded (h: its closest Embree hit): an area light in
+ * front of h ends the path (returns 1); a segment that escapes adds the distant lights it sees
+ * (returns 0, the environment follows in path_miss). */
+static int path_lights_hit(const render_ctx *c, path *pt, const hit *h)
+{
+    const rt_scene *s = c->s;
+    float t, lpdf;
+    sp_v3 Le;
+    if (rt_lights_hit(s, pt->o, pt->d, pt->tnear, h->valid ? h->t : INFINITY, &t, &Le, &lpdf) >= 0) {
+        if (max3(Le) > 0) path_add(c, pt, sp_v3_scale(Le, light_hit_weight(c, pt, lpdf)));
+        return 1;
+    }
+    if (h->valid) return 0;
+    if (pt->depth == 0 && pt->passes == 0 && c->st->background != RT_BG_ENV) return 0;
+    for (int i = 0; i < s->nlights; i++) {
+        if (s->lights[i].type != RT_LIGHT_DISTANT) continue;
+        sp_v3 Ld = rt_light_distant_eval(&s->lights[i], pt->d, &lpdf);
+        if (max3(Ld) > 0) path_add(c, pt, sp_v3_scale(Ld, light_hit_weight(c, pt, lpdf)));
+    }
+    return 0;
+}
+
+/* Next-event estimation of the analytic lights: one light chosen uniformly, one point on it,
+ * a shadow ray (blocked by geometry and by the other area lights), MIS against the BSDF. */
+static void path_nee_lights(const render_ctx *c, path *pt, const surf *sf, const rt_bsdf *b, sp_v3 wo,
+                            rt_sampler *smp)
+{
+    const rt_scene *s = c->s;
+    float u0, u1, u2, u3;
+    rt_sampler_2d(smp, &u0, &u1);
+    rt_sampler_2d(smp, &u2, &u3);
+    (void)u3;
+    int li = (int)(u2 * (float)s->nlights);
+    if (li >= s->nlights) li = s->nlights - 1;
+    sp_v3 wi;
+    float dist, lpdf;
+    sp_v3 Le = rt_light_sample(&s->lights[li], sf->p, u0, u1, &wi, &dist, &lpdf);
+    if (!(lpdf > 0) || !(max3(Le) > 0)) return;
+    lpdf /= (float)s->nlights;
+    float bpdf;
+    sp_v3 f = rt_bsdf_eval(b, wo, wi, &bpdf);
+    if (!(max3(f) > 0)) return;
+    sp_v3 so;
+    float sn;
+    spawn(sf, wi, &so, &sn);
+    float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
+    pt->shadow++;
+    if (occluded(s, so, wi, sn, tmax) || rt_lights_block(s, so, wi, sn, tmax)) return;
+    float w = c->st->strategy == RT_STRATEGY_MIS ? power_heuristic(lpdf, bpdf) : 1.0f;
+    path_add(c, pt, sp_v3_scale(sp_v3_mul(f, Le), w / lpdf));
 }
 
 /* BSDF sampling of the next direction, Russian roulette; 0 ends the path. */
@@ -545,6 +609,7 @@ static void trace_sample(const render_ctx *c, int px, int py, size_t pix, int k,
     for (;;) {
         hit h = trace(c->s, pt.o, pt.d, pt.tnear, INFINITY);
         pt.rays++;
+        if (c->s->nlights && path_lights_hit(c, &pt, &h)) break;
         if (!h.valid) {
             path_miss(c, &pt);
             break;
@@ -572,6 +637,8 @@ static void trace_sample(const render_ctx *c, int px, int py, size_t pix, int k,
         if (!rt_bsdf_is_delta(&b) && st->strategy != RT_STRATEGY_BSDF_ONLY)
             path_nee_env(c, &pt, &sf, &b, wo, &smp);
         if (!rt_bsdf_is_delta(&b) && c->key_on) path_nee_key(c, &pt, &sf, &b, wo);
+        if (!rt_bsdf_is_delta(&b) && c->s->nlights && st->strategy != RT_STRATEGY_BSDF_ONLY)
+            path_nee_lights(c, &pt, &sf, &b, wo, &smp);
         if (!path_continue(c, &pt, &sf, &b, wo, &smp)) break;
     }
     if (finite3(pt.L)) ps->rgb = sp_v3_add(ps->rgb, pt.L);

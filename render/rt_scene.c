@@ -196,6 +196,7 @@ void rt_scene_clear(rt_scene *s)
     s->ngeoms = 0;
     for (int i = 0; i < s->nmats; i++) mat_release(&s->mats[i]);
     s->nmats = 0;
+    s->nlights = 0;
     rtcReleaseScene(s->es);
     scene_make_embree(s);
     s->committed = 0;
@@ -208,6 +209,7 @@ void rt_scene_free(rt_scene *s)
     for (int i = 0; i < s->nmats; i++) mat_release(&s->mats[i]);
     free(s->geoms);
     free(s->mats);
+    free(s->lights);
     if (s->es) rtcReleaseScene(s->es);
     free(s);
 }
