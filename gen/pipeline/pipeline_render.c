@@ -17,17 +17,41 @@
 #include <string.h>
 
 #include "progress.h"
+#include "rt_sky.h"
 #include "sc_env.h"
+
+/* The environment of lighting.source "sky" (the Preetham sky and ground, 512 x 256, the sun is a
+ * light in the scene) or "studio" (a dim room: constant 0.02). Caller frees. */
+static rt_env *source_env(const smp_sample *s, sp_err *err)
+{
+    if (s->lighting.source == SMP_LIGHT_STUDIO) return rt_env_new_constant(0.02f, 0.02f, 0.02f, err);
+    enum { SW = 512, SH = 256 };
+    float *img = malloc(sizeof(float) * 3 * SW * SH);
+    if (!img) { sp_err_set(err, "lighting.source sky: out of memory"); return NULL; }
+    rt_sky_params sp;
+    pl_sky_params(s, &sp);
+    rt_env *e = rt_sky_image(&sp, SW, SH, img, err) ? NULL : rt_env_new_image(img, SW, SH, err);
+    free(img);
+    return e;
+}
 
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
     pl_result *res = &p->res;
     const smp_lighting *l = &s->lighting;
+    rt_env *own = NULL; /* lighting.source sky / studio: this sample's own environment */
+    const sc_env *es = NULL;
+    if (l->source != SMP_LIGHT_HDRI) {
+        if (!(own = source_env(s, err))) return -1;
+        res->hdri_path = "";
+    } else {
     if (!l->hdri_path[0])
         return sp_err_input(err, "lighting.hdri: '%s' is no file in lighting.search_path (see sphear-gen check)", l->hdri);
-    const sc_env *es = sc_env_cache_get(p->envs, l->hdri_path, err);
+    es = sc_env_cache_get(p->envs, l->hdri_path, err);
     if (!es) return -1;
     res->hdri_path = sc_env_path(es);
+    }
+    const rt_env *env = own ? own : sc_env_rt(es);
     rt_settings st = rt_settings_default();
     st.spp = s->image.spp;
     st.max_depth = s->image.max_depth;
@@ -41,7 +65,7 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     if (bg->mode == SMP_BG_COLOR) {
         st.background = RT_BG_COLOR;
         for (int k = 0; k < 3; k++) st.bg_color[k] = (float)bg->color[k]; /* linear, as documented */
-    } else if (bg->mode == SMP_BG_HDRI_BLUR) {
+    } else if (bg->mode == SMP_BG_HDRI_BLUR && es) { /* sky, studio: their environment, unblurred */
         st.background = RT_BG_TRANSPARENT;
     } else {
         st.background = RT_BG_ENV;
@@ -57,7 +81,8 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     }
 
     double t0 = progress_now();
-    if (rt_render(p->scene, &res->cam, sc_env_rt(es), &st, p->frame, err)) return -1;
+    int rc = rt_render(p->scene, &res->cam, env, &st, p->frame, err);
+    if (rc) { rt_env_free(own); return -1; }
     if (st.background == RT_BG_TRANSPARENT && res->has_rgb)
         sc_env_composite_blur(es, p->frame, &res->cam, st.env_rotation_deg, st.env_exposure_ev);
     if (p->scene_bare) {
@@ -68,9 +93,10 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
         bs.max_depth = 1;
         bs.progress = NULL;
         bs.key_irradiance[0] = bs.key_irradiance[1] = bs.key_irradiance[2] = 0;
-        if (rt_render(p->scene_bare, &res->cam, sc_env_rt(es), &bs, p->frame_bare, err)) return -1;
+        if (rt_render(p->scene_bare, &res->cam, env, &bs, p->frame_bare, err)) { rt_env_free(own); return -1; }
         res->frame_bare = p->frame_bare;
     }
+    rt_env_free(own);
     res->seconds_render = progress_now() - t0;
     return 0;
 }

@@ -9,8 +9,14 @@
  * sample's missing teeth) and the strands go in through one sc_builder, reused per sample. */
 #include "pipeline_stages.h"
 
+#include <math.h>
+#include <string.h>
+
+#include "rt_sky.h"
+#include "sp_math.h"
 #include "sc_camera.h"
 #include "sc_hair.h"
+#include "sc_studio.h"
 
 static void frame_camera(const pl_pipeline *p, const smp_sample *s, rt_camera *cam, float cam_pos[3])
 {
@@ -31,6 +37,62 @@ static void frame_camera(const pl_pipeline *p, const smp_sample *s, rt_camera *c
     sc_camera_orbit(cam, s->image.width, s->image.height, &o, cam_pos);
 }
 
+/* Sky radiance unit: Preetham's kcd/m^2 x 1/25, so a sun at 30 degrees gives an irradiance
+ * of ~3 (the key light's) and the sky ~1 on a horizontal surface, the HDRIs' range. */
+#define PL_SKY_SCALE 0.04f
+
+void pl_sky_params(const smp_sample *s, rt_sky_params *o)
+{
+    const smp_lighting *l = &s->lighting;
+    o->sun_elevation_deg = l->sky_sun_elevation_deg;
+    o->sun_azimuth_deg = l->sky_sun_azimuth_deg;
+    o->turbidity = l->sky_turbidity;
+    o->ground_albedo = l->sky_ground_albedo;
+    o->scale = PL_SKY_SCALE;
+}
+
+/* lighting.source "sky": the sun disc (turned with the environment, scaled by its exposure);
+ * "studio": the area lights and the backdrop (sc_studio). "hdri" adds nothing. */
+static int add_light_sources(pl_pipeline *p, const smp_sample *s, sp_err *err)
+{
+    const smp_lighting *l = &s->lighting;
+    float ev = exp2f((float)l->exposure_ev);
+    if (l->source == SMP_LIGHT_SKY) {
+        rt_sky_params sp;
+        pl_sky_params(s, &sp);
+        float E[3], d[3];
+        rt_sky_sun_irradiance(&sp, E);
+        if (!(E[0] + E[1] + E[2] > 0)) return 0;
+        rt_sky_sun_dir(&sp, d);
+        sp_v3 w = sp_m3_apply(sp_m3_rot_y((float)l->rotation_deg * SP_DEG2RAD), sp_v3_make(d[0], d[1], d[2]));
+        rt_light_desc sun;
+        memset(&sun, 0, sizeof sun);
+        sun.type = RT_LIGHT_DISTANT;
+        sun.direction[0] = w.x; sun.direction[1] = w.y; sun.direction[2] = w.z;
+        sun.half_angle_deg = RT_SKY_SUN_HALF_ANGLE_DEG;
+        for (int k = 0; k < 3; k++) sun.radiance[k] = rt_light_distant_radiance(E[k] * ev, sun.half_angle_deg);
+        return rt_scene_add_light(p->scene, &sun, err) < 0 ? -1 : 0;
+    }
+    if (l->source != SMP_LIGHT_STUDIO) return 0;
+    sc_studio st;
+    memset(&st, 0, sizeof st);
+    st.count = l->area_count;
+    for (int k = 0; k < st.count && k < SC_STUDIO_MAX; k++) {
+        sc_area *a = &st.light[k];
+        a->sphere = l->area_sphere[k] != 0.0f;
+        a->size_m = l->area_size_m[k];
+        a->distance_m = l->area_distance_m[k];
+        a->elevation_deg = l->area_elevation_deg[k];
+        a->azimuth_deg = l->area_azimuth_deg[k];
+        a->kelvin = l->area_kelvin[k];
+        a->intensity = l->area_intensity[k] * ev;
+    }
+    memcpy(st.backdrop_color, l->area_backdrop_color, sizeof st.backdrop_color);
+    float c[3], fh;
+    sc_face_frame(p->head, c, &fh);
+    return sc_studio_add(p->scene, &st, c, p->res.cam_pos, err);
+}
+
 int pl_stage_scene(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
     pl_result *res = &p->res;
@@ -43,7 +105,9 @@ int pl_stage_scene(pl_pipeline *p, const smp_sample *s, sp_err *err)
     for (int k = 0; k < HM_N_TEETH; k++) missing[k] = (uint8_t)res->missing_teeth[k];
     sc_head_desc d = {p->head, &p->maps, missing, &p->strands_lod, 1, SC_HAIR_BASIS};
     rt_scene_clear(p->scene);
-    if (sc_builder_add(p->builder, p->scene, &d, err) || rt_scene_commit(p->scene, err)) return -1;
+    if (sc_builder_add(p->builder, p->scene, &d, err) || add_light_sources(p, s, err) ||
+        rt_scene_commit(p->scene, err))
+        return -1;
     if (!p->scene_bare) return 0;
     /* the same head without strands, one diffuse material (labels and template coordinates) */
     rt_scene_clear(p->scene_bare);

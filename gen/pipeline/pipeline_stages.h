@@ -57,6 +57,10 @@ struct pl_pipeline {
 int pl_stage_evaluate(pl_pipeline *p, const smp_sample *s, sp_err *err);
 int pl_stage_scene(pl_pipeline *p, const smp_sample *s, sp_err *err);
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err);
+/* lighting.source = "sky": the sample's sky (pipeline_scene.c; the sun light goes into the
+ * scene there, the sky image is the render stage's environment). */
+struct rt_sky_params;
+void pl_sky_params(const smp_sample *s, struct rt_sky_params *out);
 void pl_stage_landmarks(pl_pipeline *p);
 
 /* The appearance raster at resolution res (rebuilt only when res changes). */

@@ -32,6 +32,8 @@ static const char *const facial_hair[] = {"none", "stubble", "moustache", "goate
 /* Blender's CC0 studio-light worlds (blender-data), by file stem. */
 static const char *const hdris[] = {"city", "courtyard", "forest", "interior", "night",
                                     "studio", "sunrise", "sunset", NULL};
+static const char *const light_sources[] = {"hdri", "sky", "studio", NULL};
+static const char *const area_shapes[] = {"rect", "sphere", NULL};
 static const char *const bg_modes[] = {"hdri", "color", "hdri_blur", NULL};
 
 #define BIG 1e15 /* "no practical bound" for integers (exact in a double) */
@@ -206,6 +208,37 @@ const rcp_key rcp_schema[] = {
      "probability of an extra area key light"},
     {"lighting.key_intensity", RCP_DIST, "1.0", 0, 100, NULL, 0, 0,
      "key light intensity relative to the environment's mean radiance"},
+    {"lighting.source", RCP_CHOICE, "\"hdri\"", 0, 0, light_sources, 0, 0,
+     "light source: \"hdri\" (lighting.hdri), \"sky\" (a Preetham daylight sky with a sun disc, "
+     "lighting.sky_*) or \"studio\" (lighting.area_* area lights and a backdrop, in a dim room)"},
+    {"lighting.sky_sun_elevation_deg", RCP_DIST, "{ uniform = [5, 70] }", -10, 90, NULL, 0, 0,
+     "sky: the sun's elevation above the horizon in degrees (<= 0: set, a dusk sky)"},
+    {"lighting.sky_sun_azimuth_deg", RCP_DIST, "0", -360, 360, NULL, 0, 0,
+     "sky: the sun's azimuth in the environment map (0 = behind the head, 180 = in front of the face), "
+     "turned with lighting.rotation_deg"},
+    {"lighting.sky_turbidity", RCP_DIST, "{ uniform = [2, 6] }", 1.7, 10, NULL, 0, 0,
+     "sky: atmospheric turbidity (2 clear, 10 hazy)"},
+    {"lighting.sky_ground_albedo", RCP_DIST, "0.2", 0, 1, NULL, 0, 0,
+     "sky: albedo of the ground below the horizon"},
+    {"lighting.area_count", RCP_DIST, "{ uniform = [0.5, 3.5] }", 0.5, 4.5, NULL, 0, 0,
+     "studio: number of area lights, rounded to the nearest integer (1 to 4)"},
+    {"lighting.area_shape", RCP_CHOICE, "{ choice = [\"rect\", \"sphere\"], weights = [3, 1] }", 0, 0,
+     area_shapes, 0, 0, "studio: shape of each area light (rectangle softbox or sphere)"},
+    {"lighting.area_size_m", RCP_DIST, "{ uniform = [0.1, 1.2] }", 0.01, 5, NULL, 0, 0,
+     "studio: edge of a square area light or diameter of a sphere, metres (small = hard light)"},
+    {"lighting.area_distance_m", RCP_DIST, "{ uniform = [0.8, 2.5] }", 0.2, 20, NULL, 0, 0,
+     "studio: distance of each area light from the face centre, metres"},
+    {"lighting.area_elevation_deg", RCP_DIST, "{ uniform = [-10, 60] }", -89, 89, NULL, 0, 0,
+     "studio: elevation of each area light seen from the face centre, degrees (90 = above)"},
+    {"lighting.area_azimuth_deg", RCP_DIST, "{ uniform = [-100, 100] }", -180, 180, NULL, 0, 0,
+     "studio: azimuth of each area light around the head, degrees (0 = in front of the face, "
+     "+90 = the subject's left)"},
+    {"lighting.area_kelvin", RCP_DIST, "{ uniform = [3000, 7000] }", 1667, 25000, NULL, 0, 0,
+     "studio: colour temperature of each area light in kelvin"},
+    {"lighting.area_intensity", RCP_DIST, "{ uniform = [1, 4] }", 0, 100, NULL, 0, 0,
+     "studio: irradiance of each area light at the face centre (on a surface facing it)"},
+    {"lighting.area_backdrop_color", RCP_FLOATS, "[0.18, 0.18, 0.18]", 0, 1, NULL, 3, 0,
+     "studio: linear RGB albedo of the backdrop behind the head (background label 0)"},
 
     {"background.mode", RCP_ENUM, "\"hdri\"", 0, 0, bg_modes, 0, 0,
      "\"hdri\": the environment; \"color\": background.color; \"hdri_blur\": a blurred environment"},

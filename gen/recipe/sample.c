@@ -236,6 +236,42 @@ static int draw_hair(smp_sample *s, sp_err *err)
     return 0;
 }
 
+static const char *const source_names[] = {"hdri", "sky", "studio", NULL};
+
+/* lighting.source and its sky_* / area_* keys; light k of the studio takes the k-th draw of each
+ * area key's own stream (the first is the row's recorded draw). */
+static void draw_lighting_sources(smp_sample *s)
+{
+    smp_lighting *l = &s->lighting;
+    const char *src = choice_of(s, "lighting.source");
+    l->source = !strcmp(src, "sky") ? SMP_LIGHT_SKY : !strcmp(src, "studio") ? SMP_LIGHT_STUDIO : SMP_LIGHT_HDRI;
+    l->sky_sun_elevation_deg = (float)f_of(s, "lighting.sky_sun_elevation_deg");
+    l->sky_sun_azimuth_deg = (float)f_of(s, "lighting.sky_sun_azimuth_deg");
+    l->sky_turbidity = (float)f_of(s, "lighting.sky_turbidity");
+    l->sky_ground_albedo = (float)f_of(s, "lighting.sky_ground_albedo");
+    int n = (int)floor(f_of(s, "lighting.area_count") + 0.5);
+    l->area_count = n < 1 ? 1 : (n > SMP_MAX_AREA ? SMP_MAX_AREA : n);
+    static const char *const keys[6] = {"lighting.area_size_m", "lighting.area_distance_m",
+                                        "lighting.area_elevation_deg", "lighting.area_azimuth_deg",
+                                        "lighting.area_kelvin", "lighting.area_intensity"};
+    float *dst[6] = {l->area_size_m, l->area_distance_m, l->area_elevation_deg, l->area_azimuth_deg,
+                     l->area_kelvin, l->area_intensity};
+    for (int i = 0; i < 6; i++) {
+        const rcp_dist *d = rcp_dist_get(s->recipe, keys[i]);
+        sp_rng r = stream(s, keys[i]);
+        for (int k = 0; k < SMP_MAX_AREA; k++) dst[i][k] = k < l->area_count ? (float)rcp_dist_sample(d, &r) : 0.0f;
+    }
+    const rcp_dist *sd = rcp_dist_get(s->recipe, "lighting.area_shape");
+    sp_rng sr = stream(s, "lighting.area_shape");
+    for (int k = 0; k < SMP_MAX_AREA; k++) {
+        const char *nm = k < l->area_count ? rcp_dist_choice_name(sd, rcp_dist_sample_choice(sd, &sr)) : "rect";
+        l->area_sphere[k] = !strcmp(nm, "sphere") ? 1.0f : 0.0f;
+    }
+    double bc[3];
+    rcp_floats(s->recipe, "lighting.area_backdrop_color", bc, 3);
+    for (int k = 0; k < 3; k++) l->area_backdrop_color[k] = (float)bc[k];
+}
+
 static void draw_lighting(smp_sample *s)
 {
     smp_lighting *l = &s->lighting;
@@ -263,6 +299,7 @@ static void draw_lighting(smp_sample *s)
         l->key_dir[2] = dir.z;
         l->key_irradiance = (float)f_of(s, "lighting.key_intensity") * 3.0f;
     }
+    draw_lighting_sources(s);
 }
 
 static void draw_background(smp_sample *s)
@@ -365,7 +402,19 @@ static const field f_lighting[] = {
     F_STR(lighting.hdri, "hdri"), F_STR(lighting.hdri_path, "hdri_path"),
     F_DBL(lighting.rotation_deg, "rotation_deg", 1), F_DBL(lighting.exposure_ev, "exposure_ev", 1),
     F_BOOL(lighting.key_light, "key_light"), F_FLT(lighting.key_dir, "key_dir", 3),
-    F_FLT(lighting.key_irradiance, "key_irradiance", 1), F_END};
+    F_FLT(lighting.key_irradiance, "key_irradiance", 1),
+    F_ENUM(lighting.source, "source", source_names),
+    F_FLT(lighting.sky_sun_elevation_deg, "sky_sun_elevation_deg", 1),
+    F_FLT(lighting.sky_sun_azimuth_deg, "sky_sun_azimuth_deg", 1),
+    F_FLT(lighting.sky_turbidity, "sky_turbidity", 1), F_FLT(lighting.sky_ground_albedo, "sky_ground_albedo", 1),
+    F_INT(lighting.area_count, "area_count"), F_FLT(lighting.area_sphere, "area_sphere", SMP_MAX_AREA),
+    F_FLT(lighting.area_size_m, "area_size_m", SMP_MAX_AREA),
+    F_FLT(lighting.area_distance_m, "area_distance_m", SMP_MAX_AREA),
+    F_FLT(lighting.area_elevation_deg, "area_elevation_deg", SMP_MAX_AREA),
+    F_FLT(lighting.area_azimuth_deg, "area_azimuth_deg", SMP_MAX_AREA),
+    F_FLT(lighting.area_kelvin, "area_kelvin", SMP_MAX_AREA),
+    F_FLT(lighting.area_intensity, "area_intensity", SMP_MAX_AREA),
+    F_FLT(lighting.area_backdrop_color, "area_backdrop_color", 3), F_END};
 static const field f_background[] = {
     F_ENUM(background.mode, "mode", bg_names), F_DBL(background.color, "color", 3), F_END};
 

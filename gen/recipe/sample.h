@@ -63,6 +63,9 @@ typedef struct smp_hair {
                                      code, colour, frizz...; p.seed its seed) */
 } smp_hair;
 
+enum smp_light_source { SMP_LIGHT_HDRI = 0, SMP_LIGHT_SKY = 1, SMP_LIGHT_STUDIO = 2 };
+#define SMP_MAX_AREA 4
+
 typedef struct smp_lighting {
     char hdri[256];               /* the choice item: a studio-world name or a path */
     char hdri_path[1024];         /* the file it resolved to ("": none) */
@@ -70,6 +73,15 @@ typedef struct smp_lighting {
     int key_light;                /* 1: the key light is on */
     float key_dir[3];             /* world, towards the light (not normalised; 0 when off) */
     float key_irradiance;         /* per channel */
+    /* procedural sources (lighting.source, sky_*, area_*); drawn whatever the source */
+    int source;                   /* enum smp_light_source */
+    float sky_sun_elevation_deg, sky_sun_azimuth_deg, sky_turbidity, sky_ground_albedo;
+    int area_count;               /* 1..SMP_MAX_AREA */
+    /* per area light k < area_count (the k-th draw of each key's stream) */
+    float area_sphere[SMP_MAX_AREA]; /* 1: sphere, 0: rectangle */
+    float area_size_m[SMP_MAX_AREA], area_distance_m[SMP_MAX_AREA], area_elevation_deg[SMP_MAX_AREA],
+        area_azimuth_deg[SMP_MAX_AREA], area_kelvin[SMP_MAX_AREA], area_intensity[SMP_MAX_AREA];
+    float area_backdrop_color[3]; /* linear albedo */
 } smp_lighting;
 
 enum smp_bg_mode { SMP_BG_HDRI, SMP_BG_COLOR, SMP_BG_HDRI_BLUR };
