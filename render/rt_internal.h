@@ -83,6 +83,8 @@ struct rt_scene {
     int nmats, capmats;
     rt_mat_cache *mcache;   /* capmats, parallel to mats */
     int committed;
+    struct rt_light *lights; /* rt_light.h */
+    int nlights, caplights;
 };
 
 /* ---- environment ---- */

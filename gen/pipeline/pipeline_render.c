@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "progress.h"
+#include "rt_sky.h"
 #include "sc_background.h"
 #include "sc_env.h"
 
@@ -45,16 +46,39 @@ static int composite_backdrop(pl_pipeline *p, const smp_background *bg, sp_err *
     return 0;
 }
 
+/* The environment of lighting.source "sky" (the Preetham sky and ground, 512 x 256, the sun is a
+ * light in the scene) or "studio" (a dim room: constant 0.02). Caller frees. */
+static rt_env *source_env(const smp_sample *s, sp_err *err)
+{
+    if (s->lighting.source == SMP_LIGHT_STUDIO) return rt_env_new_constant(0.02f, 0.02f, 0.02f, err);
+    enum { SW = 512, SH = 256 };
+    float *img = malloc(sizeof(float) * 3 * SW * SH);
+    if (!img) { sp_err_set(err, "lighting.source sky: out of memory"); return NULL; }
+    rt_sky_params sp;
+    pl_sky_params(s, &sp);
+    rt_env *e = rt_sky_image(&sp, SW, SH, img, err) ? NULL : rt_env_new_image(img, SW, SH, err);
+    free(img);
+    return e;
+}
+
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
     pl_result *res = &p->res;
     const smp_lighting *l = &s->lighting;
-    if (!l->hdri_path[0])
-        return sp_err_input(err, "lighting.hdri: '%s' is no file in lighting.search_path (see sphear-gen check)", l->hdri);
-    sc_env_cache_set_budget(p->envs, l->cache_mb > 0 ? (size_t)(l->cache_mb * 1048576.0) : SC_ENV_CACHE_DEFAULT_BYTES);
-    const sc_env *es = sc_env_cache_get(p->envs, l->hdri_path, err);
-    if (!es) return -1;
-    res->hdri_path = sc_env_path(es);
+    rt_env *own = NULL; /* lighting.source sky / studio: this sample's own environment */
+    const sc_env *es = NULL;
+    if (l->source != SMP_LIGHT_HDRI) {
+        if (!(own = source_env(s, err))) return -1;
+        res->hdri_path = "";
+    } else {
+        if (!l->hdri_path[0])
+            return sp_err_input(err, "lighting.hdri: '%s' is no file in lighting.search_path (see sphear-gen check)", l->hdri);
+        sc_env_cache_set_budget(p->envs, l->cache_mb > 0 ? (size_t)(l->cache_mb * 1048576.0) : SC_ENV_CACHE_DEFAULT_BYTES);
+        es = sc_env_cache_get(p->envs, l->hdri_path, err);
+        if (!es) return -1;
+        res->hdri_path = sc_env_path(es);
+    }
+    const rt_env *env = own ? own : sc_env_rt(es);
     rt_settings st = rt_settings_default();
     st.spp = s->image.spp;
     st.max_depth = s->image.max_depth;
@@ -65,10 +89,12 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     st.progress = p->progress;
     st.progress_user = p->progress_user;
     const smp_background *bg = &s->background;
+    /* hdri_blur needs an HDRI's blurred copy: sky and studio show their environment unblurred */
+    int blur = bg->mode == SMP_BG_HDRI_BLUR && es;
     if (bg->mode == SMP_BG_COLOR) {
         st.background = RT_BG_COLOR;
         for (int k = 0; k < 3; k++) st.bg_color[k] = (float)bg->color[k]; /* linear, as documented */
-    } else if (bg->mode == SMP_BG_HDRI_BLUR || bg->mode == SMP_BG_IMAGE || bg->mode == SMP_BG_TEXTURE) {
+    } else if (blur || bg->mode == SMP_BG_IMAGE || bg->mode == SMP_BG_TEXTURE) {
         st.background = RT_BG_TRANSPARENT;
     } else {
         st.background = RT_BG_ENV;
@@ -84,14 +110,14 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     }
 
     double t0 = progress_now();
-    if (rt_render(p->scene, &res->cam, sc_env_rt(es), &st, p->frame, err)) return -1;
-    if (st.background == RT_BG_TRANSPARENT && res->has_rgb) {
-        if (bg->mode == SMP_BG_HDRI_BLUR)
+    int rc = rt_render(p->scene, &res->cam, env, &st, p->frame, err);
+    if (!rc && st.background == RT_BG_TRANSPARENT && res->has_rgb) {
+        if (blur)
             sc_env_composite_blur(es, p->frame, &res->cam, st.env_rotation_deg, st.env_exposure_ev);
-        else if (composite_backdrop(p, bg, err))
-            return -1;
+        else
+            rc = composite_backdrop(p, bg, err);
     }
-    if (p->scene_bare) {
+    if (!rc && p->scene_bare) {
         /* labels and template coordinates of the head surface behind the hair: the exact
          * planes come from the pixel-centre ray, so one sample and one bounce suffice */
         rt_settings bs = st;
@@ -99,9 +125,11 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
         bs.max_depth = 1;
         bs.progress = NULL;
         bs.key_irradiance[0] = bs.key_irradiance[1] = bs.key_irradiance[2] = 0;
-        if (rt_render(p->scene_bare, &res->cam, sc_env_rt(es), &bs, p->frame_bare, err)) return -1;
-        res->frame_bare = p->frame_bare;
+        rc = rt_render(p->scene_bare, &res->cam, env, &bs, p->frame_bare, err);
+        if (!rc) res->frame_bare = p->frame_bare;
     }
+    rt_env_free(own);
+    if (rc) return -1;
     res->seconds_render = progress_now() - t0;
     return 0;
 }
