@@ -615,7 +615,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
     size_t shlen[3] = {0, 0, 0};
     FILE *fsh[3] = {NULL, NULL, NULL};
     for (int q = 0; q < 3 && wds; q++) fsh[q] = open_memstream(&shl[q], &shlen[q]);
-    hist hs[6];
+    hist hs[7];
     memset(hs, 0, sizeof hs);
     hs[0].title = "Head yaw";
     hs[1].title = "Head pitch";
@@ -623,6 +623,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
     hs[3].title = "Hairstyle";
     hs[4].title = "Expression";
     hs[5].title = "HDRI";
+    hs[6].title = "Light source";
     double val = rcp_float(r, "dataset.split_val"), test = rcp_float(r, "dataset.split_test");
     *count = 0;
     int rc = 0;
@@ -667,9 +668,12 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
             const cJSON *v;
             if (cJSON_IsNumber(v = cJSON_GetObjectItemCaseSensitive(sm, "yaw_deg"))) hist_add_binned(&hs[0], v->valuedouble, -90, 90, 15);
             if (cJSON_IsNumber(v = cJSON_GetObjectItemCaseSensitive(sm, "pitch_deg"))) hist_add_binned(&hs[1], v->valuedouble, -60, 60, 10);
-            static const char *const keys[4] = {"fitzpatrick", "hair_style", "expression", "hdri"};
-            for (int q = 0; q < 4; q++)
-                if (cJSON_IsString(v = cJSON_GetObjectItemCaseSensitive(sm, keys[q]))) hist_add(&hs[2 + q], v->valuestring);
+            static const char *const keys[5] = {"fitzpatrick", "hair_style", "expression", "hdri",
+                                                "light_source"};
+            for (int q = 0; q < 5; q++)
+                if (cJSON_IsString(v = cJSON_GetObjectItemCaseSensitive(sm, keys[q])) &&
+                    (q != 3 || v->valuestring[0])) /* sky and studio samples have no HDRI */
+                    hist_add(&hs[2 + q], v->valuestring);
         }
         cJSON_Delete(j);
     }
@@ -710,7 +714,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         if (!fc) {
             rc = sp_err_set(err, "out of memory");
         } else {
-            write_card(fc, r, dir, wds, *count, n_split, n_shards, hs, 6);
+            write_card(fc, r, dir, wds, *count, n_split, n_shards, hs, 7);
             rc = fclose(fc) != 0 ? sp_err_set(err, "out of memory") : 0;
             sp_pathf(path, sizeof path, "%s/README.md", dir);
             if (!rc) rc = sp_file_write_atomic(path, card, cardlen, err);

@@ -133,6 +133,10 @@ void wr_summary(jw *w, const pl_result *res)
     jw_str(w, s->expression);
     jw_key(w, "hdri");
     jw_str(w, base ? base + 1 : res->hdri_path);
+    static const char *const sources[] = {"hdri", "sky", "studio"};
+    int src = s->lighting.source;
+    jw_key(w, "light_source");
+    jw_str(w, src >= 0 && src <= 2 ? sources[src] : "?");
     jw_obj_end(w);
 }
 
@@ -293,7 +297,24 @@ void wr_annotation(jw *w, const pl_result *res, const char *image_name)
     jw_key(w, "lighting");
     jw_obj_begin(w);
     jw_key(w, "hdri");
-    jw_str(w, res->hdri_path);
+    jw_str(w, res->hdri_path); /* "" for a sky or studio */
+    {
+        static const char *const sources[] = {"hdri", "sky", "studio"};
+        const smp_lighting *l = &res->sample->lighting;
+        jw_key(w, "source");
+        jw_str(w, l->source >= 0 && l->source <= 2 ? sources[l->source] : "?");
+        if (l->source == SMP_LIGHT_SKY) {
+            jw_key(w, "sun_elevation_deg");
+            jw_num(w, l->sky_sun_elevation_deg, 3);
+            jw_key(w, "sun_azimuth_deg");
+            jw_num(w, l->sky_sun_azimuth_deg, 3);
+            jw_key(w, "turbidity");
+            jw_num(w, l->sky_turbidity, 3);
+        } else if (l->source == SMP_LIGHT_STUDIO) {
+            jw_key(w, "area_lights");
+            jw_int(w, l->area_count);
+        }
+    }
     jw_obj_end(w);
 
     jw_key(w, "missing_teeth");
