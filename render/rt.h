@@ -245,10 +245,16 @@ typedef struct rt_settings {
      * changes what is rendered. */
     void (*progress)(void *user, int tiles_done, int tiles_total);
     void *progress_user;
+    /* Adaptive sampling: > 0 lets a pixel stop before spp (which becomes the maximum) once the
+     * estimated standard error of its mean, in approximate display units (sRGB-like encoded
+     * luminance, 0..1; 0.01 is ~2.5 of 255 levels), falls below this, checked every 4 samples
+     * after min(spp, max(8, spp/8)) samples. A pixel's decision depends only on its own
+     * samples, so results stay thread-count independent. 0 (default): plain fixed spp. */
+    float noise_threshold;
 } rt_settings;
 
 /* spp 16, max_depth 6, rr_depth 3, seed 0, env as background, no key light, no clamp, no
- * progress callback. */
+ * progress callback, noise_threshold 0 (no adaptive sampling). */
 rt_settings rt_settings_default(void);
 
 /* Output planes, all width*height (x3 for rgb, normal, tmpl, albedo), row-major.
@@ -265,6 +271,12 @@ typedef struct rt_frame {
     int width, height;
     float *rgb, *alpha, *depth, *normal, *tmpl, *albedo;
     uint16_t *label;
+    /* variance: per pixel, the estimated variance of the rgb mean's luminance (sample variance
+     * of the luminance / samples taken; 0 with one sample), in scene-linear units squared;
+     * samples: camera samples taken per pixel (spp, or fewer with noise_threshold). Both filled
+     * by every rt_render; used by rt_denoise (render/rt_denoise.h). */
+    float *variance;
+    uint32_t *samples;
     /* statistics of the last rt_render into this frame: rays traced (closest-hit + shadow) */
     uint64_t rays, shadow_rays;
 } rt_frame;

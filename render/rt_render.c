@@ -71,7 +71,10 @@ rt_frame *rt_frame_new(int w, int h, sp_err *err)
     f->tmpl = calloc(3 * n, sizeof(float));
     f->albedo = calloc(3 * n, sizeof(float));
     f->label = calloc(n, sizeof(uint16_t));
-    if (!f->rgb || !f->alpha || !f->depth || !f->normal || !f->tmpl || !f->albedo || !f->label) {
+    f->variance = calloc(n, sizeof(float));
+    f->samples = calloc(n, sizeof(uint32_t));
+    if (!f->rgb || !f->alpha || !f->depth || !f->normal || !f->tmpl || !f->albedo || !f->label ||
+        !f->variance || !f->samples) {
         rt_frame_free(f);
         sp_err_set(err, "rt_frame_new: out of memory (%dx%d)", w, h);
         return NULL;
@@ -89,6 +92,8 @@ void rt_frame_free(rt_frame *f)
     free(f->tmpl);
     free(f->albedo);
     free(f->label);
+    free(f->variance);
+    free(f->samples);
     free(f);
 }
 
@@ -587,10 +592,40 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
     pixel_sums ps;
     memset(&ps, 0, sizeof ps);
     ps.rgb = ps.albedo = ps.normal = v3(0, 0, 0);
-    for (int k = 0; k < st->spp; k++) trace_sample(c, px, py, pix, k, &ps, &nrays, &nshadow);
+    /* Each sample is traced into zeroed sums and then added, which gives the same floats as
+     * adding into ps directly (0 + x = x), so the fixed-spp bytes are those of before. The
+     * luminance's running mean and variance (Welford, in double) feed the adaptive stop and the
+     * frame's variance plane. */
+    double mean = 0, m2 = 0;
+    int ns = 0, nmin = st->spp < 8 ? st->spp : (st->spp / 8 > 8 ? st->spp / 8 : 8);
+    if (nmin > st->spp) nmin = st->spp;
+    while (ns < st->spp) {
+        pixel_sums one;
+        memset(&one, 0, sizeof one);
+        one.rgb = one.albedo = one.normal = v3(0, 0, 0);
+        trace_sample(c, px, py, pix, ns, &one, &nrays, &nshadow);
+        ps.rgb = sp_v3_add(ps.rgb, one.rgb);
+        ps.albedo = sp_v3_add(ps.albedo, one.albedo);
+        ps.normal = sp_v3_add(ps.normal, one.normal);
+        ps.hits += one.hits;
+        ps.aovhits += one.aovhits;
+        ns++;
+        double y = 0.2126 * one.rgb.x + 0.7152 * one.rgb.y + 0.0722 * one.rgb.z, dy = y - mean;
+        mean += dy / ns;
+        m2 += dy * (y - mean);
+        if (st->noise_threshold > 0 && ns >= nmin && (ns & 3) == 0) {
+            /* standard error of the mean luminance times the slope of a 1/2.2 display curve
+             * at the mean (floored: black pixels would have an infinite slope) */
+            double se = sqrt(m2 / (ns - 1) / ns);
+            double slope = 0.4545 * pow(mean > 0.005 ? mean : 0.005, -0.5455);
+            if (se * slope < (double)st->noise_threshold) break;
+        }
+    }
+    c->out->variance[pix] = ns > 1 ? (float)(m2 / (ns - 1) / ns) : 0.0f;
+    c->out->samples[pix] = (uint32_t)ns;
     c->count[thread].rays += nrays;
     c->count[thread].shadow += nshadow;
-    float inv = 1.0f / (float)st->spp;
+    float inv = 1.0f / (float)ns;
     c->out->rgb[3 * pix + 0] = ps.rgb.x * inv;
     c->out->rgb[3 * pix + 1] = ps.rgb.y * inv;
     c->out->rgb[3 * pix + 2] = ps.rgb.z * inv;
@@ -679,6 +714,9 @@ int rt_render(rt_scene *scene, const rt_camera *cam, const rt_env *env, const rt
                           cam->width, cam->height);
     if (!(cam->fx > 0) || !(cam->fy > 0)) return sp_err_set(err, "rt_render: focal lengths must be > 0");
     if (st->spp < 1 || st->max_depth < 0) return sp_err_set(err, "rt_render: spp must be >= 1, max_depth >= 0");
+    if (!(st->noise_threshold >= 0) || !isfinite(st->noise_threshold))
+        return sp_err_set(err, "rt_render: noise_threshold must be a finite number >= 0 (got %g)",
+                          (double)st->noise_threshold);
     render_ctx c;
     memset(&c, 0, sizeof c);
     c.s = scene;

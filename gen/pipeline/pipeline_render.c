@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "progress.h"
+#include "rt_denoise.h"
 #include "sc_env.h"
 
 int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
@@ -35,6 +36,7 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     st.env_rotation_deg = (float)l->rotation_deg;
     st.env_exposure_ev = (float)l->exposure_ev;
     st.clamp_indirect = 8.0f;
+    st.noise_threshold = (float)s->image.noise_threshold;
     st.progress = p->progress;
     st.progress_user = p->progress_user;
     const smp_background *bg = &s->background;
@@ -54,10 +56,12 @@ int pl_stage_render(pl_pipeline *p, const smp_sample *s, sp_err *err)
     if (!res->has_rgb) {
         st.spp = 1;
         st.max_depth = 1;
+        st.noise_threshold = 0;
     }
 
     double t0 = progress_now();
     if (rt_render(p->scene, &res->cam, sc_env_rt(es), &st, p->frame, err)) return -1;
+    if (s->image.denoise && res->has_rgb && rt_denoise(p->frame, NULL, p->dev, err)) return -1;
     if (st.background == RT_BG_TRANSPARENT && res->has_rgb)
         sc_env_composite_blur(es, p->frame, &res->cam, st.env_rotation_deg, st.env_exposure_ev);
     if (p->scene_bare) {

@@ -77,6 +77,13 @@ const rcp_key rcp_schema[] = {
     {"image.jpeg_quality", RCP_INT, "95", 1, 100, NULL, 0, 0, "JPEG quality (format = \"jpeg\")"},
     {"image.view", RCP_ENUM, "\"srgb\"", 0, 0, views, 0, 0,
      "display transform for png/jpeg: plain sRGB or the ACES sRGB output transform"},
+    {"image.denoise", RCP_BOOL, "true", 0, 0, NULL, 0, 0,
+     "denoise the rgb image (a-trous wavelet filter guided by albedo, normal, depth, label and "
+     "per-pixel variance, render/rt_denoise.h; ~0.1 s at 256 x 256); labels and other planes "
+     "are never filtered"},
+    {"image.noise_threshold", RCP_FLOAT, "0", 0, 1, NULL, 0, 0,
+     "adaptive sampling: a pixel stops before image.spp (then the maximum) once the estimated "
+     "standard error of its mean is below this, in display units 0..1 (0.01 ~ 2.5/255); 0: off"},
 
     {"outputs.rgb", RCP_BOOL, "true", 0, 0, NULL, 0, 0,
      "write the RGB image; false: no image file (the annotation's image is null) and, without "

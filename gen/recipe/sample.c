@@ -75,6 +75,8 @@ void smp_settings(const rcp_recipe *r, smp_image *im, smp_outputs *o)
     copy_str(im->format, sizeof im->format, rcp_string(r, "image.format"));
     im->jpeg_quality = (int)rcp_int(r, "image.jpeg_quality");
     copy_str(im->view, sizeof im->view, rcp_string(r, "image.view"));
+    im->denoise = rcp_bool(r, "image.denoise");
+    im->noise_threshold = rcp_float(r, "image.noise_threshold");
     o->rgb = rcp_bool(r, "outputs.rgb");
     o->landmarks = rcp_bool(r, "outputs.landmarks");
     o->masks = rcp_bool(r, "outputs.masks");
@@ -335,7 +337,8 @@ static const field f_sample[] = {{"index", T_U64, SM(index), 1, NULL}, F_HEX(see
 static const field f_image[] = {
     F_INT(image.width, "width"), F_INT(image.height, "height"), F_INT(image.spp, "spp"),
     F_INT(image.max_depth, "max_depth"), F_STR(image.format, "format"),
-    F_INT(image.jpeg_quality, "jpeg_quality"), F_STR(image.view, "view"), F_END};
+    F_INT(image.jpeg_quality, "jpeg_quality"), F_STR(image.view, "view"),
+    F_BOOL(image.denoise, "denoise"), F_DBL(image.noise_threshold, "noise_threshold", 1), F_END};
 static const field f_camera[] = {
     F_ENUM(camera.framing, "framing", framing_names), F_DBL(camera.face_fill, "face_fill", 1),
     F_DBL(camera.distance_m, "distance_m", 1), F_DBL(camera.yaw_deg, "yaw_deg", 1),
@@ -659,6 +662,8 @@ static int check_settings(const smp_sample *s, sp_err *err)
         rcp_check_int("image.spp", im->spp, err) || rcp_check_int("image.max_depth", im->max_depth, err) ||
         rcp_check_int("image.jpeg_quality", im->jpeg_quality, err))
         return sp_err_prefix(err, "params.image");
+    if (!(im->noise_threshold >= 0 && im->noise_threshold <= 1))
+        return sp_err_input(err, "params.image.noise_threshold: %g, expected a number in [0, 1]", im->noise_threshold);
     if (strcmp(im->view, "srgb") && strcmp(im->view, "aces"))
         return sp_err_input(err, "params.image.view: \"%s\", expected \"srgb\" or \"aces\"", im->view);
     if (strcmp(im->format, "png") && strcmp(im->format, "jpeg") && strcmp(im->format, "exr"))

@@ -33,6 +33,8 @@ typedef struct smp_image {
     char format[8];        /* "png", "jpeg", "exr" */
     int jpeg_quality;
     char view[8];          /* display transform: "srgb", "aces" */
+    int denoise;           /* image.denoise */
+    double noise_threshold; /* image.noise_threshold (0: fixed spp) */
 } smp_image;
 
 typedef struct smp_outputs {
