@@ -35,9 +35,9 @@ rt_dn_params rt_dn_params_default(void)
     rt_dn_params p;
     p.iterations = 5;
     p.sigma_color = 4.0f;
-    p.normal_power = 64.0f;
+    p.normal_power = 4.0f;
     p.sigma_depth = 0.02f;
-    p.sigma_albedo = 0.1f;
+    p.sigma_albedo = 0.3f;
     return p;
 }
 
