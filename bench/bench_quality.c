@@ -123,6 +123,7 @@ static void accumulate(stats *st, const uint8_t *img, const ref_img *r, size_t n
 
 int main(int argc, char **argv)
 {
+    setvbuf(stdout, NULL, _IOLBF, 0);
     const char *quick = getenv("BENCH_QUALITY_QUICK");
     int nsamp = argc > 1 ? atoi(argv[1]) : (quick && *quick && *quick != '0' ? 2 : 4);
     const char *only = argc > 2 ? argv[2] : NULL;
