@@ -29,6 +29,7 @@
 #include "pipeline.h"
 #include "progress.h"
 #include "recipe.h"
+#include "rt_denoise.h"
 #include "sample.h"
 #include "sp_paths.h"
 
@@ -52,6 +53,42 @@ static const config configs[] = {
     {"ad32_t02_dn", 32, 1, 0.02}, {"ad32_t04_dn", 32, 1, 0.04}, {"ad64_t04_dn", 64, 1, 0.04},
 };
 #define NCONF ((int)(sizeof configs / sizeof configs[0]))
+
+/* Denoiser variants tried on the plain renders with BENCH_QUALITY_TUNE=1 (0: the default). */
+#define NVAR 8
+static rt_dn_params variant(int v)
+{
+    rt_dn_params p = rt_dn_params_default();
+    switch (v) {
+    case 1: p.sigma_color = 2; p.sigma_albedo = 0.1f; break;
+    case 2: p.sigma_color = 2; p.sigma_albedo = 0.1f; p.normal_power = 32; break;
+    case 3: p.sigma_color = 2; p.sigma_albedo = 0.1f; p.iterations = 3; break;
+    case 4: p.sigma_color = 2; p.sigma_albedo = 0.05f; p.normal_power = 32; p.iterations = 3; break;
+    case 5: p.sigma_color = 1; p.sigma_albedo = 0.1f; p.normal_power = 32; break;
+    case 6: p.sigma_color = 3; p.sigma_albedo = 0.1f; p.normal_power = 16; p.iterations = 4; break;
+    case 7: p.sigma_color = 2; p.sigma_albedo = 0.1f; p.normal_power = 16; p.iterations = 2; break;
+    default: break;
+    }
+    return p;
+}
+
+static rt_frame *copy_frame(const rt_frame *f)
+{
+    sp_err err;
+    rt_frame *c = rt_frame_new(f->width, f->height, &err);
+    if (!c) abort();
+    size_t n = (size_t)f->width * (size_t)f->height;
+    memcpy(c->rgb, f->rgb, 12 * n);
+    memcpy(c->alpha, f->alpha, 4 * n);
+    memcpy(c->depth, f->depth, 4 * n);
+    memcpy(c->normal, f->normal, 12 * n);
+    memcpy(c->tmpl, f->tmpl, 12 * n);
+    memcpy(c->albedo, f->albedo, 12 * n);
+    memcpy(c->label, f->label, 2 * n);
+    memcpy(c->variance, f->variance, 4 * n);
+    memcpy(c->samples, f->samples, 4 * n);
+    return c;
+}
 
 static double cpu_now(void)
 {
@@ -210,8 +247,11 @@ int main(int argc, char **argv)
                 progress_now() - t0);
     }
 
-    stats st[NCONF];
+    stats st[NCONF], vst[NCONF][NVAR];
     memset(st, 0, sizeof st);
+    memset(vst, 0, sizeof vst);
+    const char *tv = getenv("BENCH_QUALITY_TUNE");
+    int tune = tv && *tv && *tv != '0';
     for (int c = 0; c < NCONF; c++) {
         if (only && !strstr(only, configs[c].name)) continue;
         for (int k = 0; k < nsamp; k++) {
@@ -232,6 +272,20 @@ int main(int argc, char **argv)
             st[c].samples_taken += taken / (double)n;
             pl_display(pl, res->frame, 0, img);
             accumulate(&st[c], img, &refs[k], n);
+            if (tune && !configs[c].denoise && configs[c].threshold == 0) {
+                /* denoiser variants on this very render (BENCH_QUALITY_TUNE=1) */
+                rt_frame *fc = copy_frame(res->frame);
+                for (int v = 0; v < NVAR; v++) {
+                    memcpy(fc->rgb, res->frame->rgb, 3 * n * sizeof(float));
+                    rt_dn_params dp = variant(v);
+                    double c1 = cpu_now();
+                    if (rt_denoise(fc, &dp, NULL, &err)) return 1;
+                    vst[c][v].cpu += cpu_now() - c1;
+                    pl_display(pl, fc, 0, img);
+                    accumulate(&vst[c][v], img, &refs[k], n);
+                }
+                rt_frame_free(fc);
+            }
         }
         fprintf(stderr, "%s done\n", configs[c].name);
     }
@@ -257,6 +311,16 @@ int main(int argc, char **argv)
                st[c].samples_taken / nsamp, cpu, wall, ra, rh, st[c].rel_all / st[c].n_all,
                st[c].n_head > 0 ? st[c].rel_head / st[c].n_head : 0, r32c, r32e, r64c, r64e);
     }
+    for (int c = 0; c < NCONF && tune; c++)
+        for (int v = 0; v < NVAR; v++) {
+            if (vst[c][v].n_all == 0) continue;
+            rt_dn_params dp = variant(v);
+            printf("tune %-8s it %d sc %4.1f np %4.0f sz %.3f sa %.2f: denoise %.3f cpu s, rmse_all %.3f rmse_head %.3f relmse_a %.5f\n",
+                   configs[c].name, dp.iterations, (double)dp.sigma_color, (double)dp.normal_power,
+                   (double)dp.sigma_depth, (double)dp.sigma_albedo, vst[c][v].cpu / nsamp,
+                   sqrt(vst[c][v].se_all / vst[c][v].n_all), sqrt(vst[c][v].se_head / vst[c][v].n_head),
+                   vst[c][v].rel_all / vst[c][v].n_all);
+        }
     for (int k = 0; k < nsamp; k++) {
         free(refs[k].rgb);
         free(refs[k].label);

@@ -37,7 +37,7 @@ rt_dn_params rt_dn_params_default(void)
     p.sigma_color = 4.0f;
     p.normal_power = 4.0f;
     p.sigma_depth = 0.02f;
-    p.sigma_albedo = 0.3f;
+    p.sigma_albedo = 0.1f;
     return p;
 }
 
@@ -99,6 +99,11 @@ static void atrous_row(void *ctx, int y, int thread)
     static const float k[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
     for (int x = 0; x < w; x++) {
         size_t p = (size_t)y * (size_t)w + (size_t)x;
+        if (f->alpha[p] == 0) { /* the environment seen directly: no path noise, kept as is */
+            memcpy(c->out + 3 * p, c->in + 3 * p, 3 * sizeof(float));
+            c->vout[p] = c->vin[p];
+            continue;
+        }
         const float *cp = c->in + 3 * p, *np = f->normal + 3 * p, *ap = f->albedo + 3 * p;
         float lp = lum(cp), zp = f->depth[p];
         float sig = sqrtf(c->vguide[p]);
@@ -116,7 +121,7 @@ static void atrous_row(void *ctx, int y, int thread)
                 if (q == p) {
                     wgt = k[2] * k[2];
                 } else {
-                    if (f->label[q] != f->label[p]) continue;
+                    if (f->label[q] != f->label[p] || f->alpha[q] == 0) continue;
                     if (sig <= 0) continue; /* an exact pixel takes nothing in */
                     float wn = normal_weight(np, f->normal + 3 * q, pp->normal_power, c->npow);
                     if (wn <= 0) continue;

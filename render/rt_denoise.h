@@ -20,7 +20,7 @@ typedef struct rt_dn_params {
     float sigma_albedo; /* albedo stop: L1 albedo difference */
 } rt_dn_params;
 
-/* iterations 5, sigma_color 4, normal_power 4, sigma_depth 0.02, sigma_albedo 0.3 (tuned on
+/* iterations 5, sigma_color 4, normal_power 4, sigma_depth 0.02, sigma_albedo 0.1 (tuned on
  * tests/render/test_denoise and bench_quality: strict normal and albedo stops leave hair noisy). */
 rt_dn_params rt_dn_params_default(void);
 
