@@ -31,5 +31,6 @@ int cmd_submit(int argc, char **argv);      /* gen/cmd_submit.c: Slurm array job
 int cmd_finalize(int argc, char **argv);    /* gen/cmd_finalize.c: check all samples, dataset files */
 int cmd_status(int argc, char **argv);      /* gen/cmd_finalize.c: progress from the files */
 int cmd_render(int argc, char **argv);      /* gen/cmd_render.c: render --params ANNOTATION -o OUT */
+int cmd_scene(int argc, char **argv);       /* gen/cmd_scene.c: scene export RECIPE --only I -o DIR */
 
 #endif

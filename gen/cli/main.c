@@ -27,6 +27,8 @@ static const char usage[] =
     "       sphear-gen finalize DIR  (check every sample, write manifest, splits, exports)\n"
     "       sphear-gen status DIR    (progress of a running or stopped dataset)\n"
     "       sphear-gen render --params ANNOTATION.json -o OUT.png [--model FILE]  (one sample again)\n"
+    "       sphear-gen scene export RECIPE.toml --only I -o DIR  (plain scene files for other\n"
+    "                  renderers, e.g. Blender Cycles; see 'scene --help')\n"
     "       sphear-gen toml-decode     (toml-test decoder: TOML on stdin, tagged JSON out)\n"
     "       sphear-gen --help | --version\n"
     "\n"
@@ -79,6 +81,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "finalize")) return cmd_finalize(argc - 1, argv + 1);
     if (!strcmp(c, "status")) return cmd_status(argc - 1, argv + 1);
     if (!strcmp(c, "render")) return cmd_render(argc - 1, argv + 1);
+    if (!strcmp(c, "scene")) return cmd_scene(argc - 1, argv + 1);
     if (c[0] == '-') {
         fprintf(stderr, "sphear-gen: unknown option '%s'\n\n%s", c, usage);
         return CMD_EXIT_USAGE;

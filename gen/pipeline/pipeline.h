@@ -72,6 +72,14 @@ void pl_set_progress(pl_pipeline *p, void (*fn)(void *user, int tiles_done, int 
  * pipeline's) fill err. */
 int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err);
 
+/* Writes sample s's scene as plain files into dir (created if missing) for other renderers:
+ * scene.json (camera, lighting, render settings; format "sphear-gen scene 1"), head.obj/.mtl,
+ * materials.json, textures/ (EXR), strands.bin (pipeline_export.c and docs/render.md say what
+ * each holds). Runs the evaluate and build-scene stages only (no path tracing); afterwards the
+ * pipeline's result is not a rendered one (call pl_run again for that). Errors (a failed write,
+ * a sample of another image size) fill err. */
+int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err *err);
+
 /* Display-transforms the frame's rgb into 8-bit RGB (3*w*h) or RGBA (with alpha). */
 void pl_display(const pl_pipeline *p, const rt_frame *f, int with_alpha, uint8_t *out);
 
