@@ -28,10 +28,12 @@ scene 1", see docs/render.md). The scene is rebuilt from the files alone:
 - settings: spp (no adaptive sampling, no denoising), max_bounces = max_depth - 1, indirect
   clamp 8 (as ours), refractive caustics off (our "caustics off" rule), CPU, --threads threads.
 
-Prints one line "cycles_timing process_cpu_s=... render_cpu_s=... pathtrace_cpu_s=...
-render_wall_s=... pathtrace_wall_s=..." (CPU seconds: user+sys of all threads): process is the
-whole script (import included; Blender's own start-up is measured by the caller), render the
-render call (sync, BVH, path tracing), pathtrace from Cycles' first "Sample" status to the end.
+Prints one line "cycles_timing process_cpu_s=... render_cpu_s=... render_wall_s=...
+sync_wall_s=... pathtrace_wall_s=...": process_cpu is the CPU time (user+sys, all threads) of
+the script (import included; Blender's own start-up is measured by the caller, compare.py),
+render_cpu/render_wall the render call (sync, BVH, path tracing, writing), sync_wall and
+pathtrace_wall Cycles' own phase times (its synchronization_time and render_time, which it
+stamps into the EXR header; wall clock only).
 """
 import json
 import math
@@ -268,20 +270,32 @@ def read_strands(path):
 
 
 def hair_node_group():
+    """Geometry nodes for a Curves object (what Cycles 3.4 traces as hair curves): the geometry
+    of the object in the "Source" input (a mesh of edge chains) as curves, radius from the mesh's
+    per-point "sp_radius", material from the "Material" input."""
     ng = bpy.data.node_groups.new("sp_strands", "GeometryNodeTree")
     ng.inputs.new("NodeSocketGeometry", "Geometry")
+    ng.inputs.new("NodeSocketObject", "Source")
+    ng.inputs.new("NodeSocketMaterial", "Material")
     ng.outputs.new("NodeSocketGeometry", "Geometry")
     gi = ng.nodes.new("NodeGroupInput")
     go = ng.nodes.new("NodeGroupOutput")
+    oi = ng.nodes.new("GeometryNodeObjectInfo")
+    oi.transform_space = "ORIGINAL"
     m2c = ng.nodes.new("GeometryNodeMeshToCurve")
     rad = ng.nodes.new("GeometryNodeSetCurveRadius")
     na = ng.nodes.new("GeometryNodeInputNamedAttribute")
     na.data_type = "FLOAT"
     na.inputs["Name"].default_value = "sp_radius"
-    ng.links.new(gi.outputs[0], m2c.inputs["Mesh"])
+    sm = ng.nodes.new("GeometryNodeSetMaterial")
+    ng.links.new(gi.outputs["Source"], oi.inputs["Object"])
+    ng.links.new(oi.outputs["Geometry"], m2c.inputs["Mesh"])
     ng.links.new(m2c.outputs[0], rad.inputs["Curve"])
-    ng.links.new(na.outputs["Attribute"], rad.inputs["Radius"])
-    ng.links.new(rad.outputs[0], go.inputs[0])
+    # the Named Attribute node has one "Attribute" output per data type: take the float one
+    ng.links.new([o for o in na.outputs if o.enabled][0], rad.inputs["Radius"])
+    ng.links.new(rad.outputs[0], sm.inputs["Geometry"])
+    ng.links.new(gi.outputs["Material"], sm.inputs["Material"])
+    ng.links.new(sm.outputs[0], go.inputs[0])
     return ng
 
 
@@ -300,7 +314,7 @@ def build_strands(root, scn, mats):
         starts = np.concatenate([[0], np.cumsum(count[sel])[:-1]])
         e = np.concatenate([np.stack([s + np.arange(c - 1), s + np.arange(1, c)], 1)
                             for s, c in zip(starts, count[sel])])
-        me = bpy.data.meshes.new("strands_%d" % mi)
+        me = bpy.data.meshes.new("strands_src_%d" % mi)
         me.vertices.add(len(p))
         me.vertices.foreach_set("co", to_b(p[:, :3]).astype(np.float32).ravel())
         me.edges.add(len(e))
@@ -308,11 +322,17 @@ def build_strands(root, scn, mats):
         a = me.attributes.new("sp_radius", "FLOAT", "POINT")
         a.data.foreach_set("value", p[:, 3].astype(np.float32))
         me.update()
-        me.materials.append(mats[int(mi)])
-        ob = bpy.data.objects.new("strands_%d" % mi, me)
+        src = bpy.data.objects.new("strands_src_%d" % mi, me)
+        bpy.context.scene.collection.objects.link(src)
+        src.hide_render = True
+        cv = bpy.data.hair_curves.new("strands_%d" % mi)
+        cv.materials.append(mats[int(mi)])
+        ob = bpy.data.objects.new("strands_%d" % mi, cv)
         bpy.context.scene.collection.objects.link(ob)
         mod = ob.modifiers.new("strands", "NODES")
         mod.node_group = ng
+        mod[ng.inputs["Source"].identifier] = src
+        mod[ng.inputs["Material"].identifier] = mats[int(mi)]
     return len(count)
 
 
@@ -438,6 +458,28 @@ def settings(scn, a):
     s.view_settings.gamma = 1.0
 
 
+def exr_times(path):
+    """Cycles' own phase times (wall seconds) from the EXR header it wrote: string attributes
+    cycles.<view layer>.synchronization_time / render_time ("MM:SS.ss")."""
+    out = {}
+    with open(path, "rb") as f:
+        b = f.read(1 << 16)
+    o = 8  # magic + version
+    while o < len(b) and b[o] != 0:
+        e = b.index(b"\0", o)
+        name = b[o:e].decode("latin-1")
+        e2 = b.index(b"\0", e + 1)
+        typ = b[e + 1:e2].decode("latin-1")
+        (size,) = struct.unpack_from("<i", b, e2 + 1)
+        val = b[e2 + 5:e2 + 5 + size]
+        o = e2 + 5 + size
+        if typ == "string" and name.startswith("cycles.") and name.endswith("_time"):
+            parts = val.decode("latin-1").split(":")
+            secs = sum(float(x) * 60 ** k for k, x in enumerate(reversed(parts)))
+            out[name.split(".")[-1]] = secs
+    return out
+
+
 def main():
     a = parse_args()
     root = a["dir"]
@@ -457,22 +499,15 @@ def main():
     settings(scn, a)
     s = bpy.context.scene
     s.render.filepath = os.path.abspath(a["out"])
-    marks = {}
-
-    def on_stats(stats):
-        txt = str(stats)
-        if "Sample" in txt and "first" not in marks:
-            marks["first"] = (time.process_time(), time.time())
-
-    bpy.app.handlers.render_stats.append(on_stats)
     c0, w0 = time.process_time(), time.time()
     bpy.ops.render.render(write_still=True)
     c1, w1 = time.process_time(), time.time()
-    pc, pw = marks.get("first", (c0, w0))
+    st = exr_times(s.render.filepath)
     print("cycles_scene vertices=%d triangles=%d strands=%d spp=%d size=%dx%d" %
           (nv, nt, ns, s.cycles.samples, s.render.resolution_x, s.render.resolution_y))
-    print("cycles_timing process_cpu_s=%.3f render_cpu_s=%.3f pathtrace_cpu_s=%.3f render_wall_s=%.3f "
-          "pathtrace_wall_s=%.3f" % (c1 - T0_CPU, c1 - c0, c1 - pc, w1 - w0, w1 - pw))
+    print("cycles_timing process_cpu_s=%.3f render_cpu_s=%.3f render_wall_s=%.3f sync_wall_s=%.3f "
+          "pathtrace_wall_s=%.3f" % (c1 - T0_CPU, c1 - c0, w1 - w0, st.get("synchronization_time", -1),
+                                     st.get("render_time", -1)))
     sys.stdout.flush()
 
 
