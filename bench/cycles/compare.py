@@ -24,7 +24,8 @@ by the loaded machine):
         relative to the reference's mean;
   ratio Cycles' time over ours at equal error: Cycles' time interpolated (log-log) at our error
         of each level (extrapolated along err ~ t^-1/2 outside its levels).
-The cross-renderer RMSE of the two references (bias of the different material setups) is
+--clamp C clamps every channel at C before the error (rare fireflies dominate an RMSE; the
+renders themselves are not changed, so the cache serves both). The cross-renderer RMSE of the two references (bias of the different material setups) is
 printed too; it is no part of the ratio.
 """
 import argparse
@@ -58,12 +59,16 @@ def run(cmd, log):
     return c1 - c0, p.stdout
 
 
+CLAMP = [0.0]
+
+
 def read_rgb(path):
     buf = oiio.ImageBuf(path)
     px = buf.get_pixels(oiio.FLOAT)
     if px is None or px.size == 0:
         sys.exit("cannot read %s" % path)
-    return px[..., :3].astype(np.float64)
+    px = px[..., :3].astype(np.float64)
+    return np.minimum(px, CLAMP[0]) if CLAMP[0] > 0 else px
 
 
 def render(a, who, sdir, cdir, spp):
@@ -136,7 +141,10 @@ def main():
     ap.add_argument("--blender", default="blender")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--model", default=None)
+    ap.add_argument("--clamp", type=float, default=0.0,
+                    help="clamp pixel values at this before the error; 0: off")
     a = ap.parse_args()
+    CLAMP[0] = a.clamp
     samples = [int(x) for x in a.samples.split(",")]
     levels = sorted(int(x) for x in a.spp.split(","))
     if len(samples) < 1 or min(levels) < 2:

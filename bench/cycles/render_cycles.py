@@ -14,7 +14,8 @@ scene 1", see docs/render.md). The scene is rebuilt from the files alone:
 - materials: Principled BSDF for our LAYERED (base colour x albedo map, roughness x roughness
   map with the same GGX alpha = roughness^2, specular from ior: F0 = ((n-1)/(n+1))^2 = 0.08 x
   Principled specular, tangent-space normal map); Diffuse BSDF (Lambert) for DIFFUSE; Glass for
-  DIELECTRIC (thin: Fresnel mix of transparent and glossy); Principled Hair BSDF in the melanin
+  DIELECTRIC (thin: Fresnel mix of transparent and glossy; transparent to shadow, diffuse and
+  glossy rays, as our "caustics off" rule crosses it straight there); Principled Hair BSDF in the melanin
   parametrisation for HAIR (melanin = 1 - exp(-(eu + pheo)), redness = pheo / (eu + pheo)).
   README.md lists what does not carry over;
 - strands: strands.bin as one mesh of edge chains per hair material, turned into curves by a
@@ -156,12 +157,29 @@ def make_material(d, root):
             nt.links.new(fr.outputs[0], mx.inputs[0])
             nt.links.new(tr.outputs[0], mx.inputs[1])
             nt.links.new(gl.outputs[0], mx.inputs[2])
-            nt.links.new(mx.outputs[0], out.inputs["Surface"])
+            surf = mx.outputs[0]
         else:
             g = nt.nodes.new("ShaderNodeBsdfGlass")
             g.distribution = "SHARP"
             g.inputs["IOR"].default_value = d["ior"]
-            nt.links.new(g.outputs[0], out.inputs["Surface"])
+            surf = g.outputs[0]
+        # our rule: a dielectric met after a non-specular vertex (and by shadow rays) is crossed
+        # straight; camera rays and specular continuations see it
+        lp = nt.nodes.new("ShaderNodeLightPath")
+        m1 = nt.nodes.new("ShaderNodeMath")
+        m1.operation = "MAXIMUM"
+        m2 = nt.nodes.new("ShaderNodeMath")
+        m2.operation = "MAXIMUM"
+        nt.links.new(lp.outputs["Is Shadow Ray"], m1.inputs[0])
+        nt.links.new(lp.outputs["Is Diffuse Ray"], m1.inputs[1])
+        nt.links.new(m1.outputs[0], m2.inputs[0])
+        nt.links.new(lp.outputs["Is Glossy Ray"], m2.inputs[1])
+        straight = nt.nodes.new("ShaderNodeBsdfTransparent")
+        mx2 = nt.nodes.new("ShaderNodeMixShader")
+        nt.links.new(m2.outputs[0], mx2.inputs[0])
+        nt.links.new(surf, mx2.inputs[1])
+        nt.links.new(straight.outputs[0], mx2.inputs[2])
+        nt.links.new(mx2.outputs[0], out.inputs["Surface"])
         return mat
     uvn = nt.nodes.new("ShaderNodeUVMap")
     uvn.uv_map = "UVMap"
