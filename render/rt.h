@@ -61,6 +61,8 @@ enum rt_wrap { RT_WRAP_REPEAT = 0, RT_WRAP_CLAMP = 1 };
 rt_texture *rt_texture_new(int w, int h, int channels, const float *data, enum rt_wrap wrap,
                            int flip_v, sp_err *err);
 void rt_texture_free(rt_texture *tex);
+/* A texture's texels as stored (row 0 at v = 0, after any flip_v), owned by the texture. */
+const float *rt_texture_data(const rt_texture *tex, int *w, int *h, int *channels);
 
 /* ---- materials ------------------------------------------------------------------------- */
 
@@ -197,6 +199,17 @@ int rt_scene_add_curves(rt_scene *scene, const rt_curves_desc *desc, sp_err *err
 
 /* Builds or refits the BVH. Must be called after adding/updating geometry. */
 int rt_scene_commit(rt_scene *scene, sp_err *err);
+
+/* Read access to a scene's contents as they are rendered (for exporters such as `sphear-gen
+ * scene export`). Pointers belong to the scene and stay valid until it is cleared or freed. */
+int rt_scene_material_count(const rt_scene *scene);
+const rt_material *rt_scene_material(const rt_scene *scene, int i); /* NULL out of range */
+int rt_scene_geometry_count(const rt_scene *scene);   /* meshes and curve sets, by id */
+int rt_scene_is_curves(const rt_scene *scene, int id); /* 1 curve set, 0 mesh or no such id */
+/* The triangles of mesh id as added (3 indices each) and their materials; -1 if id is not a
+ * mesh. */
+int rt_scene_mesh_triangles(const rt_scene *scene, int id, int *num_triangles,
+                            const uint32_t **triangles, const int32_t **tri_material);
 
 /* ---- environment ----------------------------------------------------------------------- */
 

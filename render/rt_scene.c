@@ -459,3 +459,36 @@ static void occlusion_filter(const struct RTCFilterFunctionNArguments *args)
             args->valid[i] = 0;
     }
 }
+
+int rt_scene_material_count(const rt_scene *s) { return s->nmats; }
+
+const rt_material *rt_scene_material(const rt_scene *s, int i)
+{
+    return i >= 0 && i < s->nmats ? &s->mats[i] : NULL;
+}
+
+int rt_scene_geometry_count(const rt_scene *s) { return s->ngeoms; }
+
+int rt_scene_is_curves(const rt_scene *s, int id)
+{
+    return id >= 0 && id < s->ngeoms && s->geoms[id].kind == RT_GEOM_CURVES;
+}
+
+int rt_scene_mesh_triangles(const rt_scene *s, int id, int *num_triangles, const uint32_t **triangles,
+                            const int32_t **tri_material)
+{
+    if (id < 0 || id >= s->ngeoms || s->geoms[id].kind != RT_GEOM_MESH) return -1;
+    const rt_geom *g = &s->geoms[id];
+    *num_triangles = g->nprim;
+    *triangles = g->tris;
+    *tri_material = g->prim_material;
+    return 0;
+}
+
+const float *rt_texture_data(const rt_texture *t, int *w, int *h, int *channels)
+{
+    *w = t->w;
+    *h = t->h;
+    *channels = t->c;
+    return t->data;
+}

@@ -6,9 +6,8 @@
  * - geometry and strands from the pipeline's posed head and level-of-detail strands (the arrays
  *   the scene copied);
  * - the kept triangles, their materials and every material's parameters and textures from the
- *   built rt_scene. rt.h has no getter for a scene's materials, so this file alone reads the
- *   scene's private arrays (render/rt_internal.h, as the white-box tests and bench_render do),
- *   read-only and after the commit.
+ *   built rt_scene, through rt.h's read-only scene getters (rt_scene_material,
+ *   rt_scene_mesh_triangles), after the commit.
  *
  * Files (docs/render.md "Scene export" is the reference; format "sphear-gen scene 1"):
  *   scene.json       ties everything together: camera (K, R, t, OpenCV as rt.h), lighting (HDRI
@@ -33,7 +32,6 @@
 #include <string.h>
 
 #include "jw.h"
-#include "rt_internal.h"
 #include "sc_hair.h"
 #include "sp_file.h"
 
@@ -101,11 +99,13 @@ static const char *const tile_names[AP_N_TILES] = {"face", "head", "mouth", "tee
 static void texture_name(const ap_maps *maps, const rt_texture *t, int k, char *out, size_t n)
 {
     static const char *const kinds[3] = {"albedo", "normal", "roughness"};
+    int tw, th, tc;
+    const float *td = rt_texture_data(t, &tw, &th, &tc);
     for (int kind = 0; kind < 3; kind++)
         for (int tile = 0; tile < AP_N_TILES; tile++) {
             const ap_image *im = kind == 0 ? &maps->albedo[tile] : kind == 1 ? &maps->normal[tile] : &maps->roughness[tile];
-            if (im->data && im->w == t->w && im->h == t->h && im->channels == t->c &&
-                !memcmp(im->data, t->data, sizeof(float) * (size_t)im->w * (size_t)im->h * (size_t)im->channels)) {
+            if (im->data && im->w == tw && im->h == th && im->channels == tc &&
+                !memcmp(im->data, td, sizeof(float) * (size_t)im->w * (size_t)im->h * (size_t)im->channels)) {
                 snprintf(out, n, "%s_%s.exr", kinds[kind], tile_names[tile]);
                 return;
             }
@@ -132,15 +132,17 @@ static const char *tex_ref(tex_list *tl, const ap_maps *maps, const rt_texture *
 
 static int write_texture(const char *dir, const char *name, const rt_texture *t, sp_err *err)
 {
-    size_t row = (size_t)t->w * (size_t)t->c;
-    float *flip = malloc(sizeof(float) * row * (size_t)t->h);
+    int tw, th, tc;
+    const float *td = rt_texture_data(t, &tw, &th, &tc);
+    size_t row = (size_t)tw * (size_t)tc;
+    float *flip = malloc(sizeof(float) * row * (size_t)th);
     if (!flip) return sp_err_set(err, "scene export: out of memory (%s)", name);
-    for (int y = 0; y < t->h; y++)
-        memcpy(flip + row * (size_t)(t->h - 1 - y), t->data + row * (size_t)y, sizeof(float) * row);
+    for (int y = 0; y < th; y++)
+        memcpy(flip + row * (size_t)(th - 1 - y), td + row * (size_t)y, sizeof(float) * row);
     char path[4096];
     int rc = sp_pathf(path, sizeof path, "%s/textures/%s", dir, name)
                  ? sp_err_set(err, "scene export: path too long: %s", dir)
-                 : img_write_float(path, t->w, t->h, t->c, flip, 0, err);
+                 : img_write_float(path, tw, th, tc, flip, 0, err);
     free(flip);
     return rc;
 }
@@ -173,17 +175,19 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
     if (pl_stage_evaluate(p, s, err) || pl_stage_scene(p, s, err)) return -1;
 
     const rt_scene *sc = p->scene;
-    if (sc->ngeoms < 1 || sc->geoms[0].kind != RT_GEOM_MESH)
+    int ntri = 0, nmats = rt_scene_material_count(sc);
+    const uint32_t *tris = NULL;
+    const int32_t *tmat = NULL;
+    if (rt_scene_mesh_triangles(sc, 0, &ntri, &tris, &tmat))
         return sp_err_set(err, "scene export: the built scene has no head mesh");
-    const rt_geom *g = &sc->geoms[0];
     const hm_head *h = p->head;
     char sub[4096];
     if (sp_pathf(sub, sizeof sub, "%s/textures", dir)) return sp_err_set(err, "scene export: path too long: %s", dir);
     if (sp_mkdirs(sub, err)) return -1;
 
     /* material names: the part that first uses a head material; hair materials by bin */
-    char (*mname)[48] = calloc((size_t)(sc->nmats ? sc->nmats : 1), sizeof *mname);
-    int *part_of_tri = malloc(sizeof(int) * (size_t)(g->nprim ? g->nprim : 1));
+    char (*mname)[48] = calloc((size_t)(nmats ? nmats : 1), sizeof *mname);
+    int *part_of_tri = malloc(sizeof(int) * (size_t)(ntri ? ntri : 1));
     sbuf obj = {0}, mtl = {0}, hb = {0};
     int rc = -1;
     tex_list tl;
@@ -192,13 +196,13 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
     /* the kept triangles are the head's in order with some left out: walk both to get parts */
     {
         int k = 0;
-        for (int t = 0; t < h->ntris && k < g->nprim; t++)
-            if (!memcmp(h->tris + 3 * t, g->tris + 3 * k, 3 * sizeof(uint32_t))) part_of_tri[k++] = h->tri_part[t];
-        if (k != g->nprim) { sp_err_set(err, "scene export: the mesh's triangles are not the head's"); goto done; }
+        for (int t = 0; t < h->ntris && k < ntri; t++)
+            if (!memcmp(h->tris + 3 * t, tris + 3 * k, 3 * sizeof(uint32_t))) part_of_tri[k++] = h->tri_part[t];
+        if (k != ntri) { sp_err_set(err, "scene export: the mesh's triangles are not the head's"); goto done; }
     }
-    for (int k = 0; k < g->nprim; k++) {
-        int mi = g->prim_material[k];
-        if (mi >= 0 && mi < sc->nmats && !mname[mi][0]) {
+    for (int k = 0; k < ntri; k++) {
+        int mi = tmat[k];
+        if (mi >= 0 && mi < nmats && !mname[mi][0]) {
             const char *pn = hm_part_name(part_of_tri[k]);
             int part = part_of_tri[k];
             /* one name for shared materials: all teeth, both sockets, both lacrimal films */
@@ -209,9 +213,9 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
             snprintf(mname[mi], sizeof mname[mi], "%s", pn ? pn : "part");
         }
     }
-    for (int i = 0, hb_k = 0; i < sc->nmats; i++)
+    for (int i = 0, hb_k = 0; i < nmats; i++)
         if (!mname[i][0]) {
-            if (sc->mats[i].type == RT_MAT_HAIR) snprintf(mname[i], sizeof mname[i], "hair%02d", hb_k++);
+            if (rt_scene_material(sc, i)->type == RT_MAT_HAIR) snprintf(mname[i], sizeof mname[i], "hair%02d", hb_k++);
             else snprintf(mname[i], sizeof mname[i], "unused%02d", i);
         }
 
@@ -224,8 +228,8 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
         jw_str(&w, PL_SCENE_FORMAT " materials");
         jw_key(&w, "materials");
         jw_arr_begin(&w);
-        for (int i = 0; i < sc->nmats; i++) {
-            const rt_material *m = &sc->mats[i];
+        for (int i = 0; i < nmats; i++) {
+            const rt_material *m = rt_scene_material(sc, i);
             jw_obj_begin(&w);
             jw_key(&w, "id"); jw_int(&w, i);
             jw_key(&w, "name"); jw_str(&w, mname[i]);
@@ -294,19 +298,19 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
         sb_printf(&obj, "vt %.9g %.9g\n", (double)h->uv[2 * v], (double)h->uv[2 * v + 1]);
     for (int v = 0; v < h->nverts; v++)
         sb_printf(&obj, "vn %.9g %.9g %.9g\n", (double)h->nrm[3 * v], (double)h->nrm[3 * v + 1], (double)h->nrm[3 * v + 2]);
-    for (int k = 0, last = -1; k < g->nprim; k++) {
+    for (int k = 0, last = -1; k < ntri; k++) {
         if (part_of_tri[k] != last) {
             last = part_of_tri[k];
             const char *pn = hm_part_name(last);
-            sb_printf(&obj, "g part_%02d_%s\nusemtl %s\n", last, pn ? pn : "part", mname[g->prim_material[k]]);
+            sb_printf(&obj, "g part_%02d_%s\nusemtl %s\n", last, pn ? pn : "part", mname[tmat[k]]);
         }
-        uint32_t a = g->tris[3 * k] + 1, b = g->tris[3 * k + 1] + 1, c = g->tris[3 * k + 2] + 1;
+        uint32_t a = tris[3 * k] + 1, b = tris[3 * k + 1] + 1, c = tris[3 * k + 2] + 1;
         sb_printf(&obj, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", a, a, a, b, b, b, c, c, c);
     }
     if (write_file(dir, "head.obj", obj.d, obj.len, obj.failed, err)) goto done;
     sb_printf(&mtl, "# approximate; materials.json holds the renderer's parameters\n");
-    for (int i = 0; i < sc->nmats; i++) {
-        const rt_material *m = &sc->mats[i];
+    for (int i = 0; i < nmats; i++) {
+        const rt_material *m = rt_scene_material(sc, i);
         if (m->type == RT_MAT_HAIR) continue;
         sb_printf(&mtl, "newmtl %s\nKd %.6g %.6g %.6g\n", mname[i], (double)m->albedo[0], (double)m->albedo[1],
                   (double)m->albedo[2]);
@@ -322,9 +326,8 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
     /* strands.bin: materials from the scene's curve set (per segment there; per strand here) */
     {
         const hr_strands *hs = &p->strands_lod;
-        const rt_geom *cg = NULL;
-        for (int i = 1; i < sc->ngeoms; i++)
-            if (sc->geoms[i].kind == RT_GEOM_CURVES) cg = &sc->geoms[i];
+        int cg = 0;
+        for (int i = 1; i < rt_scene_geometry_count(sc); i++) cg |= rt_scene_is_curves(sc, i);
         int32_t *smat = malloc(sizeof(int32_t) * (size_t)(hs->nstrands ? hs->nstrands : 1));
         float *bins = NULL;
         int nb = 0;
@@ -333,9 +336,9 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
         free(bins);
         /* hair materials follow the head's in bin order (sc_add_strands) */
         int first_hair = -1;
-        for (int i = 0; i < sc->nmats && first_hair < 0; i++)
-            if (sc->mats[i].type == RT_MAT_HAIR) first_hair = i;
-        if (hs->nstrands > 0 && (!cg || first_hair < 0 || first_hair + nb > sc->nmats)) {
+        for (int i = 0; i < nmats && first_hair < 0; i++)
+            if (rt_scene_material(sc, i)->type == RT_MAT_HAIR) first_hair = i;
+        if (hs->nstrands > 0 && (!cg || first_hair < 0 || first_hair + nb > nmats)) {
             free(smat);
             sp_err_set(err, "scene export: strands without their curve set or hair materials");
             goto done;
@@ -386,7 +389,7 @@ int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err
         jw_key(&w, "obj"); jw_str(&w, "head.obj");
         jw_key(&w, "mtl"); jw_str(&w, "head.mtl");
         jw_key(&w, "vertices"); jw_int(&w, h->nverts);
-        jw_key(&w, "triangles"); jw_int(&w, g->nprim);
+        jw_key(&w, "triangles"); jw_int(&w, ntri);
         jw_key(&w, "groups"); jw_str(&w, "one 'g part_<hm_part id>_<name>' per part, 'usemtl' = materials.json name");
         jw_obj_end(&w);
         jw_key(&w, "materials"); jw_str(&w, "materials.json");
