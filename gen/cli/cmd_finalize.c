@@ -17,7 +17,7 @@ static const char finalize_usage[] =
     "and their CRC-32s; N is the -n the runs recorded in DIR/status/, else the recipe's\n"
     "dataset.count), then writes the dataset-level files from the samples' records:\n"
     "manifest.jsonl, splits/{train,val,test}.txt, metadata.jsonl (files layout),\n"
-    "shards/{train,val,test}.txt (webdataset layout: the shards of each split), README.md,\n"
+    "shards-{train,val,test}.txt (webdataset layout: the shards of each split), README.md,\n"
     "coco_keypoints.json (outputs.coco) and view/. A sample's own files are never changed.\n"
     "Every shard manifest (manifest.shard-K-of-N.jsonl) is cross-checked line by line against\n"
     "the records it was merged from.\n"

@@ -504,7 +504,7 @@ static const char *split_of(uint64_t sample_seed, double val, double test)
 
 /* Webdataset layout without an identity pool: the split is drawn per shard (from the run seed
  * and the shard's number), so every shard holds one split and a loader reads only its split's
- * shards (shards/train.txt ...); the fractions then hold over shards, not samples. With a pool,
+ * shards (shards-train.txt ...); the fractions then hold over shards, not samples. With a pool,
  * the identity decides (as for the files layout) and shards mix splits. */
 static const char *split_of_sample(uint64_t run_seed, int64_t pool, int64_t index,
                                    uint64_t sample_seed, int64_t shard_size, double val, double test)
@@ -545,7 +545,7 @@ static void write_card(FILE *f, const rcp_recipe *r, const char *dir, int wds, i
             rcp_bool(r, "outputs.coco") ? "- `coco_keypoints.json`: COCO keypoints (478 points)\n" : "");
     int64_t pool = rcp_int(r, "head.identity_pool");
     if (wds)
-        fprintf(f, "- `shards/train.txt`, `val.txt`, `test.txt`: the shards that hold each split "
+        fprintf(f, "- `shards-train.txt`, `shards-val.txt`, `shards-test.txt`: the shards that hold each split "
                 "(%lld / %lld / %lld shards)%s\n", (long long)n_shards[0], (long long)n_shards[1],
                 (long long)n_shards[2], pool > 0 ? "; with an identity pool a shard can hold "
                 "samples of several splits, so filter by `splits/`" : "; every shard holds one split");
@@ -608,7 +608,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
                    open_memstream(&sp[2], &splen[2])};
     static const char *const split_names[3] = {"train", "val", "test"};
     int64_t n_split[3] = {0, 0, 0};
-    /* webdataset: shards/train.txt, val.txt, test.txt list the shards holding each split */
+    /* webdataset: shards-train.txt, shards-val.txt, shards-test.txt list the shards of each split */
     int64_t shard_size = wds ? rcp_int(r, "dataset.shard_size") : 0, last_shard[3] = {-1, -1, -1};
     int64_t n_shards[3] = {0, 0, 0};
     char *shl[3] = {NULL, NULL, NULL};
@@ -654,7 +654,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         if (wds) { /* the shard's name in its split's list, once (records come in index order) */
             int64_t sh = idx[k] / shard_size;
             if (last_shard[si] != sh) {
-                fprintf(fsh[si], "shard-%06lld.tar\n", (long long)sh);
+                fprintf(fsh[si], "shards/shard-%06lld.tar\n", (long long)sh);
                 last_shard[si] = sh;
                 n_shards[si]++;
             }
@@ -700,7 +700,7 @@ static int write_dataset_files(const rcp_recipe *r, const char *dir, uint64_t ru
         rc = sp_file_write_atomic(path, sp[q] ? sp[q] : "", splen[q], err);
     }
     for (int q = 0; q < 3 && !rc && wds; q++) {
-        sp_pathf(path, sizeof path, "%s/shards/%s.txt", dir, split_names[q]);
+        sp_pathf(path, sizeof path, "%s/shards-%s.txt", dir, split_names[q]);
         rc = sp_file_write_atomic(path, shl[q] ? shl[q] : "", shlen[q], err);
     }
     if (!rc && !wds) {
@@ -1594,7 +1594,7 @@ int ds_finalize(const char *dir, int64_t count, FILE *rep, int64_t *missing, sp_
                         "(%lld lines) agree with the records; wrote manifest.jsonl (%lld records), "
                         "splits/, %s%sREADME.md%s\n", dir, (long long)count, files,
                         files == 1 ? "" : "s", (long long)lines, (long long)listed,
-                        wds ? "shards/{train,val,test}.txt, " : "", wds ? "" : "metadata.jsonl, ",
+                        wds ? "shards-{train,val,test}.txt, " : "", wds ? "" : "metadata.jsonl, ",
                         rcp_bool(r, "outputs.coco") ? ", coco_keypoints.json, view/" : ", view/");
         }
     }

@@ -36,16 +36,18 @@ echo "one process, 2 threads: $N samples in $(echo "$t1 - $t0" | bc) s"
 
 # ---- the shard lock: a second process on a running shard refuses; a dead owner's lock is taken
 L=$W/lock
-"$BIN" "$RECIPE" -n 8 -o "$L" "${SETS[@]}" --shard 0/2 --threads 1 2>"$W/lock1.err" &
+# the owner must still be running when the second process looks: samples of seconds each
+LSETS=("${SETS[@]}" --set image.width=96 --set image.height=96 --set image.spp=256)
+"$BIN" "$RECIPE" -n 8 -o "$L" "${LSETS[@]}" --shard 0/2 --threads 1 2>"$W/lock1.err" &
 p1=$!
 for i in $(seq 1 300); do [ -f "$L/locks/shard-0-of-2.lock" ] && break; sleep 0.05; done
-"$BIN" "$RECIPE" -n 8 -o "$L" "${SETS[@]}" --shard 0/2 --threads 1 2>"$W/lock2.err"
+"$BIN" "$RECIPE" -n 8 -o "$L" "${LSETS[@]}" --shard 0/2 --threads 1 2>"$W/lock2.err"
 rc2=$?
 check "a second process on shard 0/2 refuses (exit $rc2)" test $rc2 -ne 0
 check "  and names the owner's pid" grep -q "being made by process $p1 on host" "$W/lock2.err"
 kill -9 $p1 2>/dev/null; wait $p1 2>/dev/null
 check "the killed owner left its lock" test -f "$L/locks/shard-0-of-2.lock"
-"$BIN" "$RECIPE" -n 8 -o "$L" "${SETS[@]}" --shard 0/2 --threads 1 2>"$W/lock3.err"
+"$BIN" "$RECIPE" -n 8 -o "$L" "${LSETS[@]}" --shard 0/2 --threads 1 2>"$W/lock3.err"
 check "a new run takes the dead process's lock over and finishes" grep -q "removed the stale lock" "$W/lock3.err"
 check "  and releases it at its end" test ! -f "$L/locks/shard-0-of-2.lock"
 "$BIN" finalize "$L" >"$W/fin_incomplete.out" 2>&1

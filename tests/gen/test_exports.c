@@ -294,7 +294,7 @@ static void test_webdataset(void)
 }
 
 /* Webdataset splits: drawn per shard, so every shard holds one split, listed in
- * shards/{train,val,test}.txt; finalize cross-checks the shard manifests against the records. */
+ * shards-{train,val,test}.txt; finalize cross-checks the shard manifests against the records. */
 static void test_wds_splits(void)
 {
     char d[4200];
@@ -309,13 +309,13 @@ static void test_wds_splits(void)
     int in_list[12] = {0}, nonempty = 0;
     for (int q = 0; q < 3; q++) {
         char p[4300];
-        sp_pathf(p, sizeof p, "%s/shards/%s.txt", d, names[q]);
+        sp_pathf(p, sizeof p, "%s/shards-%s.txt", d, names[q]);
         char *t = gu_read(p, NULL);
         REQUIRE(t, "%s missing", p);
         int lines = 0;
         for (char *s = t; *s; s++) {
             int sh = -1;
-            CHECK(sscanf(s, "shard-%06d.tar", &sh) == 1 && sh >= 0 && sh < 12, "%s: bad line '%.20s'", p, s);
+            CHECK(sscanf(s, "shards/shard-%06d.tar", &sh) == 1 && sh >= 0 && sh < 12, "%s: bad line '%.20s'", p, s);
             if (sh >= 0 && sh < 12) {
                 in_list[sh]++;
                 char f[4400];
@@ -331,12 +331,12 @@ static void test_wds_splits(void)
         /* every sample of split q lives in a shard of shards/q.txt */
         sp_pathf(p, sizeof p, "%s/splits/%s.txt", d, names[q]);
         char *ids = gu_read(p, NULL), l2[4300];
-        sp_pathf(l2, sizeof l2, "%s/shards/%s.txt", d, names[q]);
+        sp_pathf(l2, sizeof l2, "%s/shards-%s.txt", d, names[q]);
         char *sl = gu_read(l2, NULL);
         for (char *s = ids; s && *s; s++) {
             char want[64];
-            snprintf(want, sizeof want, "shard-%06d.tar\n", atoi(s) / 2);
-            CHECK(sl && strstr(sl, want), "sample %d of %s is in %s, not listed in shards/%s.txt", atoi(s),
+            snprintf(want, sizeof want, "shards/shard-%06d.tar\n", atoi(s) / 2);
+            CHECK(sl && strstr(sl, want), "sample %d of %s is in %s, not listed in shards-%s.txt", atoi(s),
                   names[q], want, names[q]);
             s = strchr(s, '\n');
             if (!s) break;
@@ -351,7 +351,7 @@ static void test_wds_splits(void)
     char p[4300];
     sp_pathf(p, sizeof p, "%s/README.md", d);
     char *card = gu_read(p, NULL);
-    CHECK(card && strstr(card, "drawn per shard") && strstr(card, "shards/train.txt"), "the card names the shard lists");
+    CHECK(card && strstr(card, "drawn per shard") && strstr(card, "shards-train.txt"), "the card names the shard lists");
     free(card);
 
     /* a shard manifest line that disagrees with its record: finalize exits 5 naming it */

@@ -101,7 +101,8 @@ def test_masks(any_dir):
         assert np.median(n) == pytest.approx(1, abs=0.05)
         assert 0 <= s["alpha"].min() and s["alpha"].max() <= 1
         # coverage comes from the samples, the label from the pixel centre: they agree mostly
-        assert s["alpha"][~bg].mean() > 0.8 and s["alpha"][bg].mean() < 0.2
+        # background pixels at 64x64 include the partly covered fringe of frizzy hair
+        assert s["alpha"][~bg].mean() > 0.8 and s["alpha"][bg].mean() < 0.3
         bh = s["behind_hair_label"]
         assert bh.shape == (64, 64) and bh.max() < len(names)
         strands = {names.index(n) for n in names if n == "hair" or n.startswith("eyebrow_hair")}
