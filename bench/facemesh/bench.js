@@ -39,7 +39,7 @@ const dataDir = args[0];
 const annDir = path.join(dataDir, "annotations");
 const imgDir = imagesOpt || path.join(dataDir, "images");
 const root = path.resolve(__dirname, "../..");
-const fmDir = process.env.FM_PACKAGE_DIR || path.join(root, "node_modules/@mediapipe/face_mesh");
+const fmDir = process.env.FM_PACKAGE_DIR || path.join(__dirname, "node_modules/@mediapipe/face_mesh");
 const chromiumPath = process.env.FM_CHROMIUM || "/usr/bin/chromium";
 const out = outDir || path.join(dataDir, "facemesh_bench");
 fs.mkdirSync(out, { recursive: true });
@@ -215,7 +215,9 @@ const median = (a) => { if (!a.length) return NaN; const s = [...a].sort((x, y) 
   const text = lines.join("\n");
   console.log(text);
   fs.writeFileSync(path.join(out, "table.md"), text + "\n");
-  if (jsonOut) fs.writeFileSync(jsonOut, JSON.stringify(rows.map((r) => { const { fm, ours: o, ...rest } = r; return rest; }), null, 1));
+  // per sample: the figures and FaceMesh's 478 points (what tools/landmark-triangulate.py fits to)
+  if (jsonOut) fs.writeFileSync(jsonOut, JSON.stringify(rows.map((r) => { const { fm, ours: o, ...rest } = r;
+    return { ...rest, fm: fm ? fm.map((p) => [+p[0].toFixed(3), +p[1].toFixed(3)]) : null }; })));
   await browser.close();
   srv.close();
   if (!ok.length) { console.error("bench/facemesh: FaceMesh found no face; page log:\n" + logs.join("\n")); process.exit(1); }

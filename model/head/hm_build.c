@@ -490,6 +490,26 @@ static int build_landmarks(hm_model *m, const fm_canon *canon, hm_build_report *
     hm_reg_input in = {m->nv0, pos_cm, m->nt, m->wtris, m->tri_part, m->ict68,
                        canon->v, canon->nt, canon->tris, m->eye};
     if (hm_register_landmarks(&in, m->lm_vid, m->lm_w, lm_cm, rep, err)) goto done;
+    /* the committed table (tools/landmark-triangulate.sh) replaces the registration's rows; the
+     * registration still runs: its figures go to the report and the table keeps its iris and
+     * lid/lip contact rows */
+    char lm_path[4096];
+    const char *env = getenv("SPHEAR_LANDMARKS");
+    if (env && *env) snprintf(lm_path, sizeof lm_path, "%s", env);
+    else if (sp_root_path("model/head/landmarks_triangulated.json", lm_path, sizeof lm_path, err)) goto done;
+    if (hm_lmfile_read(lm_path, m->tmpl0, m->nv0, m->lm_vid, m->lm_w, err)) goto done;
+    for (int k = 0; k < HM_N_LANDMARKS; k++) {
+        const int32_t *v = m->lm_vid + 3 * k;
+        for (int c = 0; c < 3; c++) {
+            float x = 0.0f;
+            if (v[0] >= 0) for (int i = 0; i < 3; i++) x += m->lm_w[3 * k + i] * pos_cm[3 * v[i] + c];
+            lm_cm[3 * k + c] = x;
+        }
+    }
+    for (int k = 468; k < HM_N_LANDMARKS; k += 5)
+        if (m->lm_vid[3 * k] < 0)
+            for (int c = 0; c < 3; c++)
+                lm_cm[3 * k + c] = 0.25f * (lm_cm[3 * (k + 1) + c] + lm_cm[3 * (k + 2) + c] + lm_cm[3 * (k + 3) + c] + lm_cm[3 * (k + 4) + c]);
     free(pos_cm);
     pos_cm = NULL;
     rc = hm_labels_assign(m, lm_cm, err);
@@ -520,6 +540,7 @@ static int build_write(const hm_model *m, const char *dir, const char *out_path,
         "source_commit", HM_ICT_COMMIT,
         "ict_license", lic ? lic : "MIT License, Copyright (c) 2020 USC Institute for Creative Technologies",
         "landmarks_source", "@mediapipe/face_mesh@0.4.1657299874 canonical face geometry (Apache-2.0)",
+        "landmarks_table", "model/head/landmarks_triangulated.json (tools/landmark-triangulate.sh: FaceMesh detections on template renders, registration prior)",
         "units", "metres",
         "frame", "ICT axes: +y up, +z forward out of the face, +x towards the subject's left",
         "expression_names", ns,

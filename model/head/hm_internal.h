@@ -176,4 +176,9 @@ typedef struct hm_reg_input {
 int hm_register_landmarks(const hm_reg_input *in, int32_t *lm_vid, float *lm_w,
                           float *lm_canon_reg, hm_build_report *rep, sp_err *err);
 
+/* --- the committed landmark table (hm_lmfile.c) --- */
+/* Reads model/head/landmarks_triangulated.json (path) into lm_vid/lm_w (478 x 3) for the welded
+ * template tmpl_m (metres, nv0 rows). Every defect is sp_err_input naming the file and row. */
+int hm_lmfile_read(const char *path, const float *tmpl_m, int nv0, int32_t *lm_vid, float *lm_w, sp_err *err);
+
 #endif
