@@ -487,29 +487,39 @@ static int build_landmarks(hm_model *m, const fm_canon *canon, hm_build_report *
     int rc = -1;
     if (!m->lm_vid || !m->lm_w || !lm_cm || !pos_cm) { sp_err_set(err, "out of memory"); goto done; }
     for (size_t k = 0; k < n3; k++) pos_cm[k] = 100.0f * m->tmpl0[k];
+    /* the committed table (tools/landmark-triangulate.sh) replaces the registration's rows; it
+     * is read first so a bad file fails fast. The registration still runs: its figures go to
+     * the report (the table keeps its iris and lid/lip contact rows). */
+    char lm_path[4096];
+    int32_t tab_vid[3 * HM_N_LANDMARKS];
+    float tab_w[3 * HM_N_LANDMARKS];
+    /* SPHEAR_LANDMARKS=FILE reads another table; =registration keeps the registration's rows
+     * (what tools/landmark-triangulate.sh fits from, so a remade table never drifts) */
+    const char *env = getenv("SPHEAR_LANDMARKS");
+    int use_table = !(env && strcmp(env, "registration") == 0);
+    if (!use_table) lm_path[0] = 0;
+    else if (env && *env) snprintf(lm_path, sizeof lm_path, "%s", env);
+    else if (sp_root_path("model/head/landmarks_triangulated.json", lm_path, sizeof lm_path, err)) goto done;
+    if (use_table && hm_lmfile_read(lm_path, m->tmpl0, m->nv0, tab_vid, tab_w, err)) goto done;
     hm_reg_input in = {m->nv0, pos_cm, m->nt, m->wtris, m->tri_part, m->ict68,
                        canon->v, canon->nt, canon->tris, m->eye};
     if (hm_register_landmarks(&in, m->lm_vid, m->lm_w, lm_cm, rep, err)) goto done;
-    /* the committed table (tools/landmark-triangulate.sh) replaces the registration's rows; the
-     * registration still runs: its figures go to the report and the table keeps its iris and
-     * lid/lip contact rows */
-    char lm_path[4096];
-    const char *env = getenv("SPHEAR_LANDMARKS");
-    if (env && *env) snprintf(lm_path, sizeof lm_path, "%s", env);
-    else if (sp_root_path("model/head/landmarks_triangulated.json", lm_path, sizeof lm_path, err)) goto done;
-    if (hm_lmfile_read(lm_path, m->tmpl0, m->nv0, m->lm_vid, m->lm_w, err)) goto done;
-    for (int k = 0; k < HM_N_LANDMARKS; k++) {
-        const int32_t *v = m->lm_vid + 3 * k;
-        for (int c = 0; c < 3; c++) {
-            float x = 0.0f;
-            if (v[0] >= 0) for (int i = 0; i < 3; i++) x += m->lm_w[3 * k + i] * pos_cm[3 * v[i] + c];
-            lm_cm[3 * k + c] = x;
+    if (use_table) {
+        memcpy(m->lm_vid, tab_vid, sizeof tab_vid);
+        memcpy(m->lm_w, tab_w, sizeof tab_w);
+        for (int k = 0; k < HM_N_LANDMARKS; k++) {
+            const int32_t *v = m->lm_vid + 3 * k;
+            for (int c = 0; c < 3; c++) {
+                float x = 0.0f;
+                if (v[0] >= 0) for (int i = 0; i < 3; i++) x += m->lm_w[3 * k + i] * pos_cm[3 * v[i] + c];
+                lm_cm[3 * k + c] = x;
+            }
         }
+        for (int k = 468; k < HM_N_LANDMARKS; k += 5)
+            if (m->lm_vid[3 * k] < 0)
+                for (int c = 0; c < 3; c++)
+                    lm_cm[3 * k + c] = 0.25f * (lm_cm[3 * (k + 1) + c] + lm_cm[3 * (k + 2) + c] + lm_cm[3 * (k + 3) + c] + lm_cm[3 * (k + 4) + c]);
     }
-    for (int k = 468; k < HM_N_LANDMARKS; k += 5)
-        if (m->lm_vid[3 * k] < 0)
-            for (int c = 0; c < 3; c++)
-                lm_cm[3 * k + c] = 0.25f * (lm_cm[3 * (k + 1) + c] + lm_cm[3 * (k + 2) + c] + lm_cm[3 * (k + 3) + c] + lm_cm[3 * (k + 4) + c]);
     free(pos_cm);
     pos_cm = NULL;
     rc = hm_labels_assign(m, lm_cm, err);

@@ -14,7 +14,7 @@ set_tests_properties(model.fetch_ict PROPERTIES LABELS model ENVIRONMENT "${SPHE
 # Tests exit 77 (skipped) when an environment variable ctest sets (SPHEAR_MODEL, SPHEAR_BIN,
 # SPHEAR_SOURCE_DIR) is missing, test_corrupt also when the model file is missing, test_sources
 # when no ICT-FaceKit sources are found.
-set_tests_properties(model.test_corrupt model.test_export model.test_landmarks model.test_load model.test_sources
+set_tests_properties(model.test_corrupt model.test_export model.test_landmarks model.test_load model.test_sources model.test_lmtable
   PROPERTIES SKIP_RETURN_CODE 77)
 
 # fuzz_model: libFuzzer target for the model-file loader (only with -DSPHEAR_FUZZ=ON and clang;
