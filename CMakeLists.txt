@@ -69,6 +69,7 @@ install(TARGETS sphear-gen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY recipes docs DESTINATION ${SPHEAR_SHARE})
 install(FILES LICENSE NOTICE README.md DESTINATION ${SPHEAR_SHARE})
 install(FILES model/head/ict-facekit.sha256 DESTINATION ${SPHEAR_SHARE}/model/head)
+install(FILES model/head/landmarks_triangulated.json DESTINATION ${SPHEAR_SHARE}/model/head)
 install(PROGRAMS tools/fetch-ict.sh DESTINATION ${SPHEAR_SHARE}/tools)
 set(SPHEAR_FACEMESH_DIR ${CMAKE_SOURCE_DIR}/node_modules/@mediapipe/face_mesh)
 install(FILES ${SPHEAR_FACEMESH_DIR}/face_mesh_solution_packed_assets.data ${SPHEAR_FACEMESH_DIR}/package.json

@@ -217,7 +217,7 @@ def main():
         "provenance": {
             "views_recipe": "tools/landmark-triangulate/views.toml",
             "views_fit": [v["id"] for v in fitv], "views_held_out": [v["id"] for v in held],
-            "loss": "cauchy(c = 3 % IOD) reprojection over fit views + %g * |p - p_registered|^2 (cm^2); "
+            "loss": "cauchy(c = 3 %% IOD) reprojection over fit views + %g * |p - p_registered|^2 (cm^2); "
                     "search radius 1.2 cm, barycentric grid 1/8; symmetrised through x = 0" % lam,
             "kept_from_registration": sorted(keep),
             "nme_fit_before": before_fit, "nme_fit_after": after_fit,
