@@ -56,11 +56,11 @@ static const int ibug68[LMK_IBUG68_COUNT] = {
  * each jaw point is the point of the oval polyline nearest to the mean shape's, averaged with the
  * mirror of its partner 16 - k so the table is exactly symmetric. */
 static const lmk_blend jaw300w[17] = {
-    {162, 127, 0.673f}, {127, 234, 0.678f}, {234, 93, 0.870f}, {93, 132, 0.985f},
-    {58, 172, 0.103f},  {172, 136, 0.618f}, {150, 149, 0.350f}, {176, 148, 0.405f},
-    {152, 152, 0.000f}, {377, 400, 0.595f}, {378, 379, 0.650f}, {365, 397, 0.382f},
-    {397, 288, 0.897f}, {361, 323, 0.015f}, {323, 454, 0.130f}, {454, 356, 0.322f},
-    {356, 389, 0.327f}};
+    {162, 127, 0.754f}, {127, 234, 0.834f}, {93, 132, 0.083f}, {132, 58, 0.231f},
+    {58, 172, 0.418f}, {136, 150, 0.028f}, {150, 149, 0.839f}, {176, 148, 0.728f},
+    {152, 152, 0.000f}, {377, 400, 0.272f}, {378, 379, 0.161f}, {379, 365, 0.972f},
+    {397, 288, 0.582f}, {288, 361, 0.769f}, {361, 323, 0.917f}, {454, 356, 0.166f},
+    {356, 389, 0.246f}};
 
 /* iBUG's own left/right pairs (jaw reversed, brows 17-21 <-> 26-22, nose wings, eyes from the
  * outer corners, mouth from the corners); tests/gen/test_jaw68.c checks them against the
