@@ -8,12 +8,18 @@
 // suppresses path-tracing noise FaceMesh was never trained on), then FaceMesh (refineLandmarks:
 // true, 478 points, reset before each image so no tracking state carries over) runs on it in
 // headless Chromium. Files come from a loopback http server (no network). Of the faces found,
-// the one nearest to ours is matched; NME is the mean point distance over OUR 33-263 distance
+// the one nearest to ours is matched (below); NME is the mean point distance over OUR 33-263 distance
 // (%), over all 478 points, the iBUG-68 subset (labels.json's ibug68_blend applied to both), the
 // iris, FaceMesh's index groups (oval, eyes, brows, lips, nose), per head-yaw bin and per
 // Fitzpatrick type. The worst samples get an overlay (ours green, FaceMesh red) in --out.
 // Detections are cached in --out/detections.json by image name and size+mtime, so a second run
-// on the same images (e.g. the annotations of another model build) only recomputes the table.
+// on the same images (--images DIR: e.g. annotations moved to another landmark table by
+// tools/landmark-triangulate/reproject.py) only recomputes the table. The FaceMesh package is
+// $FM_PACKAGE_DIR, else bench/facemesh/node_modules/@mediapipe/face_mesh (run.sh installs the
+// pinned 0.4.1633559619 there: the 0.4.1657299874 the model build reads geometry from aborts in
+// Chromium's graph set-up, TensorsToDetectionsCalculator "options_.has_num_classes()").
+// Matching: of up to 3 faces the one nearest ours; a face whose mean error exceeds one
+// inter-ocular distance is counted as not detected.
 "use strict";
 const fs = require("fs");
 const path = require("path");
@@ -32,7 +38,8 @@ const worstK = parseInt(opt("--worst", "5"), 10);
 const jsonOut = opt("--json", null);
 const imagesOpt = opt("--images", null);
 if (args.length !== 1) {
-  console.error("usage: node bench/facemesh/bench.js DATASET_DIR [--out DIR] [--worst K] [--json FILE] [--images DIR]");
+  console.error("usage: node bench/facemesh/bench.js DATASET_DIR [--out DIR] [--worst K] [--json FILE] [--images DIR]\n" +
+    "  (--out defaults to DATASET_DIR/facemesh_bench; --json writes per-sample figures and FaceMesh's points)");
   process.exit(2);
 }
 const dataDir = args[0];
