@@ -82,7 +82,7 @@ pl_pipeline *pl_new_settings(const smp_image *image, const smp_outputs *outputs,
     if (!p->head) { sp_err_set(err, "out of memory (head)"); goto fail; }
     p->dev = rt_device_new(threads, err);
     if (!p->dev) goto fail;
-    rt_scene_opts so = {RT_BUILD_MEDIUM, 1, 0};
+    rt_scene_opts so = {RT_BUILD_MEDIUM, 0, 0}; /* compact off: ~5 % less CPU per landmarks sample */
     p->scene = rt_scene_new(p->dev, &so, err);
     if (!p->scene) goto fail;
     int w = image->width, h = image->height;
