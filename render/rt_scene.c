@@ -52,6 +52,7 @@ void rt_texture_free(rt_texture *t)
 
 static int tex_coord(int i, int n, int wrap)
 {
+    if (i >= 0 && i < n) return i; /* the usual case: no integer division */
     if (wrap == RT_WRAP_REPEAT) {
         i %= n;
         return i < 0 ? i + n : i;
