@@ -16,11 +16,6 @@
  * The index and the position inside the texel come from the same uniform number (its integer
  * and fractional parts: 24 bits are plenty for both). Radiance and probability of a texel sit
  * together in one 16-byte record, so lookup and pdf cost one cache line.
- * A row's alias table lives in its texel records (slot x is texel x), and each record carries
- * a copy of its alias texel's radiance and probability: a sample then reads the small row table
- * and one texel record, whichever way the alias coin falls (one dependent cache miss instead of
- * two or three; the maps are larger than the caches). sin(theta) of the sampled point is computed
- * once for the direction and the pdf.
  * The tables are built once per map and reused for every render; rotation and exposure are
  * applied per render, outside. */
 #include <math.h>
@@ -33,7 +28,7 @@
 
 static float lum(const float *c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 
-/* rt_env_dir, also returning sin(theta). */
+/* rt_env_dir, also returning sin(theta) (rt_env_sample's pdf needs it too). */
 static sp_v3 env_dir_st(float s, float t, float *sin_theta)
 {
     float phi = 2.0f * SP_PI * (s - 0.5f), theta = SP_PI * t;
@@ -73,7 +68,7 @@ rt_env *rt_env_new_constant(float r, float g, float b, sp_err *err)
         return NULL;
     }
     rt_env *e = calloc(1, sizeof *e);
-    if (e) e->tex = calloc(1, sizeof *e->tex);
+    if (e) e->tex = malloc(sizeof *e->tex);
     if (!e || !e->tex) {
         free(e);
         sp_err_set(err, "rt_env_new_constant: out of memory");
@@ -106,18 +101,6 @@ static void build_alias(double *p, size_t n, double total, rt_env_alias *out, ui
     while (ns) { uint32_t i = small[--ns]; out[i].q = 1.0f; out[i].alias = i; } /* rounding leftovers */
 }
 
-/* Writes alias table a[0..w) into the row's texel records, with the alias texels' data. */
-static void row_set_alias(rt_env_texel *row, const rt_env_alias *a, size_t w)
-{
-    for (size_t x = 0; x < w; x++) {
-        const rt_env_texel *al = row + a[x].alias;
-        row[x].q = a[x].q;
-        row[x].alias = a[x].alias;
-        memcpy(row[x].alias_rgb, al->rgb, sizeof row[x].alias_rgb);
-        row[x].alias_prob = al->prob;
-    }
-}
-
 rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
 {
     if (!rgb || w < 1 || h < 1 || (size_t)w * (size_t)h > 0x7fffffffu) {
@@ -128,15 +111,14 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
     rt_env *e = calloc(1, sizeof *e);
     double *wt = malloc(n * sizeof(double));
     uint32_t *small = malloc(n * sizeof(uint32_t)), *large = malloc(n * sizeof(uint32_t));
-    size_t na = (size_t)(w > h ? w : h);
-    rt_env_alias *tmp = malloc(na * sizeof *tmp);
     if (e) {
         e->tex = malloc(n * sizeof *e->tex);
+        e->alias = malloc(n * sizeof *e->alias);
         e->row_alias = malloc((size_t)h * sizeof *e->row_alias);
     }
-    if (!e || !e->tex || !e->row_alias || !wt || !small || !large || !tmp) {
+    if (!e || !e->tex || !e->alias || !e->row_alias || !wt || !small || !large) {
         rt_env_free(e);
-        free(wt); free(small); free(large); free(tmp);
+        free(wt); free(small); free(large);
         sp_err_set(err, "rt_env_new_image: out of memory (%dx%d)", w, h);
         return NULL;
     }
@@ -165,7 +147,7 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
     double *roww = malloc((size_t)h * sizeof(double));
     if (!roww) {
         rt_env_free(e);
-        free(wt); free(small); free(large); free(tmp);
+        free(wt); free(small); free(large);
         sp_err_set(err, "rt_env_new_image: out of memory");
         return NULL;
     }
@@ -174,12 +156,11 @@ rt_env *rt_env_new_image(const float *rgb, int w, int h, sp_err *err)
         for (int x = 0; x < w; x++) acc += wt[(size_t)y * (size_t)w + (size_t)x];
         roww[y] = acc;
         size_t row = (size_t)y * (size_t)w;
-        build_alias(wt + row, (size_t)w, acc, tmp, small, large);
-        row_set_alias(e->tex + row, tmp, (size_t)w);
+        build_alias(wt + row, (size_t)w, acc, e->alias + row, small, large);
     }
     build_alias(roww, (size_t)h, total, e->row_alias, small, large);
     free(roww);
-    free(wt); free(small); free(large); free(tmp);
+    free(wt); free(small); free(large);
     return e;
 }
 
@@ -187,6 +168,7 @@ void rt_env_free(rt_env *e)
 {
     if (!e) return;
     free(e->tex);
+    free(e->alias);
     free(e->row_alias);
     free(e);
 }
@@ -234,26 +216,21 @@ sp_v3 rt_env_sample(const rt_env *e, const float u[4], sp_v3 *dir, float *pdf)
     if (y >= e->h) y = e->h - 1;
     fy -= (float)y; /* fractional part: position inside the texel */
     if (u[1] >= e->row_alias[y].q) y = (int)e->row_alias[y].alias;
-    const rt_env_texel *row = e->tex + (size_t)y * (size_t)e->w;
+    const rt_env_alias *ra = e->alias + (size_t)y * (size_t)e->w;
     fx = u[2] * (float)e->w;
     int x = (int)fx;
     if (x >= e->w) x = e->w - 1;
     fx -= (float)x;
-    const rt_env_texel *slot = row + x;
-    const float *rgb = slot->rgb;
-    float prob = slot->prob;
-    if (u[3] >= slot->q) {
-        x = (int)slot->alias;
-        rgb = slot->alias_rgb;
-        prob = slot->alias_prob;
-    }
+    if (u[3] >= ra[x].q) x = (int)ra[x].alias;
+    size_t i = (size_t)y * (size_t)e->w + (size_t)x;
     fx = fminf(fmaxf(fx, 0.0f), 0.99999f);
     fy = fminf(fmaxf(fy, 0.0f), 0.99999f);
     float s = ((float)x + fx) / (float)e->w, t = ((float)y + fy) / (float)e->h, st;
     *dir = env_dir_st(s, t, &st);
     /* uniform in (s,t) inside the texel; dOmega = 2 pi^2 sin(theta) ds dt at the point */
-    *pdf = solid_angle_pdf(e, prob, st);
-    return sp_v3_make(rgb[0], rgb[1], rgb[2]);
+    const rt_env_texel *tx = e->tex + i;
+    *pdf = solid_angle_pdf(e, tx->prob, st);
+    return sp_v3_make(tx->rgb[0], tx->rgb[1], tx->rgb[2]);
 }
 
 sp_v3 rt_env_lookup_smooth(const rt_env *e, sp_v3 d)

@@ -86,28 +86,21 @@ struct rt_scene {
 };
 
 /* ---- environment ---- */
-/* One texel of the map, which is also slot x of its row's alias table: radiance and
- * probability of the texel, the slot's keep threshold and alias, and the alias texel's radiance
- * and probability copied in, so that a sample reads one 40-byte record whichever way the coin
- * falls (the two dependent cache misses of separate tables were most of rt_env_sample). */
 typedef struct rt_env_texel {
     float rgb[3];
     float prob;            /* probability of choosing this texel (sums to 1) */
-    float q;               /* alias slot: keep this texel if u < q, else take alias */
-    uint32_t alias;        /* column of the alias texel in the same row */
-    float alias_rgb[3];    /* = tex[row + alias].rgb */
-    float alias_prob;      /* = tex[row + alias].prob */
 } rt_env_texel;
 
 typedef struct rt_env_alias {
-    float q;               /* keep this entry if u < q, else take alias */
+    float q;               /* keep this texel if u < q, else take alias */
     uint32_t alias;
 } rt_env_alias;
 
 struct rt_env {
     int w, h;              /* 1x1 for constant */
-    rt_env_texel *tex;     /* w*h: radiance, probability and the per-row alias tables */
+    rt_env_texel *tex;     /* w*h: radiance and probability together (one cache line per lookup) */
     rt_env_alias *row_alias;  /* h: alias table over rows (marginal) */
+    rt_env_alias *alias;      /* w*h: per-row alias tables over the texels of the row */
     int constant;
 };
 

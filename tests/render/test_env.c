@@ -3,14 +3,12 @@
  *   row 0 = +y);
  * - sampled directions fall into texels with the frequencies of the luminance * sin(theta)
  *   table (chi-square), and rt_env_pdf agrees with the pdf returned by rt_env_sample;
- * - every alias slot holds an exact copy of its alias texel's radiance and probability;
  * - the solid-angle pdf integrates to 1 over the sphere;
  * - a diffuse sphere under a real HDRI (Blender's forest.exr through img_read_float) converges
  *   to the same image with light sampling only, BSDF sampling only and MIS, and MIS has the
  *   lowest noise (when the HDRI is not installed: exit code 77, a ctest skip, after the other
  *   cases). */
 #include <stdio.h>
-#include <string.h>
 
 #include "img.h"
 #include "rt_internal.h"
@@ -113,15 +111,6 @@ static void test_sampling(void)
     CHECK(p > 1e-5, "env samples do not follow the table (p %.3g)", p);
     CHECK(maxrel < 1e-3, "rt_env_pdf disagrees with rt_env_sample for %.2e of samples", maxrel);
     CHECK(fabs(e->tex[5 * W + 20].prob - want) < 1e-4 * want + 1e-7, "table is not luminance * sin(theta)");
-    /* each alias slot carries an exact copy of its alias texel (what rt_env_sample returns) */
-    int bad = 0;
-    for (int k = 0; k < W * H; k++) {
-        const rt_env_texel *tx = &e->tex[k];
-        const rt_env_texel *al = &e->tex[k / W * W + (int)(tx->alias < W ? tx->alias : 0)];
-        bad += tx->alias >= W || !(tx->q >= 0 && tx->q <= 1) || tx->alias_prob != al->prob ||
-               memcmp(tx->alias_rgb, al->rgb, sizeof al->rgb) != 0;
-    }
-    CHECK(bad == 0, "%d alias slots do not match their alias texel", bad);
     rt_env_free(e);
 }
 
