@@ -28,11 +28,19 @@
 
 static float lum(const float *c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 
-sp_v3 rt_env_dir(float s, float t)
+/* rt_env_dir, also returning sin(theta) (rt_env_sample's pdf needs it too). */
+static sp_v3 env_dir_st(float s, float t, float *sin_theta)
 {
     float phi = 2.0f * SP_PI * (s - 0.5f), theta = SP_PI * t;
     float st = sinf(theta);
+    *sin_theta = st;
     return sp_v3_make(sinf(phi) * st, cosf(theta), -cosf(phi) * st);
+}
+
+sp_v3 rt_env_dir(float s, float t)
+{
+    float st;
+    return env_dir_st(s, t, &st);
 }
 
 void rt_env_st(sp_v3 d, float *s, float *t)
@@ -217,11 +225,11 @@ sp_v3 rt_env_sample(const rt_env *e, const float u[4], sp_v3 *dir, float *pdf)
     size_t i = (size_t)y * (size_t)e->w + (size_t)x;
     fx = fminf(fmaxf(fx, 0.0f), 0.99999f);
     fy = fminf(fmaxf(fy, 0.0f), 0.99999f);
-    float s = ((float)x + fx) / (float)e->w, t = ((float)y + fy) / (float)e->h;
-    *dir = rt_env_dir(s, t);
+    float s = ((float)x + fx) / (float)e->w, t = ((float)y + fy) / (float)e->h, st;
+    *dir = env_dir_st(s, t, &st);
     /* uniform in (s,t) inside the texel; dOmega = 2 pi^2 sin(theta) ds dt at the point */
     const rt_env_texel *tx = e->tex + i;
-    *pdf = solid_angle_pdf(e, tx->prob, sinf(SP_PI * t));
+    *pdf = solid_angle_pdf(e, tx->prob, st);
     return sp_v3_make(tx->rgb[0], tx->rgb[1], tx->rgb[2]);
 }
 
