@@ -33,15 +33,19 @@ static rt_texture *tex_of(const ap_image *im, int *bad, sp_err *err)
 }
 
 /* Skin: a Lambert base with a red grazing tint (the cheap look of light that travelled under
- * the skin at the terminator) under two GGX lobes (the oily sheen and the broader one). */
+ * the skin at the terminator) under two GGX lobes, from measurements (Weyrich et al. 2006,
+ * d'Eon & Luebke 2007): F0 = 0.028 (ior 1.4); weight 0.85 on the main lobe, alpha = 0.34
+ * (roughness 0.58; with maps: the face map's value, sharper on the oily T-zone, broader on the
+ * cheeks, ap_maps.c), weight 0.15 on a broad lobe, alpha 0.6 (roughness 0.775). The old preset
+ * (main alpha ~0.25-0.3 plus 15% at alpha 0.09) read as a wet mannequin. */
 static rt_material mat_skin(void)
 {
     rt_material k = rt_material_default(RT_MAT_LAYERED);
     k.albedo[0] = 0.70f;
     k.albedo[1] = 0.48f;
     k.albedo[2] = 0.38f;
-    k.roughness = 0.55f;
-    k.roughness2 = 0.3f;
+    k.roughness = 0.58f;
+    k.roughness2 = 0.775f;
     k.lobe_mix = 0.15f;
     k.ior = 1.4f;
     k.grazing_tint[0] = 1.0f;

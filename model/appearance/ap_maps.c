@@ -391,10 +391,19 @@ static void ap_skin_texel(const ap_ctx *C, const ap_texel *tx, const ap_geom *g,
     float wr = C->wrinkle;
     h -= wr * (1.2e-4f * g->wfore + 1.0e-4f * g->wcrow) + 4e-4f * ap_clampf(wr, 0, 1) * C->age_t * g->wnaso;
     *height = h;
-    float r = P->roughness * (1.0f - 0.4f * P->oiliness * tzone) * (lips ? 0.7f : 1.0f);
-    r *= 1.0f + 0.12f * P->pores * (pn - 0.5f);
-    r *= 1.0f + 0.25f * P->stubble * beard;
-    *rough = ap_clampf(r, 0.05f, 1.0f);
+    /* Roughness of the main specular lobe (the renderer adds the broad one, sc_head.c), from
+     * measurements: Weyrich et al. 2006 fit Torrance-Sparrow lobes with slope width m ~0.3-0.45
+     * over the face, the oily T-zone (forehead, nose, chin) sharpest and the dry cheeks broadest;
+     * d'Eon & Luebke 2007 use m ~0.3-0.35. Taken as GGX alpha = roughness^2: the person's base
+     * alpha (P->roughness in [0.38, 0.62] around 0.5 -> alpha [0.31, 0.37]) is lowered up to
+     * 25% by oiliness on the T-zone, raised 12% on the cheeks, and lips, moist but not wet,
+     * get alpha ~0.2 (the wet mouth and tear film are their own materials). */
+    float alpha = 0.34f + 0.25f * (P->roughness - 0.5f);
+    alpha *= (1.0f - 0.25f * P->oiliness * tzone) * (1.0f + 0.12f * cheek);
+    if (lips) alpha = 0.6f * alpha;
+    alpha *= 1.0f + 0.12f * P->pores * (pn - 0.5f);
+    alpha *= 1.0f + 0.25f * P->stubble * beard;
+    *rough = ap_clampf(sqrtf(alpha), 0.05f, 1.0f);
 }
 
 /* Phase 1 of a skin tile, rows [j0, j1): albedo, roughness and the height field. */
@@ -407,7 +416,7 @@ static void ap_skin_band(const ap_ctx *C, const ap_rtile *rt, ap_image *alb, ap_
         for (int i = 0; i < W; i++) {
             size_t k = (size_t)j * (size_t)W + (size_t)i;
             const ap_texel *tx = &rt->tex[k];
-            float rgb[3] = {mean[0], mean[1], mean[2]}, h = 0, r = C->P->roughness;
+            float rgb[3] = {mean[0], mean[1], mean[2]}, h = 0, r = sqrtf(0.34f + 0.25f * (C->P->roughness - 0.5f));
             if (tx->cov) ap_skin_texel(C, tx, &rt->geom[k], rgb, &h, &r);
             memcpy(&alb->data[3 * k], rgb, sizeof rgb);
             hf[k] = h;
