@@ -14,6 +14,18 @@
 
 #define LOD_K 0.5f /* strands per square pixel of face height */
 
+/* The fibre's lobes from measurements (Marschner et al. 2003: R longitudinal width beta_R
+ * 5-10 deg, R shift alpha_R -5..-10 deg, TT beta_R/2 and -alpha_R/2, TRT 2 beta_R and
+ * -3/2 alpha_R). In Chiang's model the R lobe's width is sqrt(v), v = (0.726 b + 0.812 b^2 +
+ * 3.7 b^20)^2 for beta_m = b, TT sqrt(v)/2, TRT 2 sqrt(v); the shifts are -2, +1 and +4 times
+ * the cuticle tilt. beta_m 0.195 gives R 9.9 deg (TT 5, TRT 20): the broad end of the measured
+ * range, the least glitter a measured fibre allows (the old 0.3 was 16.7 deg, outside it); a
+ * tilt of 3 deg shifts R by -6 deg (the old 2 deg: -4, outside). Grey (unpigmented) strands,
+ * beards and stubble are the same keratin fibre and take the same lobes; their glitter is the
+ * variance of long hair-hair paths, which the hair clamp (docs/render.md) bounds. */
+#define SC_HAIR_BETA_M 0.195f
+#define SC_HAIR_CUTICLE_TILT_DEG 3.0f
+
 float sc_hair_widen(hr_strands *s)
 {
     long nh = 0;
@@ -151,6 +163,8 @@ int sc_add_strands(rt_scene *scene, const hr_strands *hs, int flat, enum rt_curv
             rt_material m = rt_material_default(RT_MAT_HAIR);
             m.eumelanin = mel[2 * b];
             m.pheomelanin = mel[2 * b + 1];
+            m.hair_roughness = SC_HAIR_BETA_M;
+            m.cuticle_tilt_deg = SC_HAIR_CUTICLE_TILT_DEG;
             int id = rt_scene_add_material(scene, &m, err);
             if (id < 0) rc = -1;
             else if (b == 0) first = id;

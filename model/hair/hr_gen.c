@@ -1126,9 +1126,11 @@ int hr_face_build(const hr_mesh *m, const hr_face_marks *marks, hr_face **out, s
         if (!rc) rc = sample_lash(m, outer, pl[2], np[2], 45, 0, sp_hash2(seed, 30 + (uint64_t)side), &f->g[G_LASH_LR + side]);
         for (int q = 0; q < 3; q++) free(pl[q]);
     }
-    if (!rc) rc = sample_region(m, outer, in_beard, 16000, sp_hash2(seed, 40), 0, &f->g[G_BEARD]);
-    if (!rc) rc = sample_region(m, outer, in_moustache, 2500, sp_hash2(seed, 41), 1, &f->g[G_MOUSTACHE]);
-    if (!rc) rc = sample_region(m, outer, in_goatee, 3500, sp_hash2(seed, 42), 0, &f->g[G_GOATEE]);
+    /* Root counts: a beard carries ~40-80 follicles per cm^2 over its ~200 cm^2 (issue 18: the
+     * old 16000 / 2500 / 3500 left the skin showing through a full beard at 256^2). */
+    if (!rc) rc = sample_region(m, outer, in_beard, 24000, sp_hash2(seed, 40), 0, &f->g[G_BEARD]);
+    if (!rc) rc = sample_region(m, outer, in_moustache, 3500, sp_hash2(seed, 41), 1, &f->g[G_MOUSTACHE]);
+    if (!rc) rc = sample_region(m, outer, in_goatee, 5000, sp_hash2(seed, 42), 0, &f->g[G_GOATEE]);
     free(outer);
     if (rc) {
         hr_face_free(f);
@@ -1192,8 +1194,10 @@ int hr_face_evaluate(const hr_face *f, const hr_params *p, const hr_posed *posed
             keep = p->facial_density;
             float dl = fa == HR_FACIAL_STUBBLE ? 0.0015f : (fa == HR_FACIAL_BEARD ? 0.02f : 0.012f);
             len = p->facial_length > 0.f ? p->facial_length : dl;
-            if (fa == HR_FACIAL_STUBBLE) { keep *= 0.9f; k = 3; lift = 0.6f; bend = 0.f; r0 = 35e-6f; }
-            else { lift = 0.5f; bend = 0.06f * (20.f / (float)k) * fminf(1.f, len / 0.01f); r0 = 45e-6f; }
+            /* beard fibres are coarser than scalp hair: 100-150 um across (scalp ~80), so a
+             * 60 um root radius; stubble is the same fibre cut short */
+            if (fa == HR_FACIAL_STUBBLE) { keep *= 0.9f; k = 3; lift = 0.6f; bend = 0.f; r0 = 50e-6f; }
+            else { lift = 0.5f; bend = 0.06f * (20.f / (float)k) * fminf(1.f, len / 0.01f); r0 = 60e-6f; }
             if (fa == HR_FACIAL_BEARD && gi == G_BEARD) k = 8;
         }
         if (keep <= 0.f || len <= 0.f || g->n == 0) continue;

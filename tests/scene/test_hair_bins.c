@@ -3,7 +3,8 @@
  * 100 strands with 100 different eumelanin bins get 100 HAIR materials, each strand the bin of
  * its own colour (the old code silently put every strand past the 64th bin into the 64th);
  * strands of equal colour share a bin; non-finite or negative melanin is an input error;
- * widening scales scalp strands only, to the coverage of a full head, at most 4x. */
+ * widening scales scalp strands only, to the coverage of a full head, at most 4x; the hair
+ * materials' R lobe width and shift lie in Marschner et al.'s measured ranges. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -81,6 +82,19 @@ int main(void)
     REQUIRE(sc, "%s", err.msg);
     int nm = sc_add_strands(sc, &s, 1, SC_HAIR_BASIS, &err);
     CHECK(nm == N, "sc_add_strands added %d hair materials for %d bins (%s)", nm, N, nm < 0 ? err.msg : "");
+    /* the lobes against Marschner et al. 2003: R width 5-10 deg, R shift -5..-10 deg (Chiang: width
+     * sqrt(v(beta_m)), shift -2 x cuticle tilt) */
+    int nhair = 0;
+    for (int i = 0; i < rt_scene_material_count(sc); i++) {
+        const rt_material *m = rt_scene_material(sc, i);
+        if (!m || m->type != RT_MAT_HAIR) continue;
+        nhair++;
+        double b = m->hair_roughness, w = (0.726 * b + 0.812 * b * b + 3.7 * pow(b, 20)) * 180.0 / 3.14159265358979;
+        double shift = -2.0 * m->cuticle_tilt_deg;
+        CHECK(w >= 5.0 && w <= 10.0, "hair material %d: R lobe width %.1f deg outside the measured 5-10", i, w);
+        CHECK(shift <= -5.0 && shift >= -10.0, "hair material %d: R shift %.1f deg outside the measured -5..-10", i, shift);
+    }
+    CHECK(nhair == N, "%d hair materials", nhair);
     REQUIRE(rt_scene_commit(sc, &err) == 0, "%s", err.msg);
     rt_scene_free(sc);
     release(&s);
