@@ -10,6 +10,7 @@
  * triangles. */
 #include "sc_head.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -122,6 +123,21 @@ static int plain_materials(rt_scene *scene, int ids[SC_MAT_COUNT], sp_err *err)
     return 0;
 }
 
+/* The grazing tint of a person's skin from the spectral model's mean albedo a (issue 18; the
+ * cheap stand-in for subsurface scattering, not a diffusion profile: it only recolours and
+ * darkens the base towards grazing light or view). Light that comes out near the terminator
+ * has scattered more often inside the same tissue, so its colour is the albedo's chromaticity
+ * raised to a power: tint_c = (a_c / max a)^SC_SKIN_TINT_POW. The power 1.8 gives about the old
+ * fixed tint (1, 0.45, 0.35) for a type II albedo (1, 0.48, 0.26); each person's tint follows
+ * the hue of their own skin (type I (1, 0.54, 0.39), type V (1, 0.40, 0.18)). */
+#define SC_SKIN_TINT_POW 1.8f
+static void skin_tint(const float a[3], float tint[3])
+{
+    float mx = a[0] > a[1] ? a[0] : a[1];
+    if (a[2] > mx) mx = a[2];
+    for (int c = 0; c < 3; c++) tint[c] = mx > 0 ? powf(a[c] / mx, SC_SKIN_TINT_POW) : 1.0f;
+}
+
 int sc_head_materials(rt_scene *scene, const ap_maps *m, int ids[SC_MAT_COUNT], sp_err *err)
 {
     if (!m) return plain_materials(scene, ids, err);
@@ -133,6 +149,7 @@ int sc_head_materials(rt_scene *scene, const ap_maps *m, int ids[SC_MAT_COUNT], 
         *k = mat_skin();
         k->albedo[0] = k->albedo[1] = k->albedo[2] = 1.0f;
         k->roughness = 1.0f; /* the map holds absolute roughness */
+        skin_tint(m->skin_mean_albedo, k->grazing_tint);
         k->albedo_tex = tx[nt++] = tex_of(&m->albedo[t], &bad, err);
         k->normal_tex = tx[nt++] = tex_of(&m->normal[t], &bad, err);
         k->roughness_tex = tx[nt++] = tex_of(&m->roughness[t], &bad, err);

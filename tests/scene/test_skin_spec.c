@@ -4,7 +4,8 @@
  * lobes are a main one with alpha in the measured 0.25-0.45 and a broad 15% one at alpha ~0.6;
  * on the face map (synthetic surface, known UV layout) the oily forehead's roughness is below
  * the cheek's and the face's median alpha lies in the measured range; and the mirror-direction
- * peak of the specular (the "wet mannequin" highlight) is at most half of the old preset's. */
+ * peak of the specular (the "wet mannequin" highlight) is at most half of the old preset's; the
+ * grazing tint (the cheap subsurface look) follows each skin type's spectral albedo. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 #include "rt.h"
 #include "rt_bsdf.h"
 #include "sc_head.h"
+#include "sp_rng.h"
 #include "sp_test.h"
 
 static float box_mean1(const ap_image *im, float u0, float v0, float u1, float v1)
@@ -106,6 +108,33 @@ int main(void)
     printf("face median roughness %.3f (alpha %.3f)\n", (double)med, (double)(med * med));
     CHECK(med * med >= 0.25f && med * med <= 0.45f, "median alpha %.3f outside the measured 0.25-0.45", (double)(med * med));
     free(v);
+
+    /* the grazing tint per skin type from the spectral model: red the largest channel, every
+     * channel in (0, 1] (it only removes energy), more saturated than the skin's own albedo,
+     * and for type II near the old fixed tint (1, 0.45, 0.35) */
+    float tint_b1 = 0;
+    for (int t = 1; t <= 6; t++) {
+        ap_params q;
+        q.resolution = RES;
+        sp_rng rng = sp_rng_make(3, (uint64_t)t);
+        REQUIRE(ap_params_sample(t, &rng, &q, &err) == 0, "%s", err.msg);
+        q.resolution = RES;
+        REQUIRE(ap_generate(&q, 7, r, 1, &m, &err) == 0, "%s", err.msg);
+        rt_scene *s2 = rt_scene_new(dev, NULL, &err);
+        REQUIRE(s2, "%s", err.msg);
+        REQUIRE(sc_head_materials(s2, &m, ids, &err) == 0, "%s", err.msg);
+        const rt_material *f = rt_scene_material(s2, ids[SC_MAT_FACE]);
+        const float *a = m.skin_mean_albedo, *g = f->grazing_tint;
+        printf("type %d: albedo %.3f %.3f %.3f  tint %.3f %.3f %.3f\n", t, (double)a[0], (double)a[1], (double)a[2],
+               (double)g[0], (double)g[1], (double)g[2]);
+        CHECK(g[0] == 1.0f && g[1] > 0 && g[1] <= 1 && g[2] > 0 && g[2] <= 1, "type %d tint out of (0, 1] or red not 1", t);
+        CHECK(g[2] / g[0] < a[2] / a[0] && g[1] / g[0] < a[1] / a[0], "type %d tint not more saturated than the albedo", t);
+        if (t == 2) CHECK(fabsf(g[1] - 0.45f) < 0.12f && fabsf(g[2] - 0.35f) < 0.12f, "type II tint far from the old one");
+        if (t == 1) tint_b1 = g[2];
+        if (t == 5) CHECK(tint_b1 - g[2] > 0.1f, "tint does not follow the skin type (blue %.3f at I, %.3f at V)",
+                          (double)tint_b1, (double)g[2]);
+        rt_scene_free(s2);
+    }
 
     ap_maps_free(&m);
     ap_raster_free(r);
