@@ -652,6 +652,7 @@ static int path_continue(const render_ctx *c, path *pt, const surf *sf, const rt
 typedef struct pixel_sums {
     sp_v3 rgb, albedo, normal;
     float hits, aovhits;
+    int curves; /* camera rays whose first hit is a curve (hair) */
 } pixel_sums;
 
 /* Traces camera sample k of pixel pix (a path from the camera through (px + jx, py + jy)). */
@@ -680,7 +681,10 @@ static void trace_sample(const render_ctx *c, int px, int py, size_t pix, int k,
             path_miss(c, &pt);
             break;
         }
-        if (pt.depth == 0 && pt.passes == 0) ps->hits += 1.0f;
+        if (pt.depth == 0 && pt.passes == 0) {
+            ps->hits += 1.0f;
+            if (c->s->geoms[h.geom].kind == RT_GEOM_CURVES) ps->curves++;
+        }
         surf sf;
         surf_from_hit(c->s, &h, pt.o, pt.d, &sf);
         sp_v3 wo = sp_v3_scale(pt.d, -1.0f);
@@ -737,11 +741,16 @@ static void shade_pixel(const render_ctx *c, int px, int py, int thread)
         ps.normal = sp_v3_add(ps.normal, one.normal);
         ps.hits += one.hits;
         ps.aovhits += one.aovhits;
+        ps.curves += one.curves;
         ns++;
         double y = 0.2126 * one.rgb.x + 0.7152 * one.rgb.y + 0.0722 * one.rgb.z, dy = y - mean;
         mean += dy / ns;
         m2 += dy * (y - mean);
-        if (st->noise_threshold > 0 && ns >= nmin && (ns & 3) == 0) {
+        /* Pixels that see hair take at least half the samples: a few bright fibres among dark
+         * ones are rare events, so runs of alike samples make the error estimate ~0 too early
+         * (light hair then keeps dark specks: the "glitter" of grey beards) */
+        if (st->noise_threshold > 0 && ns >= (ps.curves ? (nmin > st->spp / 2 ? nmin : st->spp / 2) : nmin) &&
+            (ns & 3) == 0) {
             /* standard error of the mean luminance times the slope of a 1/2.2 display curve
              * at the mean (floored: black pixels would have an infinite slope) */
             double se = sqrt(m2 / (ns - 1) / ns);
