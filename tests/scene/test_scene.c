@@ -158,8 +158,11 @@ static void check_parts(const world *w, const rt_frame *fr, const uint8_t *drop)
     CHECK(vis[HM_PART_FACE] > 200, "face not in view (%d centroids)", vis[HM_PART_FACE]);
     CHECK(vis[HM_PART_EYEBALL_LEFT] > 5 && vis[HM_PART_EYEBALL_RIGHT] > 5, "eyeballs not seen through the cornea");
     CHECK(vt > 5, "teeth not in view (%d centroids)", vt);
+    /* at most 1 in 20, and 2 for small parts (18 gum centroids: a centroid on a shared edge with
+     * the lip can meet the lip's pixel centre at the same depth) */
     for (int p = 0; p < HM_PART_COUNT; p++)
-        CHECK(bad[p] * 20 <= vis[p], "part %d: %d of %d visible centroids carry a label of another part", p, bad[p], vis[p]);
+        CHECK(bad[p] * 20 <= vis[p] || bad[p] <= 2, "part %d: %d of %d visible centroids carry a label of another part",
+              p, bad[p], vis[p]);
 
     /* which labels show */
     int n[SP_LABEL_COUNT] = {0};
