@@ -980,6 +980,16 @@ static int apply_set(rcp_recipe *r, const char *arg, errs *e)
     return rc;
 }
 
+/* Is arg ("key.path=value") an override of key? */
+static int set_names(const char *arg, const char *key)
+{
+    while (*arg == ' ' || *arg == '\t') arg++;
+    size_t n = strlen(key);
+    if (strncmp(arg, key, n)) return 0;
+    for (arg += n; *arg == ' ' || *arg == '\t'; arg++) {}
+    return *arg == '=';
+}
+
 static rcp_recipe *alloc_defaults(sp_err *err)
 {
     rcp_recipe *r = calloc(1, sizeof *r);
@@ -1029,7 +1039,15 @@ int rcp_load_string(const char *text, size_t len, const char *name, const char *
     ctx c = {name, 0, base_dir, doc, &e};
     walk(&c, r, tml_root(doc), NULL);
     tml_free(doc);
-    for (int i = 0; i < nsets; i++) apply_set(r, sets[i], &e);
+    int set_hdri = 0, set_source = 0;
+    for (int i = 0; i < nsets; i++) {
+        apply_set(r, sets[i], &e);
+        set_hdri |= set_names(sets[i], "lighting.hdri");
+        set_source |= set_names(sets[i], "lighting.source");
+    }
+    /* --set lighting.hdri makes the HDRI every sample's light (a recipe may mix it with sky and
+     * studio light), unless lighting.source is set too; the lock records the result */
+    if (set_hdri && !set_source) apply_set(r, "lighting.source=\"hdri\"", &e);
     /* keys that depend on others: COCO keypoints annotate images with landmarks */
     if (!e.n && rcp_bool(r, "outputs.coco") && (!rcp_bool(r, "outputs.rgb") || !rcp_bool(r, "outputs.landmarks")))
         errs_add(&e, "%s: outputs.coco: needs outputs.rgb and outputs.landmarks (COCO keypoints annotate "

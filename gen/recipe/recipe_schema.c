@@ -238,7 +238,8 @@ const rcp_key rcp_schema[] = {
      "map takes about 24 bytes per texel, 50 MB for 2048x1024)"},
     {"lighting.source", RCP_CHOICE, "\"hdri\"", 0, 0, light_sources, 0, 0,
      "light source: \"hdri\" (lighting.hdri), \"sky\" (a Preetham daylight sky with a sun disc, "
-     "lighting.sky_*) or \"studio\" (lighting.area_* area lights and a backdrop, in a dim room)"},
+     "lighting.sky_*) or \"studio\" (lighting.area_* area lights and a backdrop, in a dim room); "
+     "--set lighting.hdri without --set lighting.source makes it \"hdri\""},
     {"lighting.sky_sun_elevation_deg", RCP_DIST, "{ uniform = [5, 70] }", -10, 90, NULL, 0, 0,
      "sky: the sun's elevation above the horizon in degrees (<= 0: set, a dusk sky)"},
     {"lighting.sky_sun_azimuth_deg", RCP_DIST, "0", -360, 360, NULL, 0, 0,

@@ -213,6 +213,25 @@ int main(void)
         }
     }
 
+    /* --set lighting.hdri makes the HDRI the light of every sample, unless lighting.source is set too */
+    {
+        static const char *mix = "[lighting]\nsource = { choice = [\"hdri\", \"sky\", \"studio\"] }\n";
+        const char *s1[] = {"lighting.hdri=forest"}, *s2[] = {"lighting.hdri=forest", "lighting.source=sky"};
+        rcp_recipe *a = load_text(mix, NULL, 0, &err), *b = load_text(mix, s1, 1, &err), *c = load_text(mix, s2, 2, &err);
+        REQUIRE(a && b && c, "%s", err.msg);
+        const rcp_dist *da = rcp_dist_get(a, "lighting.source"), *db = rcp_dist_get(b, "lighting.source"),
+                       *dc = rcp_dist_get(c, "lighting.source");
+        CHECK(rcp_dist_choice_count(da) == 3, "the recipe's mix of sources");
+        CHECK(rcp_dist_choice_count(db) == 1 && !strcmp(rcp_dist_choice_name(db, 0), "hdri"),
+              "--set lighting.hdri: every sample lit by the HDRI");
+        CHECK(rcp_dist_choice_count(dc) == 1 && !strcmp(rcp_dist_choice_name(dc, 0), "sky"),
+              "--set lighting.source wins over the implied hdri");
+        round_trip(b, "implied source");
+        rcp_free(a);
+        rcp_free(b);
+        rcp_free(c);
+    }
+
     /* an HDRI by path, relative to the recipe's folder; paths resolve to absolute ones */
     {
         rcp_recipe *r = load_text("[lighting]\nhdri = { choice = [\"forest\", \"tests/recipe/data/tiny.hdr\"] }\n",
