@@ -117,7 +117,7 @@ fail:
     return NULL;
 }
 
-int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err)
+int pl_prepare(pl_pipeline *p, const smp_sample *s, sp_err *err)
 {
     pl_result *res = &p->res;
     memset(res, 0, sizeof *res);
@@ -131,7 +131,13 @@ int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *e
         return sp_err_set(err, "sample %dx%d (%s) given to a pipeline made for %dx%d (%s)",
                           s->image.width, s->image.height, s->image.view, p->image.width,
                           p->image.height, p->image.view);
-    if (pl_stage_evaluate(p, s, err) || pl_stage_scene(p, s, err)) return -1;
+    return pl_stage_evaluate(p, s, err) || pl_stage_scene(p, s, err) ? -1 : 0;
+}
+
+int pl_run(pl_pipeline *p, const smp_sample *s, const pl_result **out, sp_err *err)
+{
+    pl_result *res = &p->res;
+    if (pl_prepare(p, s, err)) return -1;
     pl_stage_lens(p, s);
     if (pl_stage_render(p, s, err) || pl_stage_sensor(p, s, err)) return -1;
     pl_stage_landmarks(p);

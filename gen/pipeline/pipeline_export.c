@@ -163,16 +163,8 @@ static const char *type_name(enum rt_material_type t)
 int pl_export_scene(pl_pipeline *p, const smp_sample *s, const char *dir, sp_err *err)
 {
     pl_result *res = &p->res;
-    memset(res, 0, sizeof *res);
-    res->sample = s;
-    res->head = p->head;
-    res->frame = p->frame;
-    res->maps = &p->maps;
+    if (pl_prepare(p, s, err)) return -1;
     res->hdri_path = s->lighting.hdri_path;
-    if (s->image.width != p->image.width || s->image.height != p->image.height)
-        return sp_err_set(err, "sample %dx%d given to a pipeline made for %dx%d", s->image.width,
-                          s->image.height, p->image.width, p->image.height);
-    if (pl_stage_evaluate(p, s, err) || pl_stage_scene(p, s, err)) return -1;
 
     const rt_scene *sc = p->scene;
     int ntri = 0, nmats = rt_scene_material_count(sc);

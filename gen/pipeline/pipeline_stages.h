@@ -55,6 +55,10 @@ struct pl_pipeline {
     pl_result res;
 };
 
+/* What every use of the pipeline starts with: resets the result to the sample, checks that the
+ * sample fits the pipeline (size, view), then evaluates and builds the scene. 0, or -1 with err. */
+int pl_prepare(pl_pipeline *p, const smp_sample *s, sp_err *err);
+
 /* Stages: 0, or -1 with err filled. */
 int pl_stage_evaluate(pl_pipeline *p, const smp_sample *s, sp_err *err);
 int pl_stage_scene(pl_pipeline *p, const smp_sample *s, sp_err *err);
